@@ -1,0 +1,55 @@
+#include "kernel/state.hpp"
+
+#include <cstring>
+#include <stdexcept>
+#include <string>
+
+namespace clothsoc::kernel {
+
+void State::resize(int side) {
+  n = side;
+  const Eigen::Index count = static_cast<Eigen::Index>(side) * side;
+  for (Array* a : {&x, &y, &z, &vx, &vy, &vz}) {
+    a->setZero(count);
+  }
+}
+
+bool State::operator==(const State& o) const {
+  if (n != o.n || size() != o.size()) {
+    return false;
+  }
+  const auto same = [](const Array& a, const Array& b) {
+    return std::memcmp(a.data(), b.data(), sizeof(float) * static_cast<std::size_t>(a.size())) == 0;
+  };
+  return same(x, o.x) && same(y, o.y) && same(z, o.z) && same(vx, o.vx) && same(vy, o.vy) && same(vz, o.vz);
+}
+
+std::vector<PackedVertex> pack(const State& s) {
+  std::vector<PackedVertex> out(s.size());
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    const auto k = static_cast<Eigen::Index>(i);
+    out[i] = PackedVertex{{s.x[k], s.y[k], s.z[k]}, {s.vx[k], s.vy[k], s.vz[k]}};
+  }
+  return out;
+}
+
+State unpack(int n, const PackedVertex* v, std::size_t count) {
+  if (n < 0 || count != static_cast<std::size_t>(n) * static_cast<std::size_t>(n)) {
+    throw std::invalid_argument("unpack: " + std::to_string(count) + " vertices do not make a " + std::to_string(n) +
+                                "x" + std::to_string(n) + " grid");
+  }
+  State s;
+  s.resize(n);
+  for (std::size_t i = 0; i < count; ++i) {
+    const auto k = static_cast<Eigen::Index>(i);
+    s.x[k] = v[i].position[0];
+    s.y[k] = v[i].position[1];
+    s.z[k] = v[i].position[2];
+    s.vx[k] = v[i].velocity[0];
+    s.vy[k] = v[i].velocity[1];
+    s.vz[k] = v[i].velocity[2];
+  }
+  return s;
+}
+
+} // namespace clothsoc::kernel

@@ -1,0 +1,30 @@
+# The GoogleTest main that runs the tests inside sc_main (see sc_gtest_main.cpp). An
+# object library, so its sc_main is always linked in (libsystemc's main calls it).
+add_library(clothsoc_sc_gtest_main OBJECT ${PROJECT_SOURCE_DIR}/tb/testing/sc_gtest_main.cpp)
+target_link_libraries(clothsoc_sc_gtest_main PUBLIC SystemC::systemc GTest::gtest)
+clothsoc_warnings(clothsoc_sc_gtest_main)
+
+# clothsoc_test(name SOURCES ... LIBS ... [NO_SYSTEMC]): one binary, each case its own
+# CTest test. NO_SYSTEMC tests (kernel/) link GoogleTest's own main, not SystemC.
+function(clothsoc_test name)
+  cmake_parse_arguments(T "NO_SYSTEMC" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  if(T_NO_SYSTEMC)
+    target_link_libraries(${name} PRIVATE GTest::gtest_main ${T_LIBS})
+  else()
+    target_link_libraries(${name} PRIVATE clothsoc_sc_gtest_main ${T_LIBS})
+  endif()
+  clothsoc_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endfunction()
+
+clothsoc_test(systemc_smoke_test SOURCES systemc_smoke_test.cpp LIBS clothsoc_model)
+clothsoc_test(kernel_state_test NO_SYSTEMC SOURCES kernel_state_test.cpp LIBS clothsoc_kernel)
+
+# The bootstrap script's failure paths, each with its own deps folder so the real
+# one is never touched.
+foreach(case checksum_mismatch unreachable_source missing_compiler missing_tarball bad_option)
+  add_test(NAME bootstrap.${case}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bootstrap_test.sh ${case} ${CMAKE_CURRENT_BINARY_DIR}/bootstrap_${case})
+  set_tests_properties(bootstrap.${case} PROPERTIES TIMEOUT 120)
+endforeach()
