@@ -7,6 +7,10 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# IEEE float as written, everywhere: no contraction into FMA (GCC's default for
+# C++ is 'fast'), so the reference kernel and the values tests compute by hand
+# are bit-exact with the paper's algorithm.
+add_compile_options(-ffp-contract=off)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()

@@ -14,10 +14,20 @@ enum class Rsqrt { Exact, Quake0, Quake1, Quake2 };
 // The reference's rsqrt, bit for bit: 32-bit integer reinterpretation (the
 // original used `long`, 64 bits on LP64: undefined behaviour), arithmetic
 // shift, and one Newton step evaluated as y * (1.5f - ((x2 * y) * y)).
-inline float rsqrt_quake(float n, int newton_steps = 1) {
+inline float rsqrt_quake_estimate(float n) {
+  return std::bit_cast<float>(0x5f3759df - (std::bit_cast<std::int32_t>(n) >> 1));
+}
+
+// The spec's rsqrt (one Newton step); loop-free so that it vectorises.
+inline float rsqrt_quake(float n) {
   const float x2 = n * 0.5f;
-  const std::int32_t i = 0x5f3759df - (std::bit_cast<std::int32_t>(n) >> 1);
-  float y = std::bit_cast<float>(i);
+  const float y = rsqrt_quake_estimate(n);
+  return y * (1.5f - ((x2 * y) * y));
+}
+
+inline float rsqrt_quake(float n, int newton_steps) {
+  const float x2 = n * 0.5f;
+  float y = rsqrt_quake_estimate(n);
   for (int s = 0; s < newton_steps; ++s) {
     y = y * (1.5f - ((x2 * y) * y));
   }

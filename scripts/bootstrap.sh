@@ -19,7 +19,7 @@ readonly SYSTEMC_BUILD_TYPE=Release
 
 # Debian packages the build, the tests and the benchmarks need.
 readonly PACKAGES=(cmake ninja-build gcc g++ make libeigen3-dev libgtest-dev libgmock-dev
-  libbenchmark-dev nlohmann-json3-dev libcli11-dev xz-utils)
+  libbenchmark-dev nlohmann-json3-dev libcli11-dev xz-utils python3-matplotlib)
 
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 deps_dir=${CLOTHSOC_DEPS_DIR:-$root/.deps}

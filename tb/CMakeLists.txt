@@ -1,12 +1,19 @@
 # tb/: the testbench, the simulation binary and the tests. It wires the layers
 # together and measures; it holds no model or physics of its own.
-add_library(clothsoc_tb INTERFACE)
-target_include_directories(clothsoc_tb INTERFACE ${PROJECT_SOURCE_DIR})
-target_link_libraries(clothsoc_tb INTERFACE clothsoc_model clothsoc_host clothsoc_kernel)
+# The testbench's pieces (runs, dumps, reports) are a library shared by clothsim
+# and the tests.
+add_library(clothsoc_tb STATIC
+  dump.cpp
+  native_run.cpp
+)
+target_include_directories(clothsoc_tb PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(clothsoc_tb PUBLIC clothsoc_model clothsoc_host clothsoc_kernel)
+clothsoc_warnings(clothsoc_tb)
 
 add_executable(clothsim clothsim.cpp)
 target_link_libraries(clothsim PRIVATE clothsoc_tb CLI11::CLI11)
-target_compile_definitions(clothsim PRIVATE CLOTHSOC_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(clothsim PRIVATE CLOTHSOC_VERSION="${PROJECT_VERSION}"
+                                            CLOTHSOC_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
 clothsoc_warnings(clothsim)
 
 if(CLOTHSOC_BUILD_TESTS)

@@ -20,6 +20,12 @@ endfunction()
 
 clothsoc_test(systemc_smoke_test SOURCES systemc_smoke_test.cpp LIBS clothsoc_model)
 clothsoc_test(kernel_state_test NO_SYSTEMC SOURCES kernel_state_test.cpp LIBS clothsoc_kernel)
+clothsoc_test(kernel_metrics_test NO_SYSTEMC SOURCES kernel_metrics_test.cpp LIBS clothsoc_kernel)
+clothsoc_test(kernel_reference_test NO_SYSTEMC SOURCES kernel_reference_test.cpp LIBS clothsoc_kernel)
+clothsoc_test(kernel_pbd_test NO_SYSTEMC SOURCES kernel_pbd_test.cpp LIBS clothsoc_kernel)
+target_compile_definitions(kernel_pbd_test PRIVATE CLOTHSOC_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+clothsoc_test(kernel_scene_test NO_SYSTEMC SOURCES kernel_scene_test.cpp LIBS clothsoc_kernel)
+target_compile_definitions(kernel_scene_test PRIVATE CLOTHSOC_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
 
 # The bootstrap script's failure paths, each with its own deps folder so the real
 # one is never touched.
@@ -27,4 +33,18 @@ foreach(case checksum_mismatch unreachable_source missing_compiler missing_tarba
   add_test(NAME bootstrap.${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bootstrap_test.sh ${case} ${CMAKE_CURRENT_BINARY_DIR}/bootstrap_${case})
   set_tests_properties(bootstrap.${case} PROPERTIES TIMEOUT 120)
+endforeach()
+
+# The frame renderer (scripts/render_frames.py, Debian's python3-matplotlib) on a tiny generated dump.
+add_test(NAME render_frames.smoke COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/render_frames_test.py ${PROJECT_SOURCE_DIR}/scripts/render_frames.py ${CMAKE_CURRENT_BINARY_DIR}/render_smoke)
+set_tests_properties(render_frames.smoke PROPERTIES TIMEOUT 120)
+
+# The clothsim command line (tests/clothsim_cli_test.sh), one test per case, each in
+# its own work folder.
+foreach(case dump_format threads_identical default_dump_frame bad_options unwritable_dump no_partial_dump
+             list_scenes textbook_scenes render)
+  add_test(NAME clothsim_cli.${case}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/clothsim_cli_test.sh ${case} $<TARGET_FILE:clothsim>
+                   ${CMAKE_CURRENT_BINARY_DIR}/cli_${case} ${PROJECT_SOURCE_DIR}/scripts)
+  set_tests_properties(clothsim_cli.${case} PROPERTIES TIMEOUT 300)
 endforeach()

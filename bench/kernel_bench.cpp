@@ -1,0 +1,101 @@
+// Constraint projections per second of the kernels, at 32x32 to 1024x1024, one
+// and 96 iterations per frame. The paper's C++ did 5-6 M projections per second
+// (unoptimised, one thread of an i7-9750H); the counters below sit beside it.
+#include "kernel/grid.hpp"
+#include "kernel/reference.hpp"
+#include "kernel/topology.hpp"
+#include "kernel/variants.hpp"
+
+#include <benchmark/benchmark.h>
+
+#include <thread>
+
+namespace {
+
+using namespace clothsoc::kernel;
+
+constexpr double kPaperCppProjectionsPerSecond = 5.5e6; // the paper's C++: 5-6 M/s
+
+// proj/s: constraint projections per second. vs_paper_cpp: the same rate divided
+// by the paper's C++ rate (Google Benchmark prints it with a "/s" suffix, but it
+// is a plain ratio).
+void set_counters(benchmark::State& st, int n, int iterations) {
+  const double per_frame = static_cast<double>(constraint_count(n)) * iterations;
+  st.counters["proj/s"] = benchmark::Counter(per_frame, benchmark::Counter::kIsIterationInvariantRate);
+  st.counters["vs_paper_cpp"] =
+      benchmark::Counter(per_frame / kPaperCppProjectionsPerSecond, benchmark::Counter::kIsIterationInvariantRate);
+}
+
+void run_reference(benchmark::State& st, bool scalar, int threads) {
+  const int n = static_cast<int>(st.range(0));
+  const int iterations = static_cast<int>(st.range(1));
+  Scene scene;
+  scene.n = n;
+  const State initial = make_grid(scene);
+  ReferenceParams p;
+  p.iterations = iterations;
+  p.rest = rest_lengths(initial);
+  ReferenceKernel kernel(threads);
+  State s = initial;
+  for (auto _ : st) {
+    if (scalar) {
+      reference_frame_scalar(s, p);
+    } else {
+      kernel.frame(s, p);
+    }
+    benchmark::DoNotOptimize(s.x.data());
+  }
+  set_counters(st, n, iterations);
+  st.SetLabel("paper C++: 5-6 M proj/s");
+}
+
+void BM_ReferenceScalar(benchmark::State& st) {
+  run_reference(st, true, 1);
+}
+void BM_ReferenceFused1T(benchmark::State& st) {
+  run_reference(st, false, 1);
+}
+void BM_ReferenceFusedAllT(benchmark::State& st) {
+  run_reference(st, false, static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+}
+
+// The other functional variants of the paper scene, through the variant interface.
+void run_variant(benchmark::State& st, const char* name) {
+  Scene scene;
+  scene.n = static_cast<int>(st.range(0));
+  scene.iterations = static_cast<int>(st.range(1));
+  scene.sphere = SphereCollider{};
+  State s = make_grid(scene);
+  const auto kernel = make_kernel(name, scene, s, 1);
+  for (auto _ : st) {
+    kernel->frame(s);
+    benchmark::DoNotOptimize(s.x.data());
+  }
+  set_counters(st, scene.n, scene.iterations);
+  st.SetLabel("paper C++: 5-6 M proj/s");
+}
+
+void BM_ColoredGs1T(benchmark::State& st) {
+  run_variant(st, "colored-gs");
+}
+
+void sizes(benchmark::internal::Benchmark* b) {
+  for (int n : {32, 64, 128, 256, 512, 1024}) {
+    for (int it : {1, 96}) {
+      if (n >= 512 && it == 96) {
+        continue; // minutes per point; 1 iteration already gives the rate
+      }
+      b->Args({n, it});
+    }
+  }
+  b->ArgNames({"n", "iters"})->Unit(benchmark::kMillisecond)->UseRealTime();
+}
+
+BENCHMARK(BM_ReferenceScalar)->Apply(sizes);
+BENCHMARK(BM_ReferenceFused1T)->Apply(sizes);
+BENCHMARK(BM_ReferenceFusedAllT)->Apply(sizes);
+BENCHMARK(BM_ColoredGs1T)->Apply(sizes);
+
+} // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,29 @@
+#include "kernel/grid.hpp"
+
+#include <cmath>
+
+namespace clothsoc::kernel {
+
+State make_grid(const Scene& scene) {
+  State s;
+  s.resize(scene.n);
+  const int n = scene.n;
+  const float half = scene.size * 0.5f;
+  const float span = static_cast<float>(n - 1);
+  for (int r = 0; r < n; ++r) {
+    for (int c = 0; c < n; ++c) {
+      const Eigen::Index i = static_cast<Eigen::Index>(r) * n + c;
+      s.x[i] = (static_cast<float>(r) * scene.size) / span - half;
+      s.y[i] = (static_cast<float>(c) * scene.size) / span - half;
+      s.z[i] = scene.height;
+    }
+  }
+  return s;
+}
+
+RestLengths rest_lengths(const State& initial) {
+  const float c2 = initial.x[initial.n] - initial.x[0];
+  return RestLengths{c2, 2.0f * c2, std::sqrt(2.0f * c2 * c2)};
+}
+
+} // namespace clothsoc::kernel

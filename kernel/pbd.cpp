@@ -1,0 +1,281 @@
+#include "kernel/pbd.hpp"
+
+#include "kernel/grid.hpp"
+#include "kernel/rsqrt.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+
+namespace clothsoc::kernel {
+
+std::vector<Constraint> grid_constraints(int n, const RestLengths& rest) {
+  std::vector<Constraint> cs;
+  cs.reserve(constraint_count(n));
+  for (const Pass& p : kPasses) {
+    for (int r = p.r_lo; r <= n - 1 - p.r_hi; ++r) {
+      for (int c = p.c_lo; c <= n - 1 - p.c_hi; ++c) {
+        cs.push_back(Constraint{r * n + c, (r + p.dr) * n + (c + p.dc), rest.of(p.family), p.family});
+      }
+    }
+  }
+  return cs;
+}
+
+std::vector<int> color_constraints(const std::vector<Constraint>& cs, int vertices, int* color_count) {
+  // Each vertex remembers the colours of the constraints on it (a grid vertex has
+  // at most 12, so 64 bits are plenty; more would be a topology this is not for).
+  std::vector<std::uint64_t> used(static_cast<std::size_t>(vertices), 0);
+  std::vector<int> color(cs.size());
+  int count = 0;
+  for (std::size_t k = 0; k < cs.size(); ++k) {
+    const std::uint64_t taken = used[static_cast<std::size_t>(cs[k].a)] | used[static_cast<std::size_t>(cs[k].b)];
+    if (taken == ~std::uint64_t{0}) {
+      throw std::logic_error("color_constraints: more than 64 colours needed");
+    }
+    const int col = std::countr_one(taken);
+    color[k] = col;
+    used[static_cast<std::size_t>(cs[k].a)] |= std::uint64_t{1} << col;
+    used[static_cast<std::size_t>(cs[k].b)] |= std::uint64_t{1} << col;
+    count = std::max(count, col + 1);
+  }
+  if (color_count != nullptr) {
+    *color_count = count;
+  }
+  return color;
+}
+
+PbdKernel::PbdKernel(const Scene& scene, const State& initial, Solver solver) : scene_(scene), solver_(solver) {
+  const RestLengths rest = rest_lengths(initial);
+  order_ = grid_constraints(scene.n, rest);
+  if (solver == Solver::ColoredGaussSeidel) {
+    const std::vector<int> color = color_constraints(order_, scene.n * scene.n, &colors_);
+    std::vector<std::size_t> idx(order_.size());
+    std::iota(idx.begin(), idx.end(), std::size_t{0});
+    std::stable_sort(idx.begin(), idx.end(), [&](std::size_t l, std::size_t r) { return color[l] < color[r]; });
+    std::vector<Constraint> sorted;
+    sorted.reserve(order_.size());
+    for (std::size_t k : idx) {
+      sorted.push_back(order_[k]);
+    }
+    order_ = std::move(sorted);
+  }
+  inv_mass_.assign(initial.size(), 1.0f);
+  for (int i : pinned_indices(scene)) {
+    inv_mass_[static_cast<std::size_t>(i)] = 0.0f;
+  }
+  const auto count = static_cast<Eigen::Index>(initial.size());
+  for (Array* a : {&px_, &py_, &pz_, &dx_, &dy_, &dz_}) {
+    a->setZero(count);
+  }
+  count_.assign(initial.size(), 0);
+}
+
+void PbdKernel::frame(State& s) {
+  if (s.n != scene_.n) {
+    throw std::invalid_argument("PbdKernel: state is " + std::to_string(s.n) + "x" + std::to_string(s.n) +
+                                ", kernel built for " + std::to_string(scene_.n));
+  }
+  if (scene_.model == Model::Reference) {
+    reference_frame(s);
+    return;
+  }
+  const float h = scene_.dt / static_cast<float>(scene_.substeps);
+  for (int k = 0; k < scene_.substeps; ++k) {
+    textbook_step(s, h);
+  }
+}
+
+// The paper's frame with the constraints relaxed in place in this kernel's order
+// (Jacobi here would be the reference itself: ReferenceKernel computes that).
+void PbdKernel::reference_frame(State& s) {
+  const float dt = scene_.dt;
+  for (Eigen::Index i = 0; i < s.x.size(); ++i) {
+    if ((s.x[i] * s.x[i] + s.y[i] * s.y[i]) + s.z[i] * s.z[i] > 1.0f) {
+      s.vz[i] = s.vz[i] - dt;
+    }
+    s.x[i] = s.x[i] + dt * s.vx[i];
+    s.y[i] = s.y[i] + dt * s.vy[i];
+    s.z[i] = s.z[i] + dt * s.vz[i];
+  }
+  const float bias = scene_.relaxation;
+  for (int it = 0; it < scene_.iterations; ++it) {
+    if (solver_ == Solver::Jacobi) {
+      // Sum every correction against the iteration-start state, as the reference does.
+      const Array x0 = s.x;
+      const Array y0 = s.y;
+      const Array z0 = s.z;
+      for (const Constraint& c : order_) {
+        const float ddx = x0[c.a] - x0[c.b];
+        const float ddy = y0[c.a] - y0[c.b];
+        const float ddz = z0[c.a] - z0[c.b];
+        const float f = (1.0f - c.rest * rsqrt(scene_.rsqrt, (ddx * ddx + ddy * ddy) + ddz * ddz)) * bias;
+        s.x[c.a] = s.x[c.a] - ddx * f;
+        s.y[c.a] = s.y[c.a] - ddy * f;
+        s.z[c.a] = s.z[c.a] - ddz * f;
+        s.x[c.b] = s.x[c.b] + ddx * f;
+        s.y[c.b] = s.y[c.b] + ddy * f;
+        s.z[c.b] = s.z[c.b] + ddz * f;
+      }
+    } else {
+      for (const Constraint& c : order_) {
+        const float ddx = s.x[c.a] - s.x[c.b];
+        const float ddy = s.y[c.a] - s.y[c.b];
+        const float ddz = s.z[c.a] - s.z[c.b];
+        const float f = (1.0f - c.rest * rsqrt(scene_.rsqrt, (ddx * ddx + ddy * ddy) + ddz * ddz)) * bias;
+        s.x[c.a] = s.x[c.a] - ddx * f;
+        s.y[c.a] = s.y[c.a] - ddy * f;
+        s.z[c.a] = s.z[c.a] - ddz * f;
+        s.x[c.b] = s.x[c.b] + ddx * f;
+        s.y[c.b] = s.y[c.b] + ddy * f;
+        s.z[c.b] = s.z[c.b] + ddz * f;
+      }
+    }
+    if (scene_.sphere) {
+      for (Eigen::Index i = 0; i < s.x.size(); ++i) {
+        const float sc = rsqrt(scene_.rsqrt, (s.x[i] * s.x[i] + s.y[i] * s.y[i]) + s.z[i] * s.z[i]);
+        if (!(sc < 1.0f)) {
+          s.x[i] = s.x[i] * sc;
+          s.y[i] = s.y[i] * sc;
+          s.z[i] = s.z[i] * sc;
+        }
+      }
+    }
+  }
+}
+
+void PbdKernel::textbook_step(State& s, float h) {
+  const float keep = 1.0f - scene_.damping;
+  const auto& g = scene_.gravity;
+  for (Eigen::Index i = 0; i < s.x.size(); ++i) {
+    if (inv_mass_[static_cast<std::size_t>(i)] == 0.0f) {
+      px_[i] = s.x[i];
+      py_[i] = s.y[i];
+      pz_[i] = s.z[i];
+      continue;
+    }
+    s.vx[i] = (s.vx[i] + h * g[0]) * keep;
+    s.vy[i] = (s.vy[i] + h * g[1]) * keep;
+    s.vz[i] = (s.vz[i] + h * g[2]) * keep;
+    px_[i] = s.x[i] + h * s.vx[i];
+    py_[i] = s.y[i] + h * s.vy[i];
+    pz_[i] = s.z[i] + h * s.vz[i];
+  }
+  for (int it = 0; it < scene_.iterations; ++it) {
+    if (solver_ == Solver::Jacobi) {
+      project_jacobi(scene_.relaxation);
+    } else {
+      project_in_place(scene_.relaxation);
+    }
+    collide();
+  }
+  const float inv_h = 1.0f / h;
+  for (Eigen::Index i = 0; i < s.x.size(); ++i) {
+    s.vx[i] = (px_[i] - s.x[i]) * inv_h;
+    s.vy[i] = (py_[i] - s.y[i]) * inv_h;
+    s.vz[i] = (pz_[i] - s.z[i]) * inv_h;
+    s.x[i] = px_[i];
+    s.y[i] = py_[i];
+    s.z[i] = pz_[i];
+  }
+}
+
+namespace {
+
+// The distance constraint's correction factor (1 - L/|d|) / (w_a + w_b); 0 for
+// a coincident pair when the guard is on (with an exact 1/sqrt it would be
+// 0 * inf = NaN), and 0 when both ends are pinned.
+inline float correction(Rsqrt kind, bool guard, float n2, float rest, float wsum) {
+  if (wsum == 0.0f || (guard && !(n2 > 0.0f))) {
+    return 0.0f;
+  }
+  return (1.0f - rest * rsqrt(kind, n2)) / wsum;
+}
+
+} // namespace
+
+void PbdKernel::project_jacobi(float omega) {
+  dx_.setZero();
+  dy_.setZero();
+  dz_.setZero();
+  std::fill(count_.begin(), count_.end(), 0);
+  for (const Constraint& c : order_) {
+    const float wa = inv_mass_[static_cast<std::size_t>(c.a)];
+    const float wb = inv_mass_[static_cast<std::size_t>(c.b)];
+    const float ddx = px_[c.a] - px_[c.b];
+    const float ddy = py_[c.a] - py_[c.b];
+    const float ddz = pz_[c.a] - pz_[c.b];
+    const float f =
+        correction(scene_.rsqrt, scene_.zero_length_guard, (ddx * ddx + ddy * ddy) + ddz * ddz, c.rest, wa + wb);
+    dx_[c.a] -= wa * f * ddx;
+    dy_[c.a] -= wa * f * ddy;
+    dz_[c.a] -= wa * f * ddz;
+    dx_[c.b] += wb * f * ddx;
+    dy_[c.b] += wb * f * ddy;
+    dz_[c.b] += wb * f * ddz;
+    ++count_[static_cast<std::size_t>(c.a)];
+    ++count_[static_cast<std::size_t>(c.b)];
+  }
+  // Averaged corrections scaled by the relaxation factor (Jacobi with averaging).
+  for (Eigen::Index i = 0; i < px_.size(); ++i) {
+    const int k = count_[static_cast<std::size_t>(i)];
+    if (k > 0) {
+      const float scale = omega / static_cast<float>(k);
+      px_[i] += scale * dx_[i];
+      py_[i] += scale * dy_[i];
+      pz_[i] += scale * dz_[i];
+    }
+  }
+}
+
+void PbdKernel::project_in_place(float stiffness) {
+  for (const Constraint& c : order_) {
+    const float wa = inv_mass_[static_cast<std::size_t>(c.a)];
+    const float wb = inv_mass_[static_cast<std::size_t>(c.b)];
+    const float ddx = px_[c.a] - px_[c.b];
+    const float ddy = py_[c.a] - py_[c.b];
+    const float ddz = pz_[c.a] - pz_[c.b];
+    const float f = stiffness * correction(scene_.rsqrt, scene_.zero_length_guard, (ddx * ddx + ddy * ddy) + ddz * ddz,
+                                           c.rest, wa + wb);
+    px_[c.a] -= wa * f * ddx;
+    py_[c.a] -= wa * f * ddy;
+    pz_[c.a] -= wa * f * ddz;
+    px_[c.b] += wb * f * ddx;
+    py_[c.b] += wb * f * ddy;
+    pz_[c.b] += wb * f * ddz;
+  }
+}
+
+void PbdKernel::collide() {
+  for (Eigen::Index i = 0; i < px_.size(); ++i) {
+    if (inv_mass_[static_cast<std::size_t>(i)] == 0.0f) {
+      continue;
+    }
+    if (scene_.sphere) {
+      const auto& sp = *scene_.sphere;
+      const float ex = px_[i] - sp.center[0];
+      const float ey = py_[i] - sp.center[1];
+      const float ez = pz_[i] - sp.center[2];
+      const float d2 = (ex * ex + ey * ey) + ez * ez;
+      if (d2 < sp.radius * sp.radius && d2 > 0.0f) {
+        const float k = sp.radius / std::sqrt(d2);
+        px_[i] = sp.center[0] + ex * k;
+        py_[i] = sp.center[1] + ey * k;
+        pz_[i] = sp.center[2] + ez * k;
+      }
+    }
+    if (scene_.plane) {
+      const auto& pl = *scene_.plane;
+      const float depth = pl.offset - ((pl.normal[0] * px_[i] + pl.normal[1] * py_[i]) + pl.normal[2] * pz_[i]);
+      if (depth > 0.0f) {
+        px_[i] += depth * pl.normal[0];
+        py_[i] += depth * pl.normal[1];
+        pz_[i] += depth * pl.normal[2];
+      }
+    }
+  }
+}
+
+} // namespace clothsoc::kernel

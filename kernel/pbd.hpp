@@ -1,0 +1,61 @@
+// Position-based dynamics beyond the reference: the textbook loop of Mueller et
+// al. 2007 (velocity from positions, substeps, damping, gravity always on,
+// pinned vertices, sphere and plane colliders) with Jacobi, Gauss-Seidel and
+// graph-coloured Gauss-Seidel projection, and the reference model's frame with
+// an in-place (Gauss-Seidel) constraint order.
+#pragma once
+
+#include "kernel/scene.hpp"
+#include "kernel/state.hpp"
+#include "kernel/topology.hpp"
+
+#include <cstdint>
+#include <vector>
+
+namespace clothsoc::kernel {
+
+struct Constraint {
+  std::int32_t a, b;
+  float rest;
+  Family family;
+};
+
+// The constraints of an n x n grid in the reference's pass order.
+std::vector<Constraint> grid_constraints(int n, const RestLengths& rest);
+
+// Greedy colouring: constraints of one colour share no vertex, so projecting
+// them in any order (or in parallel) gives the same result. Returns the colour
+// of each constraint; colours are 0..count-1.
+std::vector<int> color_constraints(const std::vector<Constraint>& cs, int vertices, int* color_count = nullptr);
+
+class PbdKernel {
+public:
+  // `solver` chooses the projection order; the scene's model chooses the frame:
+  // Model::Reference runs the paper's update rule and relax formula (BIAS),
+  // Model::Textbook the textbook loop.
+  PbdKernel(const Scene& scene, const State& initial, Solver solver);
+
+  void frame(State& s);
+
+  Solver solver() const { return solver_; }
+  int colors() const { return colors_; }
+  const std::vector<Constraint>& constraints() const { return order_; }
+
+private:
+  void reference_frame(State& s);
+  void textbook_step(State& s, float h);
+  void project_jacobi(float omega);
+  void project_in_place(float stiffness);
+  void collide();
+
+  Scene scene_;
+  Solver solver_;
+  std::vector<Constraint> order_; // in projection order (coloured order for ColoredGaussSeidel)
+  int colors_ = 1;
+  std::vector<float> inv_mass_; // 0 for pinned vertices
+  Array px_, py_, pz_;          // predicted positions p
+  Array dx_, dy_, dz_;          // Jacobi accumulators
+  std::vector<int> count_;      // Jacobi: constraints that touched each vertex
+};
+
+} // namespace clothsoc::kernel

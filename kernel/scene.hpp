@@ -1,0 +1,94 @@
+// A scene: the cloth, its solver settings and its colliders. Scenes are JSON
+// files (scenes/*.json) with command-line overrides; load_scene() validates
+// every field and names the one that is wrong.
+#pragma once
+
+#include "kernel/rsqrt.hpp"
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace clothsoc::kernel {
+
+// How a scene's frame is computed.
+enum class Model {
+  Reference, // the paper's algorithm, bit for bit (reference-algorithm.md)
+  Textbook,  // Mueller et al. 2007 PBD: v from positions, substeps, damping
+};
+
+// Constraint projection order of the textbook model.
+enum class Solver {
+  Jacobi,             // every constraint reads the step-start state; corrections summed, scaled by relaxation
+  GaussSeidel,        // in place, in the fixed order of the six constraint families
+  ColoredGaussSeidel, // in place, in graph-coloured order (constraints of one colour share no vertex)
+};
+
+struct SphereCollider {
+  std::array<float, 3> center{0.0f, 0.0f, 0.0f};
+  float radius = 1.0f;
+};
+
+// Points must satisfy dot(normal, p) >= offset; normal is unit length.
+struct PlaneCollider {
+  std::array<float, 3> normal{0.0f, 0.0f, 1.0f};
+  float offset = 0.0f;
+};
+
+struct Scene {
+  std::string name;
+  Model model = Model::Reference;
+  int n = 32;               // vertices per side, >= 2
+  float dt = 0.025f;        // time step per frame (split into substeps in the textbook model)
+  int iterations = 96;      // solver iterations per step, >= 0
+  int substeps = 1;         // steps per frame, >= 1 (the reference model has exactly 1)
+  int frames = 100;         // default frame count of a run, >= 0
+  float relaxation = 0.17f; // the reference's BIAS; the Jacobi relaxation factor; stiffness scale for GS
+  Rsqrt rsqrt = Rsqrt::Quake1;
+  Solver solver = Solver::Jacobi;                  // textbook model only
+  std::array<float, 3> gravity{0.0f, 0.0f, -1.0f}; // textbook model (the reference has its own rule)
+  float damping = 0.0f;                            // textbook: fraction of velocity removed per step, in [0, 1)
+  bool zero_length_guard = true;                   // textbook: a coincident pair gets no correction instead of NaN
+  // Initial grid: a size x size square at height z, centred on (0, 0), as in the reference.
+  float size = 4.0f;
+  float height = 2.0f;
+  std::vector<std::array<int, 2>> pinned; // (row, column) of vertices that never move
+  std::optional<SphereCollider> sphere;
+  std::optional<PlaneCollider> plane;
+};
+
+// A scene file or an override that is wrong: the message names the field.
+class SceneError : public std::runtime_error {
+public:
+  using std::runtime_error::runtime_error;
+};
+
+// Loads a scene by name (a file scenes/NAME.json under scenes_dir) or by path (a
+// name containing '/' or ending in .json). Throws SceneError.
+Scene load_scene(const std::string& name_or_path, const std::string& scenes_dir);
+
+// Parses and validates a scene from JSON text; `origin` names it in messages.
+Scene parse_scene(const std::string& json_text, const std::string& origin);
+
+// Validates a scene built or overridden in code (the same checks as parsing),
+// including that the mesh fits in memory. Throws SceneError.
+void validate_scene(const Scene& s);
+// The same, with messages prefixed by `origin` (e.g. "scenes/paper.json + --mesh").
+void validate_scene(const Scene& s, const std::string& origin);
+
+// The linear indices r*n + c of the pinned vertices, in file order without
+// duplicates. A negative row or column counts from the end (-1 is n-1), so pins
+// given as corners follow a changed n. Throws SceneError for a pin outside the grid.
+std::vector<int> pinned_indices(const Scene& s);
+
+// The scene's JSON form (round-trips through parse_scene).
+std::string scene_to_json(const Scene& s);
+
+std::string to_string(Model m);
+std::string to_string(Solver s);
+std::string to_string(Rsqrt r);
+
+} // namespace clothsoc::kernel

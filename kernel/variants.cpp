@@ -1,0 +1,98 @@
+#include "kernel/variants.hpp"
+
+#include "kernel/grid.hpp"
+#include "kernel/pbd.hpp"
+#include "kernel/reference.hpp"
+
+#include <stdexcept>
+
+namespace clothsoc::kernel {
+
+namespace {
+
+class ReferenceVariant final : public ClothKernel {
+public:
+  ReferenceVariant(const Scene& scene, const State& initial, int threads) : kernel_(threads) {
+    params_.dt = scene.dt;
+    params_.iterations = scene.iterations;
+    params_.bias = scene.relaxation;
+    params_.rest = rest_lengths(initial);
+    params_.collide = scene.sphere.has_value();
+  }
+  const std::string& name() const override { return name_; }
+  void frame(State& s) override { kernel_.frame(s, params_); }
+
+private:
+  std::string name_ = "reference";
+  ReferenceKernel kernel_;
+  ReferenceParams params_;
+};
+
+class PbdVariant final : public ClothKernel {
+public:
+  PbdVariant(std::string name, const Scene& scene, const State& initial, Solver solver)
+      : name_(std::move(name)), kernel_(scene, initial, solver) {}
+  const std::string& name() const override { return name_; }
+  void frame(State& s) override { kernel_.frame(s); }
+
+private:
+  std::string name_;
+  PbdKernel kernel_;
+};
+
+// The fused reference kernel implements exactly the paper's frame: the update
+// rule, the Quake rsqrt and a unit sphere at the origin.
+bool is_paper_frame(const Scene& s) {
+  const bool unit_sphere = !s.sphere || (s.sphere->radius == 1.0f && s.sphere->center == std::array{0.0f, 0.0f, 0.0f});
+  return s.model == Model::Reference && s.rsqrt == Rsqrt::Quake1 && unit_sphere;
+}
+
+} // namespace
+
+const std::vector<KernelInfo>& kernel_list() {
+  static const std::vector<KernelInfo> list{
+      {"reference", "the paper's Jacobi order; bit-exact with the spec, vectorised and threaded (reference model)"},
+      {"jacobi", "every constraint reads the step-start state; summed (reference) or averaged with relaxation"},
+      {"gauss-seidel", "in place, in the fixed order of the six constraint passes"},
+      {"colored-gs", "in place, in graph-coloured order (a colour's constraints share no vertex)"},
+  };
+  return list;
+}
+
+std::string default_kernel(const Scene& scene) {
+  return scene.model == Model::Reference ? "reference" : to_string(scene.solver);
+}
+
+std::unique_ptr<ClothKernel> make_kernel(const std::string& name, const Scene& scene, const State& initial,
+                                         int threads) {
+  if (name == "reference") {
+    if (is_paper_frame(scene)) {
+      return std::make_unique<ReferenceVariant>(scene, initial, threads);
+    }
+    return std::make_unique<PbdVariant>(name, scene, initial, Solver::Jacobi);
+  }
+  if (name == "jacobi") {
+    return std::make_unique<PbdVariant>(name, scene, initial, Solver::Jacobi);
+  }
+  if (name == "gauss-seidel") {
+    return std::make_unique<PbdVariant>(name, scene, initial, Solver::GaussSeidel);
+  }
+  if (name == "colored-gs") {
+    return std::make_unique<PbdVariant>(name, scene, initial, Solver::ColoredGaussSeidel);
+  }
+  check_kernel_name(name);
+  throw std::logic_error("make_kernel: kernel '" + name + "' is listed but not built");
+}
+
+void check_kernel_name(const std::string& name) {
+  std::string known;
+  for (const KernelInfo& k : kernel_list()) {
+    if (k.name == name) {
+      return;
+    }
+    known += (known.empty() ? "" : ", ") + k.name;
+  }
+  throw std::invalid_argument("unknown kernel '" + name + "' (known: " + known + ")");
+}
+
+} // namespace clothsoc::kernel

@@ -1,0 +1,44 @@
+// The functional side of the kernel variants behind one interface, so that the
+// SoC model and the command line select a kernel by name.
+#pragma once
+
+#include "kernel/scene.hpp"
+#include "kernel/state.hpp"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace clothsoc::kernel {
+
+class ClothKernel {
+public:
+  virtual ~ClothKernel() = default;
+  virtual const std::string& name() const = 0;
+  // Advances the state by one frame of the scene the kernel was made for.
+  virtual void frame(State& s) = 0;
+};
+
+struct KernelInfo {
+  std::string name;
+  std::string summary;
+};
+
+// reference: the paper's Jacobi order (bit-exact and vectorised for the
+//            reference model; Jacobi with relaxation for textbook scenes);
+// jacobi, gauss-seidel, colored-gs: the projection orders of pbd.hpp.
+const std::vector<KernelInfo>& kernel_list();
+
+// Makes the named kernel for a scene and its initial state. `threads` applies to
+// the kernels that use threads (their results do not depend on it). Throws
+// std::invalid_argument for an unknown name, listing the known ones.
+std::unique_ptr<ClothKernel> make_kernel(const std::string& name, const Scene& scene, const State& initial,
+                                         int threads = 1);
+
+// Throws std::invalid_argument for a name that is not in kernel_list(), listing them.
+void check_kernel_name(const std::string& name);
+
+// The scene's own kernel: reference for the reference model, else its solver.
+std::string default_kernel(const Scene& scene);
+
+} // namespace clothsoc::kernel

@@ -1,0 +1,47 @@
+// The frame dump: CSV with the header frame,index,x,y,z,vx,vy,vz, one row per
+// vertex for each listed frame, numbers as %.9g (which round-trips a float).
+// Written to a temporary file beside the target and renamed into place by
+// commit(), so an interrupted or failed run leaves no half-written dump.
+#pragma once
+
+#include "kernel/state.hpp"
+
+#include <cstdio>
+#include <set>
+#include <string>
+
+namespace clothsoc::tb {
+
+// Parses "1,10,100" into frame numbers (>= 0). Throws std::invalid_argument
+// naming the bad entry.
+std::set<int> parse_frame_list(const std::string& list);
+
+// Makes SIGINT, SIGTERM and SIGHUP remove the temporary files of the open
+// DumpWriters (with unlink() only, which is async-signal-safe), then end the
+// process by the same signal (so a shell sees status 128 + signal, 130 for
+// SIGINT). A signal ignored at start (nohup, a background job) stays ignored.
+// For programs (clothsim); call it once, before the first DumpWriter.
+void install_dump_signal_cleanup();
+
+class DumpWriter {
+public:
+  // Opens the temporary file now, so an unwritable path is refused before any
+  // simulation. Throws std::runtime_error naming the path and the reason.
+  explicit DumpWriter(std::string path);
+  ~DumpWriter();
+  DumpWriter(const DumpWriter&) = delete;
+  DumpWriter& operator=(const DumpWriter&) = delete;
+
+  void write_frame(int frame, const kernel::State& s);
+  // Flushes, closes and renames the temporary file onto the target path.
+  void commit();
+
+  const std::string& path() const { return path_; }
+
+private:
+  std::string path_;
+  std::string tmp_;
+  std::FILE* f_ = nullptr;
+};
+
+} // namespace clothsoc::tb

@@ -1,0 +1,58 @@
+#include "tb/native_run.hpp"
+
+#include "kernel/grid.hpp"
+#include "kernel/topology.hpp"
+#include "kernel/variants.hpp"
+#include "tb/dump.hpp"
+
+#include <chrono>
+#include <memory>
+#include <stdexcept>
+
+namespace clothsoc::tb {
+
+NativeRunResult run_native(const NativeRunOptions& opt) {
+  for (int f : opt.dump_frames) {
+    if (f > opt.frames) {
+      throw std::invalid_argument("--dump-frames lists frame " + std::to_string(f) + " but the run has only " +
+                                  std::to_string(opt.frames) + " frames");
+    }
+  }
+  // Opened before simulating, so an unwritable path costs nothing.
+  std::unique_ptr<DumpWriter> dump;
+  if (opt.dump_path) {
+    dump = std::make_unique<DumpWriter>(*opt.dump_path);
+  }
+  const kernel::Scene& scene = opt.scene;
+  kernel::State state = kernel::make_grid(scene);
+  const std::string name = opt.kernel.empty() ? kernel::default_kernel(scene) : opt.kernel;
+  const auto k = kernel::make_kernel(name, scene, state, opt.threads);
+
+  NativeRunResult res;
+  res.kernel = name;
+  res.frames = opt.frames;
+  if (dump && opt.dump_frames.count(0) != 0) {
+    dump->write_frame(0, state);
+  }
+  res.last = kernel::compute_metrics(scene, state);
+  double wall = 0.0;
+  for (int f = 1; f <= opt.frames; ++f) {
+    const auto t0 = std::chrono::steady_clock::now();
+    k->frame(state);
+    wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    res.last = kernel::compute_metrics(scene, state);
+    res.run.add(res.last);
+    if (dump && opt.dump_frames.count(f) != 0) {
+      dump->write_frame(f, state);
+    }
+  }
+  res.wall_seconds = wall;
+  res.projections = static_cast<double>(kernel::constraint_count(scene.n)) * scene.iterations * scene.substeps *
+                    static_cast<double>(opt.frames);
+  if (dump) {
+    dump->commit();
+  }
+  return res;
+}
+
+} // namespace clothsoc::tb

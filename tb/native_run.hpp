@@ -1,0 +1,36 @@
+// Runs a scene natively (no SoC): frames of a kernel variant on this CPU, with
+// the frame dump and the per-frame error metrics.
+#pragma once
+
+#include "kernel/metrics.hpp"
+#include "kernel/scene.hpp"
+
+#include <optional>
+#include <set>
+#include <string>
+
+namespace clothsoc::tb {
+
+struct NativeRunOptions {
+  kernel::Scene scene; // validated, overrides applied
+  std::string kernel;  // variant name; empty = the scene's own
+  int frames = 0;
+  int threads = 1;
+  std::optional<std::string> dump_path;
+  std::set<int> dump_frames; // frame 0 is the initial state
+  bool quiet = false;
+};
+
+struct NativeRunResult {
+  std::string kernel;
+  int frames = 0;
+  double wall_seconds = 0.0; // kernel frames only (no dump, no metrics)
+  double projections = 0.0;  // constraint projections computed
+  kernel::FrameMetrics last; // metrics of the final frame
+  kernel::RunMetrics run;    // aggregated over all frames
+};
+
+// Throws std::runtime_error (unwritable dump, ...) or std::invalid_argument.
+NativeRunResult run_native(const NativeRunOptions& opt);
+
+} // namespace clothsoc::tb

@@ -1,0 +1,260 @@
+#!/usr/bin/env bash
+# The clothsim command line: the frame dump's format, exit statuses and messages
+# of bad options, dumps that are complete or absent, the listings, the textbook
+# scenes and the renderer on a real dump.
+# Usage: clothsim_cli_test.sh CASE CLOTHSIM_PATH WORKDIR SCRIPTS_DIR
+set -uo pipefail
+if (($# != 4)); then
+  echo "usage: $0 CASE CLOTHSIM_PATH WORKDIR SCRIPTS_DIR" >&2
+  exit 2
+fi
+case_name=$1
+clothsim=$2
+work=$3
+scripts=$4
+rm -rf -- "$work"
+mkdir -p "$work"
+cd "$work" || exit 1
+
+fail() {
+  echo "FAIL ($case_name): $*" >&2
+  exit 1
+}
+pass() {
+  echo "PASS ($case_name): $*"
+}
+
+# cs ARGS...: runs clothsim (time-limited), stdout+stderr in $out, exit status in $rc.
+out=
+rc=0
+cs() {
+  out=$(timeout 300 "$clothsim" "$@" 2>&1)
+  rc=$?
+}
+# expect_ok ARGS...: cs and require exit status 0.
+expect_ok() {
+  cs "$@"
+  if ((rc != 0)); then
+    printf '%s\n' "$out"
+    fail "clothsim $* exited with $rc, expected 0"
+  fi
+}
+
+# check_dump FILE N FRAMES...: header, N*N rows per listed frame in that order, indices
+# 0..N*N-1 in order, 8 fields a row, every number with at most 9 significant digits.
+check_dump() {
+  local file=$1 n=$2
+  shift 2
+  [[ -f $file ]] || fail "no dump at $file"
+  local header
+  header=$(head -n 1 -- "$file")
+  [[ $header == "frame,index,x,y,z,vx,vy,vz" ]] || fail "$file: header is '$header', expected 'frame,index,x,y,z,vx,vy,vz'"
+  local rows expected=$(($# * n * n))
+  rows=$(($(wc -l <"$file") - 1))
+  ((rows == expected)) || fail "$file: $rows data rows, expected $expected ($# frame(s) x $((n * n)) vertices)"
+  local problem
+  problem=$(awk -F, -v per=$((n * n)) -v frames="$*" '
+    BEGIN { nf = split(frames, want, " ") }
+    NR == 1 { next }
+    {
+      r = NR - 2
+      f = want[int(r / per) + 1]
+      if (NF != 8) { printf "line %d: %d fields, expected 8\n", NR, NF; exit }
+      if ($1 != f) { printf "line %d: frame %s, expected %s\n", NR, $1, f; exit }
+      if ($2 != r % per) { printf "line %d: index %s, expected %d\n", NR, $2, r % per; exit }
+      for (i = 3; i <= 8; i++) {
+        if ($i !~ /^-?[0-9]+(\.[0-9]+)?(e[-+][0-9]+)?$/) { printf "line %d: field %d is not a number: %s\n", NR, i, $i; exit }
+        m = $i
+        sub(/^-/, "", m); sub(/e.*/, "", m); sub(/\./, "", m); sub(/^0+/, "", m)
+        if (length(m) > 9) { printf "line %d: field %d has %d significant digits (at most 9): %s\n", NR, i, length(m), $i; exit }
+      }
+    }' "$file")
+  [[ -z $problem ]] || fail "$file: $problem"
+}
+
+# dump_row FILE FRAME INDEX: the row of that vertex in that frame, without frame and index.
+dump_row() {
+  awk -F, -v f="$2" -v i="$3" 'NR > 1 && $1 == f && $2 == i { sub(/^[^,]*,[^,]*,/, ""); print; exit }' "$1"
+}
+
+# no_files_like PATTERN-PREFIX: fails if any file whose name starts with it exists.
+no_files_like() {
+  local left
+  left=$(compgen -G "$1*")
+  [[ -z $left ]] || fail "left behind: $(tr '\n' ' ' <<<"$left")"
+}
+
+case $case_name in
+dump_format)
+  expect_ok run --native --scene paper --frames 60 --dump out.csv --dump-frames 0,1,10,50,60
+  check_dump out.csv 32 0 1 10 50 60
+  row=$(dump_row out.csv 0 0)
+  [[ $row == "-2,-2,2,0,0,0" ]] || fail "frame 0, vertex 0 is '$row', expected '-2,-2,2,0,0,0'"
+  row=$(dump_row out.csv 0 1023)
+  [[ $row == "2,2,2,0,0,0" ]] || fail "frame 0, vertex 1023 is '$row', expected '2,2,2,0,0,0'"
+  row=$(dump_row out.csv 0 $((15 * 32)))
+  [[ ${row%%,*} == "-0.0645161867" ]] || fail "frame 0, vertex 480 is '$row', expected x = -0.0645161867"
+  # The whole of frame 0 is the flat grid at rest at z = 2.
+  bad=$(awk -F, 'NR > 1 && $1 == 0 && ($5 != 2 || $6 != 0 || $7 != 0 || $8 != 0) { print NR ": " $0; exit }' out.csv)
+  [[ -z $bad ]] || fail "frame 0 is not the grid at rest at z = 2: line $bad"
+  # One step of gravity: vz = -DT (the float 0.025 printed with 9 digits) everywhere.
+  bad=$(awk -F, 'NR > 1 && $1 == 1 && $8 != "-0.0250000004" { print NR ": " $0; exit }' out.csv)
+  [[ -z $bad ]] || fail "frame 1: vz is not -0.0250000004: line $bad"
+  no_files_like out.csv.
+  pass "header, 5 x 1024 rows in order, frame 0 grid, frame 1 vz, <= 9 significant digits"
+  ;;
+threads_identical)
+  for t in 1 2; do
+    expect_ok run --native --scene paper --frames 80 --threads $t --dump t$t.csv --dump-frames 0,1,10,50,80
+    check_dump t$t.csv 32 0 1 10 50 80
+  done
+  # Frame 80 must be past the first contact with the unit sphere, or this shows little.
+  closest=$(awk -F, 'NR > 1 && $1 == 80 { d = sqrt($3 * $3 + $4 * $4 + $5 * $5); if (m == "" || d < m) m = d } END { print m }' t1.csv)
+  awk -v d="$closest" 'BEGIN { exit !(d < 1.01) }' || fail "no contact by frame 80: closest vertex at distance $closest from the sphere's centre"
+  cmp -- t1.csv t2.csv || fail "the dumps of --threads 1 and --threads 2 differ"
+  pass "--threads 1 and --threads 2 dumps identical (closest vertex at $closest from the sphere's centre)"
+  ;;
+default_dump_frame)
+  expect_ok run --native --scene paper --frames 7 --dump final.csv
+  grep -q "dump: 1 frame(s) written to final.csv" <<<"$out" || { printf '%s\n' "$out"; fail "the summary does not say 1 frame was dumped"; }
+  check_dump final.csv 32 7
+  expect_ok run --native --scene paper --frames 7 --dump explicit.csv --dump-frames 7 -q
+  cmp -- final.csv explicit.csv || fail "--dump alone differs from --dump-frames 7"
+  pass "--dump without --dump-frames dumps only the final frame (7)"
+  ;;
+bad_options)
+  # Each entry: the regex its error line must match, then the arguments.
+  checks=(
+    "--bogus|--bogus"
+    "'n'|run --native --mesh 1"
+    "mesh.*abc|run --native --mesh abc"
+    "'iterations'|run --native --iterations -1"
+    "'frames'|run --native --frames -5"
+    "nosuchscene|run --native --scene nosuchscene"
+    "threads|run --native --threads 0"
+    "frame 'x'|run --native --dump-frames 1,x --dump out.csv"
+    "frame 11|run --native --frames 10 --dump out.csv --dump-frames 11"
+    "needs --dump|run --native --dump-frames 3"
+    "kernel 'nosuch'|run --native --kernel nosuch"
+    "'substeps'.*reference|run --native --scene paper --substeps 4"
+  )
+  for entry in "${checks[@]}"; do
+    pattern=${entry%%|*}
+    read -ra args <<<"${entry#*|}"
+    cs "${args[@]}"
+    if ((rc != 2)); then
+      printf '%s\n' "$out"
+      fail "clothsim ${args[*]}: exit status $rc, expected 2"
+    fi
+    if ! grep -E -- "error" <<<"$out" | grep -Eq -- "$pattern"; then
+      printf '%s\n' "$out"
+      fail "clothsim ${args[*]}: no error line matching: $pattern"
+    fi
+    if ! grep -q "Usage" <<<"$out"; then
+      printf '%s\n' "$out"
+      fail "clothsim ${args[*]}: the usage (a line with 'Usage') is not printed"
+    fi
+    no_files_like out.csv
+    echo "ok: clothsim ${args[*]} -> 2: $(grep -m1 -E 'error' <<<"$out")"
+  done
+  pass "${#checks[@]} bad command lines: status 2, a telling error and the usage"
+  ;;
+unwritable_dump)
+  # expect_refused PATH: refused before simulating (100000 frames take minutes), the
+  # message names the path, nothing is written.
+  expect_refused() {
+    local path=$1 start=$SECONDS
+    out=$(timeout 20 "$clothsim" run --native --scene paper --frames 100000 --dump "$path" 2>&1)
+    rc=$?
+    printf '%s\n' "$out"
+    ((rc != 124)) || fail "--dump $path: still running after 20 s (the dump must be opened before simulating)"
+    ((rc == 1 || rc == 2)) || fail "--dump $path: exit status $rc, expected 1 or 2"
+    grep -qF -- "'$path'" <<<"$out" || fail "--dump $path: the message does not name the path"
+    no_files_like "$path"
+    echo "ok: --dump $path refused with status $rc in $((SECONDS - start)) s"
+  }
+  [[ ! -e /nonexistent-dir ]] || fail "/nonexistent-dir exists on this machine; this check needs it absent"
+  expect_refused /nonexistent-dir/out.csv
+  mkdir ro
+  chmod 555 ro
+  if (($(id -u) == 0)); then
+    echo "SKIP (read-only directory sub-check): running as root, for whom chmod 555 does not stop writes"
+  else
+    expect_refused "$work/ro/out.csv"
+    [[ -z $(ls -A ro) ]] || fail "files written into the read-only directory: $(ls -A ro)"
+  fi
+  chmod 755 ro
+  pass "unwritable dump paths refused before simulating, nothing written"
+  ;;
+no_partial_dump)
+  # Job control, so the background job is in its own process group and gets SIGINT
+  # (without it, bash starts background jobs with SIGINT ignored).
+  set -m
+  "$clothsim" run --native --scene paper --frames 2000000 --dump out.csv >run.log 2>&1 &
+  pid=$!
+  sleep 1
+  if ! kill -0 "$pid" 2>/dev/null; then
+    cat run.log
+    fail "clothsim ended before the signal"
+  fi
+  echo "during the run: $(compgen -G 'out.csv*' | tr '\n' ' ')"
+  kill -INT "$pid"
+  wait "$pid"
+  rc=$?
+  set +m
+  cat run.log
+  echo "exit status after SIGINT: $rc"
+  [[ ! -e out.csv ]] || fail "out.csv exists after an interrupted run (only complete dumps may appear)"
+  no_files_like out.csv
+  ((rc == 130)) || fail "exit status $rc after SIGINT, expected 130"
+  pass "SIGINT: status 130, no out.csv and no temporary file"
+  ;;
+list_scenes)
+  expect_ok --list-scenes
+  printf '%s\n' "$out"
+  for s in paper drape hanging freefall ground; do
+    grep -Eq "^$s( |$)" <<<"$out" || fail "--list-scenes does not list $s"
+  done
+  expect_ok --list-kernels
+  printf '%s\n' "$out"
+  for k in reference colored-gs; do
+    grep -Eq "^$k( |$)" <<<"$out" || fail "--list-kernels does not list $k"
+  done
+  expect_ok --version
+  printf '%s\n' "$out"
+  grep -q "SystemC 3\.0" <<<"$out" || fail "--version does not name SystemC 3.0: $out"
+  pass "scenes, kernels and version listed"
+  ;;
+textbook_scenes)
+  for s in drape hanging freefall ground; do
+    expect_ok run --native --scene "$s" --frames 30 --mesh 16
+    printf '%s\n' "$out"
+    grep -Eq "non-finite vertices 0$" <<<"$out" || fail "scene $s: the summary does not say 'non-finite vertices 0'"
+    ! grep -q "warning: non-finite" <<<"$out" || fail "scene $s: non-finite values appeared"
+  done
+  pass "drape, hanging, freefall and ground: 30 frames at 16x16, all finite"
+  ;;
+render)
+  if ! /usr/bin/python3 -c "import matplotlib" 2>/dev/null; then
+    echo "SKIP ($case_name): /usr/bin/python3 cannot import matplotlib (apt-get install python3-matplotlib)"
+    exit 0
+  fi
+  expect_ok run --native --scene paper --frames 60 --dump dump.csv --dump-frames 0,30,60 -q
+  export MPLBACKEND=Agg MPLCONFIGDIR=$work/mplconfig
+  if ! timeout 240 /usr/bin/python3 "$scripts/render_frames.py" dump.csv --out frames; then
+    fail "render_frames.py failed on the dump"
+  fi
+  pngs=$(compgen -G 'frames/*.png' | wc -l)
+  ((pngs == 3)) || fail "$pngs PNG file(s) in frames/, expected 3: $(ls frames 2>&1 | tr '\n' ' ')"
+  for f in 0 30 60; do
+    png=$(printf 'frames/frame_%05d.png' "$f")
+    [[ -s $png ]] || fail "no $png"
+    [[ $(head -c 4 "$png" | od -An -tx1 | tr -d ' \n') == 89504e47 ]] || fail "$png is not a PNG"
+  done
+  pass "3 PNGs rendered from a 3-frame dump"
+  ;;
+*)
+  echo "unknown case $case_name" >&2
+  exit 2
+  ;;
+esac
