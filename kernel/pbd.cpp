@@ -47,8 +47,10 @@ std::vector<int> color_constraints(const std::vector<Constraint>& cs, int vertic
   return color;
 }
 
-PbdKernel::PbdKernel(const Scene& scene, const State& initial, Solver solver) : scene_(scene), solver_(solver) {
-  const RestLengths rest = rest_lengths(initial);
+PbdKernel::PbdKernel(const Scene& scene, const State& initial, Solver solver)
+    : PbdKernel(scene, rest_lengths(initial), solver) {}
+
+PbdKernel::PbdKernel(const Scene& scene, const RestLengths& rest, Solver solver) : scene_(scene), solver_(solver) {
   order_ = grid_constraints(scene.n, rest);
   if (solver == Solver::ColoredGaussSeidel) {
     const std::vector<int> color = color_constraints(order_, scene.n * scene.n, &colors_);
@@ -62,15 +64,16 @@ PbdKernel::PbdKernel(const Scene& scene, const State& initial, Solver solver) : 
     }
     order_ = std::move(sorted);
   }
-  inv_mass_.assign(initial.size(), 1.0f);
+  const auto vertices = static_cast<std::size_t>(scene.n) * static_cast<std::size_t>(scene.n);
+  inv_mass_.assign(vertices, 1.0f);
   for (int i : pinned_indices(scene)) {
     inv_mass_[static_cast<std::size_t>(i)] = 0.0f;
   }
-  const auto count = static_cast<Eigen::Index>(initial.size());
+  const auto count = static_cast<Eigen::Index>(vertices);
   for (Array* a : {&px_, &py_, &pz_, &dx_, &dy_, &dz_}) {
     a->setZero(count);
   }
-  count_.assign(initial.size(), 0);
+  count_.assign(vertices, 0);
 }
 
 void PbdKernel::frame(State& s) {

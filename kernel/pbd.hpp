@@ -34,6 +34,8 @@ public:
   // Model::Reference runs the paper's update rule and relax formula (BIAS),
   // Model::Textbook the textbook loop.
   PbdKernel(const Scene& scene, const State& initial, Solver solver);
+  // With the rest lengths given (as the accelerator receives them in registers).
+  PbdKernel(const Scene& scene, const RestLengths& rest, Solver solver);
 
   void frame(State& s);
 

@@ -12,11 +12,11 @@ namespace {
 
 class ReferenceVariant final : public ClothKernel {
 public:
-  ReferenceVariant(const Scene& scene, const State& initial, int threads) : kernel_(threads) {
+  ReferenceVariant(const Scene& scene, const RestLengths& rest, int threads) : kernel_(threads) {
     params_.dt = scene.dt;
     params_.iterations = scene.iterations;
     params_.bias = scene.relaxation;
-    params_.rest = rest_lengths(initial);
+    params_.rest = rest;
     params_.collide = scene.sphere.has_value();
   }
   const std::string& name() const override { return name_; }
@@ -30,8 +30,8 @@ private:
 
 class PbdVariant final : public ClothKernel {
 public:
-  PbdVariant(std::string name, const Scene& scene, const State& initial, Solver solver)
-      : name_(std::move(name)), kernel_(scene, initial, solver) {}
+  PbdVariant(std::string name, const Scene& scene, const RestLengths& rest, Solver solver)
+      : name_(std::move(name)), kernel_(scene, rest, solver) {}
   const std::string& name() const override { return name_; }
   void frame(State& s) override { kernel_.frame(s); }
 
@@ -65,20 +65,25 @@ std::string default_kernel(const Scene& scene) {
 
 std::unique_ptr<ClothKernel> make_kernel(const std::string& name, const Scene& scene, const State& initial,
                                          int threads) {
+  return make_kernel(name, scene, rest_lengths(initial), threads);
+}
+
+std::unique_ptr<ClothKernel> make_kernel(const std::string& name, const Scene& scene, const RestLengths& rest,
+                                         int threads) {
   if (name == "reference") {
     if (is_paper_frame(scene)) {
-      return std::make_unique<ReferenceVariant>(scene, initial, threads);
+      return std::make_unique<ReferenceVariant>(scene, rest, threads);
     }
-    return std::make_unique<PbdVariant>(name, scene, initial, Solver::Jacobi);
+    return std::make_unique<PbdVariant>(name, scene, rest, Solver::Jacobi);
   }
   if (name == "jacobi") {
-    return std::make_unique<PbdVariant>(name, scene, initial, Solver::Jacobi);
+    return std::make_unique<PbdVariant>(name, scene, rest, Solver::Jacobi);
   }
   if (name == "gauss-seidel") {
-    return std::make_unique<PbdVariant>(name, scene, initial, Solver::GaussSeidel);
+    return std::make_unique<PbdVariant>(name, scene, rest, Solver::GaussSeidel);
   }
   if (name == "colored-gs") {
-    return std::make_unique<PbdVariant>(name, scene, initial, Solver::ColoredGaussSeidel);
+    return std::make_unique<PbdVariant>(name, scene, rest, Solver::ColoredGaussSeidel);
   }
   check_kernel_name(name);
   throw std::logic_error("make_kernel: kernel '" + name + "' is listed but not built");

@@ -4,6 +4,7 @@
 
 #include "kernel/scene.hpp"
 #include "kernel/state.hpp"
+#include "kernel/topology.hpp"
 
 #include <memory>
 #include <string>
@@ -33,6 +34,9 @@ const std::vector<KernelInfo>& kernel_list();
 // the kernels that use threads (their results do not depend on it). Throws
 // std::invalid_argument for an unknown name, listing the known ones.
 std::unique_ptr<ClothKernel> make_kernel(const std::string& name, const Scene& scene, const State& initial,
+                                         int threads = 1);
+// The same with the rest lengths given instead of derived from an initial state.
+std::unique_ptr<ClothKernel> make_kernel(const std::string& name, const Scene& scene, const RestLengths& rest,
                                          int threads = 1);
 
 // Throws std::invalid_argument for a name that is not in kernel_list(), listing them.

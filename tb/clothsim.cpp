@@ -6,6 +6,7 @@
 #include "kernel/variants.hpp"
 #include "tb/dump.hpp"
 #include "tb/native_run.hpp"
+#include "tb/soc_run.hpp"
 
 #include <CLI/CLI.hpp>
 #include <systemc>
@@ -16,6 +17,7 @@
 #include <filesystem>
 #include <iostream>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -39,6 +41,10 @@ struct RunArgs {
   std::string dump;
   std::string dump_frames;
   bool quiet = false;
+  // The SoC path.
+  bool poll = false, no_dmi = false, at = false;
+  double quantum_ns = 1000.0;
+  int max_mesh = 256;
 };
 
 int usage_error(const CLI::App& app, const std::string& message) {
@@ -69,14 +75,37 @@ void print_summary(const clothsoc::kernel::Scene& scene, const clothsoc::tb::Nat
   }
 }
 
-int run(const CLI::App& app, const RunArgs& a) {
-  if (!a.native) {
-    return usage_error(app, "only --native is available in this build: the SoC model path of 'run' is not built "
-                            "yet (see the project's issues); add --native to run the kernel on this CPU");
+void print_soc_summary(const clothsoc::kernel::Scene& scene, const clothsoc::tb::SocRunResult& r,
+                       const clothsoc::tb::SocConfig& soc) {
+  std::printf("scene %s through the SoC, %dx%d, %d iteration(s) per frame, kernel %s, %s, %s, %s\n", scene.name.c_str(),
+              scene.n, scene.n, scene.iterations, soc.accelerator.kernel.c_str(),
+              soc.host.style == clothsoc::model::TimingStyle::LooselyTimed ? "loosely timed" : "approximately timed",
+              soc.host.use_interrupt ? "interrupt" : "polling", soc.host.use_dmi ? "DMI" : "bursts");
+  if (r.frames.empty()) {
+    return;
   }
-  clothsoc::tb::NativeRunOptions opt;
+  const auto& f = r.frames.back();
+  const double period_ns = soc.accelerator.clock.to_seconds() * 1e9;
+  std::printf("kernel latency (ap_start to ap_done): %llu cycles = %.6f ms at %.0f MHz (host saw %.6f ms); "
+              "frame latency with transfers %.6f ms\n",
+              static_cast<unsigned long long>(f.kernel_cycles), static_cast<double>(f.kernel_cycles) * period_ns * 1e-6,
+              1e3 / period_ns, f.kernel_seen.to_seconds() * 1e3, f.frame_time.to_seconds() * 1e3);
+  std::printf("phases of the last frame:");
+  for (const auto& p : r.phases) {
+    std::printf(" %s %llu", p.name.c_str(), static_cast<unsigned long long>(p.cycles));
+  }
+  std::printf("\n%zu frame(s) simulated in %.3f s wall; DDR read %llu bytes, written %llu bytes\n", r.frames.size(),
+              r.wall_seconds, static_cast<unsigned long long>(r.ddr_bytes_read),
+              static_cast<unsigned long long>(r.ddr_bytes_written));
+  std::printf("last frame: penetration %.6g, energy %.6g, non-finite vertices %zu\n", r.last.penetration,
+              r.last.energy.total, r.last.non_finite);
+}
+
+int run(const CLI::App& app, const RunArgs& a) {
+  clothsoc::kernel::Scene scene;
+  std::set<int> dump_frames;
   try {
-    opt.scene = clothsoc::kernel::load_scene(a.scene, scenes_dir());
+    scene = clothsoc::kernel::load_scene(a.scene, scenes_dir());
     std::string origin = a.scene;
     const auto over = [&](const std::optional<int>& v, int& field, const char* flag) {
       if (v) {
@@ -84,49 +113,77 @@ int run(const CLI::App& app, const RunArgs& a) {
         origin += std::string(" + ") + flag;
       }
     };
-    over(a.mesh, opt.scene.n, "--mesh");
-    over(a.iterations, opt.scene.iterations, "--iterations");
-    over(a.substeps, opt.scene.substeps, "--substeps");
-    over(a.frames, opt.scene.frames, "--frames");
-    clothsoc::kernel::validate_scene(opt.scene, origin);
+    over(a.mesh, scene.n, "--mesh");
+    over(a.iterations, scene.iterations, "--iterations");
+    over(a.substeps, scene.substeps, "--substeps");
+    over(a.frames, scene.frames, "--frames");
+    clothsoc::kernel::validate_scene(scene, origin);
     if (!a.kernel.empty()) {
       clothsoc::kernel::check_kernel_name(a.kernel);
     }
-    opt.kernel = a.kernel;
-    opt.frames = opt.scene.frames;
-    opt.threads = a.threads;
     if (!a.dump_frames.empty()) {
-      opt.dump_frames = clothsoc::tb::parse_frame_list(a.dump_frames);
+      dump_frames = clothsoc::tb::parse_frame_list(a.dump_frames);
     }
   } catch (const std::exception& e) {
     return usage_error(app, e.what());
   }
+  const int frames = scene.frames;
+  std::optional<std::string> dump_path;
   if (!a.dump.empty()) {
-    opt.dump_path = a.dump;
-    if (opt.dump_frames.empty()) {
-      opt.dump_frames.insert(opt.frames); // the final frame unless told otherwise
+    dump_path = a.dump;
+    if (dump_frames.empty()) {
+      dump_frames.insert(frames); // the final frame unless told otherwise
     }
-  } else if (!opt.dump_frames.empty()) {
+  } else if (!dump_frames.empty()) {
     return usage_error(app, "--dump-frames needs --dump PATH");
   }
-  for (int f : opt.dump_frames) {
-    if (f > opt.frames) {
-      return usage_error(app, "--dump-frames lists frame " + std::to_string(f) + " but the run has only " +
-                                  std::to_string(opt.frames) + " frames");
-    }
+  try {
+    clothsoc::tb::check_dump_frames(dump_frames, frames);
+  } catch (const std::invalid_argument& e) {
+    return usage_error(app, e.what());
   }
-  opt.quiet = a.quiet;
-  if (opt.dump_path) {
+  if (dump_path) {
     clothsoc::tb::install_dump_signal_cleanup(); // Ctrl-C leaves no temporary dump file
   }
   try {
-    const clothsoc::tb::NativeRunResult r = clothsoc::tb::run_native(opt);
-    if (!a.quiet) {
-      print_summary(opt.scene, r);
-      if (opt.dump_path) {
-        std::printf("dump: %zu frame(s) written to %s\n", opt.dump_frames.size(), opt.dump_path->c_str());
+    if (a.native) {
+      clothsoc::tb::NativeRunOptions opt;
+      opt.scene = scene;
+      opt.kernel = a.kernel;
+      opt.frames = frames;
+      opt.threads = a.threads;
+      opt.dump_path = dump_path;
+      opt.dump_frames = dump_frames;
+      opt.quiet = a.quiet;
+      const clothsoc::tb::NativeRunResult r = clothsoc::tb::run_native(opt);
+      if (!a.quiet) {
+        print_summary(scene, r);
+      }
+    } else {
+      clothsoc::tb::SocRunOptions opt;
+      opt.scene = scene;
+      opt.frames = frames;
+      opt.dump_path = dump_path;
+      opt.dump_frames = dump_frames;
+      opt.soc.accelerator.kernel = a.kernel.empty() ? "reference" : a.kernel;
+      opt.soc.accelerator.max_resolution = static_cast<std::uint32_t>(a.max_mesh);
+      const auto style =
+          a.at ? clothsoc::model::TimingStyle::ApproximatelyTimed : clothsoc::model::TimingStyle::LooselyTimed;
+      opt.soc.accelerator.style = style;
+      opt.soc.host.style = style;
+      opt.soc.host.use_interrupt = !a.poll;
+      opt.soc.host.use_dmi = !a.no_dmi;
+      opt.soc.host.quantum = sc_core::sc_time(a.quantum_ns, sc_core::SC_NS);
+      const clothsoc::tb::SocRunResult r = clothsoc::tb::run_soc(opt);
+      if (!a.quiet) {
+        print_soc_summary(scene, r, opt.soc);
       }
     }
+    if (dump_path && !a.quiet) {
+      std::printf("dump: %zu frame(s) written to %s\n", dump_frames.size(), dump_path->c_str());
+    }
+  } catch (const std::invalid_argument& e) {
+    return usage_error(app, e.what());
   } catch (const std::exception& e) {
     std::cerr << "clothsim: error: " << e.what() << "\n";
     return 1;
@@ -147,7 +204,7 @@ int sc_main(int argc, char* argv[]) {
 
   RunArgs a;
   CLI::App* run_cmd = app.add_subcommand("run", "run a scene frame by frame");
-  run_cmd->add_flag("--native", a.native, "run the kernel natively on this CPU (no SoC model)");
+  run_cmd->add_flag("--native", a.native, "run the kernel natively on this CPU (default: through the SoC model)");
   run_cmd->add_option("--scene", a.scene, "scene name (scenes/NAME.json) or path to a scene file")
       ->capture_default_str();
   run_cmd->add_option("--mesh", a.mesh, "vertices per side N (overrides the scene's n)");
@@ -161,6 +218,15 @@ int sc_main(int argc, char* argv[]) {
   run_cmd->add_option("--dump", a.dump, "write the listed frames as CSV (frame,index,x,y,z,vx,vy,vz) to PATH");
   run_cmd->add_option("--dump-frames", a.dump_frames, "comma-separated frames to dump; 0 is the initial state");
   run_cmd->add_flag("--quiet,-q", a.quiet, "print nothing but errors");
+  run_cmd->add_flag("--poll", a.poll, "SoC: the host polls ap_done instead of waiting for the interrupt");
+  run_cmd->add_flag("--no-dmi", a.no_dmi, "SoC: the host moves bulk data in bursts, not through DMI");
+  run_cmd->add_flag("--at", a.at, "SoC: approximately timed bus transactions instead of loosely timed");
+  run_cmd->add_option("--quantum", a.quantum_ns, "SoC: the host's temporal-decoupling quantum in ns")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  run_cmd->add_option("--max-mesh", a.max_mesh, "SoC: the largest N the accelerator's buffers are built for")
+      ->check(CLI::Range(2, 46340))
+      ->capture_default_str();
   app.require_subcommand(0, 1);
 
   try {

@@ -100,6 +100,15 @@ std::set<int> parse_frame_list(const std::string& list) {
   return frames;
 }
 
+void check_dump_frames(const std::set<int>& dump_frames, int frames) {
+  for (int f : dump_frames) {
+    if (f > frames) {
+      throw std::invalid_argument("--dump-frames lists frame " + std::to_string(f) + " but the run has only " +
+                                  std::to_string(frames) + " frames");
+    }
+  }
+}
+
 DumpWriter::DumpWriter(std::string path) : path_(std::move(path)) {
   tmp_ = path_ + ".tmp." + std::to_string(::getpid());
   register_tmp(tmp_.c_str());

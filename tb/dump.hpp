@@ -16,6 +16,9 @@ namespace clothsoc::tb {
 // naming the bad entry.
 std::set<int> parse_frame_list(const std::string& list);
 
+// Throws std::invalid_argument when a listed frame lies beyond a run of `frames`.
+void check_dump_frames(const std::set<int>& dump_frames, int frames);
+
 // Makes SIGINT, SIGTERM and SIGHUP remove the temporary files of the open
 // DumpWriters (with unlink() only, which is async-signal-safe), then end the
 // process by the same signal (so a shell sees status 128 + signal, 130 for

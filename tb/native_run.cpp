@@ -12,12 +12,7 @@
 namespace clothsoc::tb {
 
 NativeRunResult run_native(const NativeRunOptions& opt) {
-  for (int f : opt.dump_frames) {
-    if (f > opt.frames) {
-      throw std::invalid_argument("--dump-frames lists frame " + std::to_string(f) + " but the run has only " +
-                                  std::to_string(opt.frames) + " frames");
-    }
-  }
+  check_dump_frames(opt.dump_frames, opt.frames);
   // Opened before simulating, so an unwritable path costs nothing.
   std::unique_ptr<DumpWriter> dump;
   if (opt.dump_path) {

@@ -19,6 +19,9 @@ function(clothsoc_test name)
 endfunction()
 
 clothsoc_test(systemc_smoke_test SOURCES systemc_smoke_test.cpp LIBS clothsoc_model)
+clothsoc_test(model_regs_test SOURCES model_regs_test.cpp LIBS clothsoc_model)
+clothsoc_test(model_memory_test SOURCES model_memory_test.cpp LIBS clothsoc_model)
+clothsoc_test(model_bus_test SOURCES model_bus_test.cpp LIBS clothsoc_model)
 clothsoc_test(kernel_state_test NO_SYSTEMC SOURCES kernel_state_test.cpp LIBS clothsoc_kernel)
 clothsoc_test(kernel_metrics_test NO_SYSTEMC SOURCES kernel_metrics_test.cpp LIBS clothsoc_kernel)
 clothsoc_test(kernel_reference_test NO_SYSTEMC SOURCES kernel_reference_test.cpp LIBS clothsoc_kernel)
@@ -41,10 +44,14 @@ set_tests_properties(render_frames.smoke PROPERTIES TIMEOUT 120)
 
 # The clothsim command line (tests/clothsim_cli_test.sh), one test per case, each in
 # its own work folder.
-foreach(case dump_format threads_identical default_dump_frame bad_options unwritable_dump no_partial_dump
+foreach(case dump_format soc_matches_native threads_identical default_dump_frame bad_options unwritable_dump no_partial_dump
              list_scenes textbook_scenes render)
   add_test(NAME clothsim_cli.${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/clothsim_cli_test.sh ${case} $<TARGET_FILE:clothsim>
                    ${CMAKE_CURRENT_BINARY_DIR}/cli_${case} ${PROJECT_SOURCE_DIR}/scripts)
   set_tests_properties(clothsim_cli.${case} PROPERTIES TIMEOUT 300)
 endforeach()
+
+# The SoC end to end (host, interconnect, DDR, accelerator).
+clothsoc_test(soc_test SOURCES soc_test.cpp LIBS clothsoc_tb)
+target_compile_definitions(soc_test PRIVATE CLOTHSOC_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")

@@ -103,6 +103,31 @@ dump_format)
   no_files_like out.csv.
   pass "header, 5 x 1024 rows in order, frame 0 grid, frame 1 vz, <= 9 significant digits"
   ;;
+soc_matches_native)
+  # The SoC path (the host drives the accelerator over the bus) reads back the
+  # native kernel's positions, bit for bit, in every timing style.
+  expect_ok run --native --scene paper --frames 60 --dump native.csv --dump-frames 1,10,50,60
+  expect_ok run --scene paper --frames 60 --dump soc.csv --dump-frames 1,10,50,60
+  check_dump soc.csv 32 1 10 50 60
+  cmp -- native.csv soc.csv || fail "the SoC run's dump differs from the native run's"
+  expect_ok run --scene paper --frames 12 --at --poll --no-dmi --dump soc_at.csv --dump-frames 12
+  expect_ok run --native --scene paper --frames 12 --dump native12.csv --dump-frames 12
+  cmp -- native12.csv soc_at.csv || fail "the approximately timed, polling, burst SoC run differs from native"
+  cs run --scene drape --frames 2
+  ((rc == 2)) || fail "a textbook scene through the SoC exited with $rc, expected 2"
+  grep -q -- "--native" <<<"$out" || fail "the refusal of a textbook scene does not point to --native: $out"
+  # A mesh larger than the accelerator's buffers: the kernel answers with an
+  # error bit, the host stops with a clear message, exit 1, no dump left.
+  cs run --scene paper --mesh 32 --max-mesh 16 --frames 3 --dump big.csv
+  ((rc == 1)) || fail "a mesh beyond the buffers exited with $rc, expected 1"
+  grep -q "mesh too large for the on-chip buffers" <<<"$out" || fail "no clear message for a mesh beyond the buffers: $out"
+  no_files_like big.csv
+  # A design whose buffers do not fit the device is refused with the shortfall.
+  cs run --scene paper --max-mesh 1024 --frames 1
+  ((rc == 1)) || fail "a design that does not fit exited with $rc, expected 1"
+  grep -q "does not fit the VU9P: .*short by" <<<"$out" || fail "no shortfall message: $out"
+  pass "SoC dumps identical to native (LT+DMI+interrupt and AT+bursts+polling); textbook scene, oversize mesh and oversize design refused"
+  ;;
 threads_identical)
   for t in 1 2; do
     expect_ok run --native --scene paper --frames 80 --threads $t --dump t$t.csv --dump-frames 0,1,10,50,80

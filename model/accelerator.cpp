@@ -1,0 +1,148 @@
+#include "model/accelerator.hpp"
+
+#include "kernel/scene.hpp"
+#include "kernel/state.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <stdexcept>
+
+namespace clothsoc::model {
+
+namespace {
+constexpr const char* kMsgType = "/clothsoc/model/accelerator";
+constexpr std::uint64_t kVertexBytes = sizeof(clothsoc::kernel::PackedVertex); // 24
+} // namespace
+
+Accelerator::Accelerator(sc_core::sc_module_name name, const AcceleratorConfig& cfg, std::unique_ptr<Schedule> schedule)
+    : sc_core::sc_module(name), regs("regs", cfg.clock * static_cast<double>(cfg.lite_latency_cycles)),
+      m_axi("m_axi", cfg.port, cfg.clock, cfg.style), interrupt("interrupt"), phase_code("phase_code", 0),
+      iteration("iteration", -1), cfg_(cfg), clock_(cfg.clock), schedule_(std::move(schedule)) {
+  regs.interrupt(interrupt);
+  clothsoc::kernel::check_kernel_name(cfg_.kernel);
+  if (cfg_.max_resolution < 2) {
+    SC_REPORT_ERROR(kMsgType, "max_resolution must be at least 2");
+  }
+  allocation_ = allocate(schedule_->buffers(cfg_.max_resolution), cfg_.device,
+                         std::string(basename()) + " (" + schedule_->name() + ", N up to " +
+                             std::to_string(cfg_.max_resolution) + ")");
+  try {
+    require_fit(allocation_);
+  } catch (const std::runtime_error& e) {
+    SC_REPORT_ERROR(kMsgType, e.what());
+  }
+  SC_THREAD(run);
+}
+
+void Accelerator::enter(Phase p, int it) {
+  phase_code.write(static_cast<int>(p));
+  iteration.write(it);
+}
+
+std::uint32_t Accelerator::check(const KernelArgs& a) const {
+  std::uint32_t err = 0;
+  const auto finite_positive = [](float v) { return std::isfinite(v) && v > 0.0f; };
+  if (a.resolution < 2 || std::uint64_t{a.range} != std::uint64_t{a.resolution} * a.resolution ||
+      !finite_positive(a.time_step) || !finite_positive(a.bias) || !finite_positive(a.constraint_two) ||
+      !finite_positive(a.constraint_dia)) {
+    err |= kErrBadArgument;
+  }
+  if (a.resolution > cfg_.max_resolution) {
+    err |= kErrTooLarge;
+  }
+  const std::uint64_t bytes = std::uint64_t{a.resolution} * a.resolution * kVertexBytes;
+  const auto bad_pointer = [&](std::uint64_t p) { return p % 4 != 0 || p + bytes < p; };
+  if (bad_pointer(a.vertices_in) || bad_pointer(a.vertices_out)) {
+    err |= kErrBadPointer;
+  }
+  return err;
+}
+
+clothsoc::kernel::ClothKernel& Accelerator::kernel_for(const KernelArgs& a) {
+  const bool same = kernel_ && a.resolution == kernel_args_.resolution && a.iterations == kernel_args_.iterations &&
+                    a.time_step == kernel_args_.time_step && a.bias == kernel_args_.bias &&
+                    a.constraint_two == kernel_args_.constraint_two && a.constraint_dia == kernel_args_.constraint_dia;
+  if (!same) {
+    // The accelerator implements the paper's frame: the reference model with the
+    // parameters the host wrote, the unit sphere, the Quake rsqrt.
+    clothsoc::kernel::Scene scene;
+    scene.name = "accelerator";
+    scene.n = static_cast<int>(a.resolution);
+    scene.dt = a.time_step;
+    scene.iterations = static_cast<int>(a.iterations);
+    scene.relaxation = a.bias;
+    scene.sphere = clothsoc::kernel::SphereCollider{};
+    const clothsoc::kernel::RestLengths rest{a.constraint_two, 2.0f * a.constraint_two, a.constraint_dia};
+    kernel_ = clothsoc::kernel::make_kernel(cfg_.kernel, scene, rest);
+    kernel_args_ = a;
+  }
+  return *kernel_;
+}
+
+void Accelerator::run() {
+  for (;;) {
+    enter(Phase::Idle);
+    if (!regs.start_pending()) {
+      wait(regs.start_event());
+    }
+    const KernelArgs args = regs.take_start();
+    const sc_core::sc_time t0 = sc_core::sc_time_stamp();
+    ++runs_;
+    last_phases_.clear();
+    std::uint32_t err = check(args);
+    if (err == 0) {
+      const std::uint64_t n = args.resolution;
+      const std::uint64_t bytes = n * n * kVertexBytes;
+      image_.resize(bytes);
+      std::map<std::string, std::uint64_t> fine;
+      std::vector<std::string> fine_order;
+      const auto dma = [&](bool write, std::uint64_t address) {
+        sc_core::sc_time local = sc_core::SC_ZERO_TIME;
+        const sc_core::sc_time start = sc_core::sc_time_stamp();
+        const AxiTransferResult r = write ? m_axi.write(address, image_.data(), bytes, local)
+                                          : m_axi.read(address, image_.data(), bytes, local);
+        wait(local); // LT: the annotated completion; AT: already there (local is zero)
+        last_phases_.push_back({write ? "store" : "load", clock_.to_cycles(sc_core::sc_time_stamp() - start)});
+        if (!r.ok()) {
+          err |= r.status == tlm::TLM_ADDRESS_ERROR_RESPONSE ? kErrBadPointer : kErrDma;
+        }
+        return r.ok();
+      };
+      enter(Phase::Load);
+      if (dma(false, args.vertices_in)) {
+        // The functional result: the frame the variant computes, on the loaded image.
+        auto* v = reinterpret_cast<const clothsoc::kernel::PackedVertex*>(image_.data());
+        clothsoc::kernel::State s = clothsoc::kernel::unpack(static_cast<int>(n), v, n * n);
+        kernel_for(args).frame(s);
+        const auto out = clothsoc::kernel::pack(s);
+        std::memcpy(image_.data(), out.data(), bytes);
+        // Its cycles: the schedule's steps, in order.
+        std::uint64_t update = 0, validate = 0;
+        for (const PhaseStep& step : schedule_->compute_steps(args.resolution, args.iterations)) {
+          enter(step.phase, step.iteration);
+          wait(clock_.to_time(step.cycles));
+          (step.phase == Phase::Update ? update : validate) += step.cycles;
+          if (step.name != "update") {
+            if (fine.find(step.name) == fine.end()) {
+              fine_order.push_back(step.name);
+            }
+            fine[step.name] += step.cycles;
+          }
+        }
+        last_phases_.push_back({"update", update});
+        last_phases_.push_back({"validate", validate});
+        enter(Phase::Store);
+        dma(true, args.vertices_out);
+        for (const std::string& name : fine_order) {
+          last_phases_.push_back({name, fine[name]});
+        }
+      }
+    }
+    enter(Phase::Done);
+    last_cycles_ = clock_.to_cycles(sc_core::sc_time_stamp() - t0);
+    regs.finish(err, last_cycles_);
+  }
+}
+
+} // namespace clothsoc::model

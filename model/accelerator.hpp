@@ -1,0 +1,91 @@
+// The PBD cloth accelerator: AXI4-Lite control registers, an AXI4 master port
+// to memory, and a control state machine (idle, load, update, validate x
+// iterations, collision, store, done) that raises ap_done and the interrupt.
+//
+// It runs a kernel variant: the functional result comes from kernel/ (through
+// kernel::ClothKernel, by name), the cycles from the variant's Schedule; the
+// load and store phases are DMA over the AXI port and take the time the bus and
+// DDR models give. The model knows buses, memories and time; the physics stays
+// behind kernel/'s interface.
+//
+// Bad input is answered, never trusted: on ap_start the latched arguments are
+// checked (kErrBadArgument, kErrTooLarge, kErrBadPointer), a DMA error ends the
+// run (kErrDma, or kErrBadPointer for an address nobody decodes); the kernel
+// then finishes at once with the error bits in ERROR, ap_done and the
+// interrupt, so the host never waits forever.
+#pragma once
+
+#include "model/axi_master.hpp"
+#include "model/buffer_allocator.hpp"
+#include "model/clock.hpp"
+#include "model/control_regs.hpp"
+#include "model/schedule.hpp"
+
+#include "kernel/variants.hpp"
+
+#include <systemc>
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace clothsoc::model {
+
+struct AcceleratorConfig {
+  std::string kernel = "reference"; // the functional kernel (kernel::kernel_list())
+  AxiPortConfig port{256, 16, 16};  // the paper's kernel had a 256-bit memory port
+  sc_core::sc_time clock = sc_core::sc_time(Clock::kDefaultPeriodNs, sc_core::SC_NS);
+  std::uint64_t lite_latency_cycles = 2; // one AXI4-Lite register access
+  TimingStyle style = TimingStyle::LooselyTimed;
+  std::uint32_t max_resolution = 256; // the largest N the on-chip buffers were built for
+  Device device = vu9p();             // the buffers must fit its BRAM and URAM
+};
+
+struct PhaseRecord {
+  std::string name;
+  std::uint64_t cycles;
+};
+
+class Accelerator : public sc_core::sc_module {
+public:
+  ControlRegs regs;                   // bind its socket to the interconnect (AXI4-Lite)
+  AxiMaster m_axi;                    // bind its socket to the interconnect (AXI4)
+  sc_core::sc_out<bool> interrupt;    // the IRQ line
+  sc_core::sc_signal<int> phase_code; // the state machine's phase (Phase), for tracing
+  sc_core::sc_signal<int> iteration;  // the validation iteration, -1 outside validate
+
+  Accelerator(sc_core::sc_module_name name, const AcceleratorConfig& cfg, std::unique_ptr<Schedule> schedule);
+
+  const AcceleratorConfig& config() const { return cfg_; }
+  const Schedule& schedule() const { return *schedule_; }
+  // Where the schedule's buffers (for max_resolution) went on the device. A
+  // design that does not fit is refused at construction (SC_REPORT_ERROR with
+  // the shortfall).
+  const Allocation& allocation() const { return allocation_; }
+  // Per phase of the last run, in order; repeated steps (per iteration) summed:
+  // load, update, validate (copy, relax and collision of every iteration), store,
+  // then the finer rows validate.copy, validate.relax, validate.collision.
+  const std::vector<PhaseRecord>& last_phases() const { return last_phases_; }
+  std::uint64_t last_cycles() const { return last_cycles_; }
+  std::uint64_t runs() const { return runs_; }
+
+private:
+  void run();
+  std::uint32_t check(const KernelArgs& a) const;
+  clothsoc::kernel::ClothKernel& kernel_for(const KernelArgs& a);
+  void enter(Phase p, int it = -1);
+
+  AcceleratorConfig cfg_;
+  Clock clock_;
+  std::unique_ptr<Schedule> schedule_;
+  Allocation allocation_;
+  std::unique_ptr<clothsoc::kernel::ClothKernel> kernel_;
+  KernelArgs kernel_args_{};
+  std::vector<std::uint8_t> image_; // the on-chip copy of the vertex buffer
+  std::vector<PhaseRecord> last_phases_;
+  std::uint64_t last_cycles_ = 0;
+  std::uint64_t runs_ = 0;
+};
+
+} // namespace clothsoc::model

@@ -1,0 +1,28 @@
+#include "tb/soc.hpp"
+
+namespace clothsoc::tb {
+
+namespace {
+host::HostConfig with_map(host::HostConfig h) {
+  h.ddr_base = kDdrBase;
+  h.regs_base = kRegsBase;
+  return h;
+}
+} // namespace
+
+Soc::Soc(sc_core::sc_module_name name, const SocConfig& cfg, std::unique_ptr<model::Schedule> schedule,
+         host::HostJob job)
+    : sc_core::sc_module(name), ddr("ddr", cfg.ddr), bus("bus"),
+      accelerator("accelerator", cfg.accelerator, std::move(schedule)),
+      host("host", with_map(cfg.host), std::move(job)) {
+  host.bus.socket.bind(bus.target);
+  accelerator.m_axi.socket.bind(bus.target);
+  bus.initiator.bind(ddr.socket);              // target 0
+  bus.initiator.bind(accelerator.regs.socket); // target 1
+  bus.map(0, {"ddr", kDdrBase, cfg.ddr.capacity_bytes});
+  bus.map(1, {"accelerator.regs", kRegsBase, kRegsWindow});
+  accelerator.interrupt(irq);
+  host.irq(irq);
+}
+
+} // namespace clothsoc::tb

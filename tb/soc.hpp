@@ -1,0 +1,39 @@
+// The SoC as the testbench wires it: the host CPU and the accelerator's AXI
+// master port on one interconnect, DDR and the accelerator's AXI4-Lite control
+// registers behind it, and the interrupt line from the accelerator to the host.
+//
+//   address map: DDR at 0x0000_0000 (its capacity), control registers at
+//   0xA000_0000 (4 KB window)
+#pragma once
+
+#include "host/host_cpu.hpp"
+#include "model/accelerator.hpp"
+#include "model/ddr.hpp"
+#include "model/interconnect.hpp"
+
+#include <systemc>
+
+namespace clothsoc::tb {
+
+inline constexpr std::uint64_t kDdrBase = 0x0000'0000;
+inline constexpr std::uint64_t kRegsBase = 0xA000'0000;
+inline constexpr std::uint64_t kRegsWindow = 0x1000;
+
+struct SocConfig {
+  model::DdrConfig ddr;
+  model::AcceleratorConfig accelerator;
+  host::HostConfig host;
+};
+
+class Soc : public sc_core::sc_module {
+public:
+  model::Ddr ddr;
+  model::Interconnect bus;
+  model::Accelerator accelerator;
+  host::HostCpu host;
+  sc_core::sc_signal<bool> irq{"irq", false};
+
+  Soc(sc_core::sc_module_name name, const SocConfig& cfg, std::unique_ptr<model::Schedule> schedule, host::HostJob job);
+};
+
+} // namespace clothsoc::tb

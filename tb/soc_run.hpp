@@ -1,0 +1,38 @@
+// Runs a scene through the SoC model: the host drives the accelerator frame by
+// frame; the dump and the metrics are those of a native run.
+#pragma once
+
+#include "kernel/metrics.hpp"
+#include "kernel/scene.hpp"
+#include "model/axi_master.hpp"
+#include "tb/soc.hpp"
+
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace clothsoc::tb {
+
+struct SocRunOptions {
+  kernel::Scene scene; // validated; the accelerator implements the reference model
+  int frames = 0;
+  std::optional<std::string> dump_path;
+  std::set<int> dump_frames; // frame 0 is the initial state
+  SocConfig soc;             // bus, memory, accelerator, host settings
+};
+
+struct SocRunResult {
+  std::vector<host::FrameRecord> frames;
+  std::vector<model::PhaseRecord> phases; // of the last frame
+  double wall_seconds = 0.0;
+  std::uint64_t ddr_bytes_read = 0, ddr_bytes_written = 0;
+  kernel::FrameMetrics last; // of the last read-back frame
+};
+
+// Elaborates the SoC and simulates it (SystemC elaborates once per process:
+// call this once). Throws std::invalid_argument for a scene the accelerator
+// cannot run and std::runtime_error when the run fails (the host's message).
+SocRunResult run_soc(const SocRunOptions& opt);
+
+} // namespace clothsoc::tb
