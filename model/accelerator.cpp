@@ -3,6 +3,7 @@
 #include "kernel/scene.hpp"
 #include "kernel/state.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <map>
@@ -28,7 +29,9 @@ Accelerator::Accelerator(sc_core::sc_module_name name, const AcceleratorConfig& 
                          std::string(basename()) + " (" + schedule_->name() + ", N up to " +
                              std::to_string(cfg_.max_resolution) + ")");
   try {
-    require_fit(allocation_);
+    if (cfg_.refuse_unfit) {
+      require_fit(allocation_);
+    }
   } catch (const std::runtime_error& e) {
     SC_REPORT_ERROR(kMsgType, e.what());
   }
@@ -103,7 +106,14 @@ void Accelerator::run() {
         const AxiTransferResult r = write ? m_axi.write(address, image_.data(), bytes, local)
                                           : m_axi.read(address, image_.data(), bytes, local);
         wait(local); // LT: the annotated completion; AT: already there (local is zero)
-        last_phases_.push_back({write ? "store" : "load", clock_.to_cycles(sc_core::sc_time_stamp() - start)});
+        // The copy loop that consumes (produces) the burst stream may be the slower side.
+        const std::uint64_t loop =
+            write ? schedule_->copy_out_cycles(args.resolution) : schedule_->copy_in_cycles(args.resolution);
+        const std::uint64_t bus = clock_.to_cycles(sc_core::sc_time_stamp() - start);
+        if (loop > bus) {
+          wait(clock_.to_time(loop - bus));
+        }
+        last_phases_.push_back({write ? "copy_out" : "copy_in", std::max(loop, bus)});
         if (!r.ok()) {
           err |= r.status == tlm::TLM_ADDRESS_ERROR_RESPONSE ? kErrBadPointer : kErrDma;
         }

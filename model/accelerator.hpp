@@ -40,6 +40,10 @@ struct AcceleratorConfig {
   TimingStyle style = TimingStyle::LooselyTimed;
   std::uint32_t max_resolution = 256; // the largest N the on-chip buffers were built for
   Device device = vu9p();             // the buffers must fit its BRAM and URAM
+  // Refuse (SC_REPORT_ERROR) a design whose buffers do not fit the device. Off:
+  // simulate it anyway, as a what-if (the published 512x512 and 1024x1024 points
+  // are synthesis estimates of such designs); allocation() says by how much.
+  bool refuse_unfit = true;
 };
 
 struct PhaseRecord {
@@ -64,8 +68,9 @@ public:
   // the shortfall).
   const Allocation& allocation() const { return allocation_; }
   // Per phase of the last run, in order; repeated steps (per iteration) summed:
-  // load, update, validate (copy, relax and collision of every iteration), store,
-  // then the finer rows validate.copy, validate.relax, validate.collision.
+  // copy_in, update, validate (all of validate_positions), copy_out, as in the
+  // paper's Table 2, then the finer rows the variant's steps name
+  // (validate.memcpy, validate.relax, validate.collision, validate.overhead).
   const std::vector<PhaseRecord>& last_phases() const { return last_phases_; }
   std::uint64_t last_cycles() const { return last_cycles_; }
   std::uint64_t runs() const { return runs_; }

@@ -7,6 +7,7 @@ add_library(clothsoc_tb STATIC
   native_run.cpp
   soc.cpp
   soc_run.cpp
+  sweep.cpp
 )
 target_include_directories(clothsoc_tb PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(clothsoc_tb PUBLIC clothsoc_model clothsoc_host clothsoc_kernel)

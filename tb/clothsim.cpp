@@ -4,16 +4,20 @@
 // failures while running exit with status 1.
 #include "kernel/scene.hpp"
 #include "kernel/variants.hpp"
+#include "model/variants.hpp"
 #include "tb/dump.hpp"
 #include "tb/native_run.hpp"
 #include "tb/soc_run.hpp"
+#include "tb/sweep.hpp"
 
 #include <CLI/CLI.hpp>
 #include <systemc>
 
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <optional>
@@ -45,7 +49,135 @@ struct RunArgs {
   bool poll = false, no_dmi = false, at = false;
   double quantum_ns = 1000.0;
   int max_mesh = 256;
+  std::string variant = "paper";
+  std::vector<std::string> ops;
 };
+
+int usage_error(const CLI::App& app, const std::string& message);
+
+struct SweepArgs {
+  std::string variants; // comma-separated; empty: all
+  std::string meshes = "32:1024";
+  int iterations = 1;
+  std::string report;
+  std::vector<std::string> ops;
+  bool quiet = false;
+};
+
+// The paper's published Vitis HLS latencies (ms at 100 MHz) for one iteration,
+// and 42.004 ms for 32x32 at 96 iterations (labelled "36x36" in the paper).
+double published_ms(std::uint32_t mesh, std::uint32_t iterations) {
+  if (iterations == 96 && mesh == 32) {
+    return 42.004;
+  }
+  if (iterations != 1) {
+    return 0.0;
+  }
+  switch (mesh) {
+  case 32:
+    return 0.499;
+  case 64:
+    return 1.998;
+  case 128:
+    return 8.006;
+  case 256:
+    return 32.065;
+  case 512:
+    return 128.0;
+  case 1024:
+    return 514.0;
+  default:
+    return 0.0;
+  }
+}
+
+std::vector<std::string> split_list(const std::string& text) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const std::size_t end = std::min(text.find(',', start), text.size());
+    out.push_back(text.substr(start, end - start));
+    start = end + 1;
+  }
+  return out;
+}
+
+int sweep(const CLI::App& app, const SweepArgs& a) {
+  clothsoc::tb::SweepOptions opt;
+  try {
+    if (a.variants.empty()) {
+      for (const auto& v : clothsoc::model::variant_list()) {
+        opt.variants.push_back(v.name);
+      }
+    } else {
+      opt.variants = split_list(a.variants);
+      for (const std::string& v : opt.variants) {
+        (void)clothsoc::model::make_variant(v); // throws, naming the known variants
+      }
+    }
+    opt.meshes = clothsoc::tb::parse_mesh_list(a.meshes);
+    if (a.iterations < 0) {
+      throw std::invalid_argument("--iterations must be >= 0, got " + std::to_string(a.iterations));
+    }
+    opt.iterations = static_cast<std::uint32_t>(a.iterations);
+    auto ops = clothsoc::model::OperatorTable::vitis_ultrascale_plus();
+    for (const std::string& o : a.ops) {
+      ops.apply_override(o);
+    }
+    opt.op_overrides = a.ops;
+  } catch (const std::invalid_argument& e) {
+    return usage_error(app, e.what());
+  }
+  if (!a.report.empty()) {
+    // Refuse an unwritable report before simulating.
+    for (const std::string& path : {a.report, clothsoc::tb::phases_path(a.report)}) {
+      const std::string probe = path + ".tmp.probe";
+      std::FILE* f = std::fopen(probe.c_str(), "w");
+      if (f == nullptr) {
+        std::cerr << "clothsim: error: cannot write the report '" << path << "': " << std::strerror(errno) << "\n";
+        return 1;
+      }
+      std::fclose(f);
+      std::remove(probe.c_str());
+    }
+  }
+  try {
+    const auto points = clothsoc::tb::run_sweep(opt);
+    if (!a.quiet) {
+      std::printf("%-12s %6s %5s %13s %12s %12s %8s %5s %8s %5s %5s %8s\n", "variant", "mesh", "iters", "kernel_cycles",
+                  "kernel_ms", "published_ms", "diff", "fits", "bram18k", "uram", "dsp", "wall_s");
+      for (const auto& p : points) {
+        const double ms = static_cast<double>(p.kernel_cycles) * 1e-5;
+        const double pub = p.variant == "paper" ? published_ms(p.mesh, p.iterations) : 0.0;
+        char diff[32] = "-";
+        char pubs[32] = "-";
+        if (pub > 0.0) {
+          std::snprintf(diff, sizeof diff, "%+.2f%%", 100.0 * (ms - pub) / pub);
+          std::snprintf(pubs, sizeof pubs, "%.3f", pub);
+        }
+        std::printf("%-12s %6u %5u %13llu %12.4f %12s %8s %5s %8llu %5llu %5u %8.3f\n", p.variant.c_str(), p.mesh,
+                    p.iterations, static_cast<unsigned long long>(p.kernel_cycles), ms, pubs, diff,
+                    p.fits ? "yes" : "no", static_cast<unsigned long long>(p.bram18k),
+                    static_cast<unsigned long long>(p.uram), p.dsp, p.wall_s);
+      }
+      for (const auto& p : points) {
+        if (!p.fits) {
+          std::printf("%s at %ux%u does not fit: %s\n", p.variant.c_str(), p.mesh, p.mesh, p.shortfall.c_str());
+        }
+      }
+    }
+    if (!a.report.empty()) {
+      clothsoc::tb::write_sweep_csv(a.report, points);
+      if (!a.quiet) {
+        std::printf("report: %s and %s\n", a.report.c_str(), clothsoc::tb::phases_path(a.report).c_str());
+      }
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "clothsim: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
 
 int usage_error(const CLI::App& app, const std::string& message) {
   std::cerr << "clothsim: error: " << message << "\n\n" << app.help();
@@ -121,6 +253,10 @@ int run(const CLI::App& app, const RunArgs& a) {
     if (!a.kernel.empty()) {
       clothsoc::kernel::check_kernel_name(a.kernel);
     }
+    auto ops = clothsoc::model::make_variant(a.variant)->operators();
+    for (const std::string& o : a.ops) {
+      ops.apply_override(o);
+    }
     if (!a.dump_frames.empty()) {
       dump_frames = clothsoc::tb::parse_frame_list(a.dump_frames);
     }
@@ -162,10 +298,13 @@ int run(const CLI::App& app, const RunArgs& a) {
     } else {
       clothsoc::tb::SocRunOptions opt;
       opt.scene = scene;
+      opt.variant = a.variant;
+      opt.op_overrides = a.ops;
       opt.frames = frames;
       opt.dump_path = dump_path;
       opt.dump_frames = dump_frames;
-      opt.soc.accelerator.kernel = a.kernel.empty() ? "reference" : a.kernel;
+      opt.soc.accelerator.kernel =
+          a.kernel.empty() ? clothsoc::model::make_variant(a.variant)->functional_kernel() : a.kernel;
       opt.soc.accelerator.max_resolution = static_cast<std::uint32_t>(a.max_mesh);
       const auto style =
           a.at ? clothsoc::model::TimingStyle::ApproximatelyTimed : clothsoc::model::TimingStyle::LooselyTimed;
@@ -201,6 +340,8 @@ int sc_main(int argc, char* argv[]) {
   bool list_kernels = false;
   app.add_flag("--list-scenes", list_scenes, "list the scenes in the scenes folder and exit");
   app.add_flag("--list-kernels", list_kernels, "list the functional kernels and exit");
+  bool list_variants = false;
+  app.add_flag("--list-variants", list_variants, "list the accelerator's kernel variants and exit");
 
   RunArgs a;
   CLI::App* run_cmd = app.add_subcommand("run", "run a scene frame by frame");
@@ -227,6 +368,19 @@ int sc_main(int argc, char* argv[]) {
   run_cmd->add_option("--max-mesh", a.max_mesh, "SoC: the largest N the accelerator's buffers are built for")
       ->check(CLI::Range(2, 46340))
       ->capture_default_str();
+  run_cmd->add_option("--variant", a.variant, "SoC: the accelerator's kernel variant (see --list-variants)")
+      ->capture_default_str();
+  run_cmd->add_option("--op", a.ops, "SoC: an operator latency, e.g. --op fdiv=12 (repeatable)");
+
+  SweepArgs sw;
+  CLI::App* sweep_cmd = app.add_subcommand("sweep", "kernel latency of every variant at every mesh size (SoC model)");
+  sweep_cmd->add_option("--variants", sw.variants, "comma-separated variants (default: all)");
+  sweep_cmd->add_option("--mesh", sw.meshes, "mesh sizes: LO:HI (powers of two) or a comma list")
+      ->capture_default_str();
+  sweep_cmd->add_option("--iterations", sw.iterations, "validation iterations per frame")->capture_default_str();
+  sweep_cmd->add_option("--report", sw.report, "write the CSV report to PATH (and PATH-phases)");
+  sweep_cmd->add_option("--op", sw.ops, "an operator latency, e.g. --op fdiv=12 (repeatable)");
+  sweep_cmd->add_flag("--quiet,-q", sw.quiet, "print nothing but errors");
   app.require_subcommand(0, 1);
 
   try {
@@ -239,7 +393,12 @@ int sc_main(int argc, char* argv[]) {
     return usage_error(app, e.what());
   }
 
-  if (list_scenes || list_kernels) {
+  if (list_scenes || list_kernels || list_variants) {
+    if (list_variants) {
+      for (const auto& v : clothsoc::model::variant_list()) {
+        std::printf("%-12s %s\n", v.name.c_str(), v.summary.c_str());
+      }
+    }
     if (list_kernels) {
       for (const auto& k : clothsoc::kernel::kernel_list()) {
         std::printf("%-14s %s\n", k.name.c_str(), k.summary.c_str());
@@ -268,6 +427,9 @@ int sc_main(int argc, char* argv[]) {
   }
   if (run_cmd->parsed()) {
     return run(app, a);
+  }
+  if (sweep_cmd->parsed()) {
+    return sweep(app, sw);
   }
   std::cout << app.help();
   return 0;

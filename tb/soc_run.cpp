@@ -1,7 +1,7 @@
 #include "tb/soc_run.hpp"
 
 #include "kernel/grid.hpp"
-#include "model/schedule.hpp"
+#include "model/variants.hpp"
 #include "tb/dump.hpp"
 
 #include <chrono>
@@ -51,7 +51,11 @@ SocRunResult run_soc(const SocRunOptions& opt) {
       res.last = kernel::compute_metrics(scene, s);
     }
   };
-  Soc soc("soc", opt.soc, model::make_simple_schedule(), std::move(job));
+  model::OperatorTable ops = model::OperatorTable::vitis_ultrascale_plus();
+  for (const std::string& o : opt.op_overrides) {
+    ops.apply_override(o);
+  }
+  Soc soc("soc", opt.soc, model::make_variant(opt.variant, ops), std::move(job));
   const auto t0 = std::chrono::steady_clock::now();
   sc_core::sc_start();
   res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -63,6 +67,7 @@ SocRunResult run_soc(const SocRunOptions& opt) {
   res.phases = soc.accelerator.last_phases();
   res.ddr_bytes_read = soc.ddr.bytes_read();
   res.ddr_bytes_written = soc.ddr.bytes_written();
+  res.allocation = soc.accelerator.allocation();
   if (dump) {
     dump->commit();
   }

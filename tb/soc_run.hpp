@@ -18,8 +18,10 @@ struct SocRunOptions {
   kernel::Scene scene; // validated; the accelerator implements the reference model
   int frames = 0;
   std::optional<std::string> dump_path;
-  std::set<int> dump_frames; // frame 0 is the initial state
-  SocConfig soc;             // bus, memory, accelerator, host settings
+  std::set<int> dump_frames;             // frame 0 is the initial state
+  SocConfig soc;                         // bus, memory, accelerator, host settings
+  std::string variant = "paper";         // the timed variant (model/variants.hpp)
+  std::vector<std::string> op_overrides; // operator latencies, e.g. "fdiv=12"
 };
 
 struct SocRunResult {
@@ -27,7 +29,8 @@ struct SocRunResult {
   std::vector<model::PhaseRecord> phases; // of the last frame
   double wall_seconds = 0.0;
   std::uint64_t ddr_bytes_read = 0, ddr_bytes_written = 0;
-  kernel::FrameMetrics last; // of the last read-back frame
+  kernel::FrameMetrics last;    // of the last read-back frame
+  model::Allocation allocation; // the variant's buffers on the device
 };
 
 // Elaborates the SoC and simulates it (SystemC elaborates once per process:

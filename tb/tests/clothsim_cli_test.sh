@@ -128,6 +128,29 @@ soc_matches_native)
   grep -q "does not fit the VU9P: .*short by" <<<"$out" || fail "no shortfall message: $out"
   pass "SoC dumps identical to native (LT+DMI+interrupt and AT+bursts+polling); textbook scene, oversize mesh and oversize design refused"
   ;;
+sweep_report)
+  # The latency sweep: one row per variant and mesh, the phases file beside it.
+  expect_ok sweep --variants paper,paper-fixed --mesh 32:64 --report sweep.csv
+  [[ $(head -n 1 sweep.csv) == "variant,mesh,iterations,kernel_cycles,kernel_ms,frame_cycles,frame_ms,fits,bram18k,uram,dsp,wall_s" ]] ||
+    fail "sweep.csv header: $(head -n 1 sweep.csv)"
+  (($(wc -l <sweep.csv) == 5)) || fail "sweep.csv has $(($(wc -l <sweep.csv) - 1)) rows, expected 4"
+  grep -q "^paper,32,1,49833," sweep.csv || fail "paper at 32x32 is not 49833 kernel cycles: $(grep '^paper,32' sweep.csv)"
+  [[ $(head -n 1 sweep-phases.csv) == "variant,mesh,iterations,phase,cycles" ]] || fail "sweep-phases.csv header"
+  for ph in copy_in,1026 update,1042 validate,45715 copy_out,2050; do
+    grep -q "^paper,32,1,$ph\$" sweep-phases.csv || fail "no phase row paper,32,1,$ph"
+  done
+  cs sweep --mesh 32 --report /nonexistent-dir/sweep.csv
+  ((rc == 1)) || fail "an unwritable report exited with $rc, expected 1"
+  grep -q "/nonexistent-dir/sweep.csv" <<<"$out" || fail "the refusal does not name the path: $out"
+  cs sweep --variants warp
+  ((rc == 2)) || fail "an unknown variant exited with $rc, expected 2"
+  grep -q "unknown variant 'warp'" <<<"$out" || fail "no clear message for an unknown variant: $out"
+  cs sweep --mesh 64:32
+  ((rc == 2)) || fail "a backwards mesh range exited with $rc, expected 2"
+  expect_ok --list-variants
+  grep -q "^paper-fixed" <<<"$out" || fail "--list-variants does not list paper-fixed"
+  pass "sweep rows and phases as published at 32x32; bad report path, variant and range refused"
+  ;;
 threads_identical)
   for t in 1 2; do
     expect_ok run --native --scene paper --frames 80 --threads $t --dump t$t.csv --dump-frames 0,1,10,50,80

@@ -5,6 +5,7 @@
 #include "kernel/grid.hpp"
 #include "kernel/variants.hpp"
 #include "model/control_regs.hpp"
+#include "model/variants.hpp"
 #include "tb/native_run.hpp"
 #include "tb/soc.hpp"
 #include "tb/soc_run.hpp"
@@ -17,6 +18,7 @@
 #include <cstring>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <sstream>
 #include <unistd.h>
 
@@ -62,7 +64,7 @@ TEST(Soc, SixtyPaperFramesMatchTheNativeKernelBitForBit) {
   // and is the sum of its phases (load, update, validate, store).
   std::uint64_t sum = 0;
   for (const auto& p : r.phases) {
-    if (p.name == "load" || p.name == "update" || p.name == "validate" || p.name == "store") {
+    if (p.name == "copy_in" || p.name == "update" || p.name == "validate" || p.name == "copy_out") {
       sum += p.cycles;
     }
   }
@@ -120,8 +122,8 @@ TEST(Soc, ApproximatelyTimedGivesTheLooselyTimedTimes) {
   tb::SocConfig at = lt;
   at.accelerator.style = model::TimingStyle::ApproximatelyTimed;
   at.host.style = model::TimingStyle::ApproximatelyTimed;
-  tb::Soc a("lt", lt, model::make_simple_schedule(), small_job());
-  tb::Soc b("at", at, model::make_simple_schedule(), small_job());
+  tb::Soc a("lt", lt, model::make_variant("paper-fixed"), small_job());
+  tb::Soc b("at", at, model::make_variant("paper-fixed"), small_job());
   sc_core::sc_start();
   expect_same_times(a.host, b.host);
   EXPECT_EQ(a.ddr.bytes_read(), b.ddr.bytes_read());
@@ -136,9 +138,9 @@ TEST(Soc, DmiAndQuantumDoNotChangeTheTimes) {
   bursts.host.use_dmi = false;
   tb::SocConfig tiny_quantum = dmi;
   tiny_quantum.host.quantum = sc_core::sc_time(10, sc_core::SC_NS);
-  tb::Soc a("dmi", dmi, model::make_simple_schedule(), small_job());
-  tb::Soc b("bursts", bursts, model::make_simple_schedule(), small_job());
-  tb::Soc c("tiny_quantum", tiny_quantum, model::make_simple_schedule(), small_job());
+  tb::Soc a("dmi", dmi, model::make_variant("paper-fixed"), small_job());
+  tb::Soc b("bursts", bursts, model::make_variant("paper-fixed"), small_job());
+  tb::Soc c("tiny_quantum", tiny_quantum, model::make_variant("paper-fixed"), small_job());
   sc_core::sc_start();
   expect_same_times(a.host, b.host);
   expect_same_times(a.host, c.host);
@@ -154,8 +156,8 @@ TEST(Soc, PollingGivesTheSameKernelCycles) {
   ja.on_frame = [&](int, const std::vector<std::uint8_t>& img) { img_a = img; };
   auto jb = small_job();
   jb.on_frame = [&](int, const std::vector<std::uint8_t>& img) { img_b = img; };
-  tb::Soc a("irq", irq, model::make_simple_schedule(), std::move(ja));
-  tb::Soc b("poll", poll, model::make_simple_schedule(), std::move(jb));
+  tb::Soc a("irq", irq, model::make_variant("paper-fixed"), std::move(ja));
+  tb::Soc b("poll", poll, model::make_variant("paper-fixed"), std::move(jb));
   sc_core::sc_start();
   ASSERT_TRUE(a.host.finished()) << a.host.failure();
   ASSERT_TRUE(b.host.finished()) << b.host.failure();
@@ -178,7 +180,7 @@ void simulate_expecting_error() {
 TEST(Soc, BadPointerIsReportedNotHung) {
   auto job = small_job();
   job.vertices_in_override = 0x4000'0000'0000ull; // nothing decodes it
-  tb::Soc soc("soc", tb::SocConfig{}, model::make_simple_schedule(), std::move(job));
+  tb::Soc soc("soc", tb::SocConfig{}, model::make_variant("paper-fixed"), std::move(job));
   EXPECT_NONFATAL_FAILURE(simulate_expecting_error(), "bad pointer");
   EXPECT_FALSE(soc.host.finished());
   ASSERT_EQ(soc.host.frames().size(), 1u);
@@ -190,7 +192,7 @@ TEST(Soc, BadPointerIsReportedNotHung) {
 TEST(Soc, MeshTooLargeForTheBuffersIsRefused) {
   tb::SocConfig cfg;
   cfg.accelerator.max_resolution = 8;
-  tb::Soc soc("soc", cfg, model::make_simple_schedule(), small_job());
+  tb::Soc soc("soc", cfg, model::make_variant("paper-fixed"), small_job());
   EXPECT_NONFATAL_FAILURE(simulate_expecting_error(), "mesh too large for the on-chip buffers");
   ASSERT_EQ(soc.host.frames().size(), 1u);
   EXPECT_NE(soc.host.frames()[0].error & model::kErrTooLarge, 0u);
@@ -199,7 +201,7 @@ TEST(Soc, MeshTooLargeForTheBuffersIsRefused) {
 TEST(Soc, BadRangeArgumentIsRefused) {
   auto job = small_job();
   job.range_override = 17;
-  tb::Soc soc("soc", tb::SocConfig{}, model::make_simple_schedule(), std::move(job));
+  tb::Soc soc("soc", tb::SocConfig{}, model::make_variant("paper-fixed"), std::move(job));
   EXPECT_NONFATAL_FAILURE(simulate_expecting_error(), "bad argument");
   ASSERT_EQ(soc.host.frames().size(), 1u);
   EXPECT_NE(soc.host.frames()[0].error & model::kErrBadArgument, 0u);
@@ -208,7 +210,7 @@ TEST(Soc, BadRangeArgumentIsRefused) {
 TEST(Soc, WatchdogEndsAWaitThatIsTooLong) {
   tb::SocConfig cfg;
   cfg.host.watchdog = sc_core::sc_time(1, sc_core::SC_US); // shorter than one frame
-  tb::Soc soc("soc", cfg, model::make_simple_schedule(), small_job());
+  tb::Soc soc("soc", cfg, model::make_variant("paper-fixed"), small_job());
   EXPECT_NONFATAL_FAILURE(simulate_expecting_error(), "watchdog: no interrupt from the accelerator within 1 us");
   EXPECT_FALSE(soc.host.finished());
 }
@@ -258,7 +260,7 @@ SC_MODULE(RogueInitiator) {
 TEST(Soc, StartWhileBusyAndOutOfRangeWriteAnswerErrors) {
   auto job = small_job();
   job.frames = 1;
-  tb::Soc soc("soc", tb::SocConfig{}, model::make_simple_schedule(), std::move(job));
+  tb::Soc soc("soc", tb::SocConfig{}, model::make_variant("paper-fixed"), std::move(job));
   RogueInitiator rogue("rogue");
   rogue.socket.bind(soc.bus.target);
   // The host then finds the error bits at the end of its frame and stops.
@@ -267,6 +269,32 @@ TEST(Soc, StartWhileBusyAndOutOfRangeWriteAnswerErrors) {
   EXPECT_EQ(rogue.out_of_range, tlm::TLM_ADDRESS_ERROR_RESPONSE);
   EXPECT_NE(rogue.error_after & model::kErrStartWhileBusy, 0u);
   EXPECT_NE(rogue.error_after & model::kErrRegisterAccess, 0u);
+}
+
+} // namespace
+
+namespace {
+
+// Through the SoC, the paper variant's kernel latency is its structure's: the
+// DMA hides under the copy loops, and the phases are those of the cycle model.
+TEST(Soc, PaperVariantKernelCyclesAreTheCycleModels) {
+  tb::SocRunOptions opt;
+  opt.scene = kernel::load_scene("paper", kScenesDir);
+  opt.scene.iterations = 1;
+  opt.frames = 2;
+  opt.variant = "paper";
+  const tb::SocRunResult r = tb::run_soc(opt);
+  ASSERT_EQ(r.frames.size(), 2u);
+  EXPECT_EQ(r.frames.back().kernel_cycles, 1026u + 1042u + 45715u + 2050u);
+  std::map<std::string, std::uint64_t> got;
+  for (const auto& p : r.phases) {
+    got[p.name] = p.cycles;
+  }
+  EXPECT_EQ(got["copy_in"], 1026u);
+  EXPECT_EQ(got["update"], 1042u);
+  EXPECT_EQ(got["validate"], 45715u);
+  EXPECT_EQ(got["copy_out"], 2050u);
+  EXPECT_EQ(got["validate.collision"], 31744u);
 }
 
 } // namespace

@@ -1,0 +1,143 @@
+// The cycle model: the published design's latencies derived from its
+// structure, checked against the paper's numbers; the fixed collision; the
+// operator table as a parameter.
+#include "model/timing.hpp"
+#include "model/variants.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+
+namespace {
+
+using namespace clothsoc::model;
+
+struct Phases {
+  std::uint64_t copy_in = 0, update = 0, validate = 0, copy_out = 0;
+  std::uint64_t total() const { return copy_in + update + validate + copy_out; }
+};
+
+Phases phases(const TimedVariant& v, std::uint32_t n, std::uint32_t iterations) {
+  Phases p;
+  p.copy_in = v.copy_in_cycles(n);
+  p.copy_out = v.copy_out_cycles(n);
+  for (const PhaseStep& s : v.compute_steps(n, iterations)) {
+    (s.name == "update" ? p.update : p.validate) += s.cycles;
+  }
+  return p;
+}
+
+TEST(ModelVariants, PipelinedLoopRuleMatchesTheSpecsExample) {
+  EXPECT_EQ(pipelined_cycles(1024, 1, 7), 1029u); // a 1031-cycle instance with the +2
+  EXPECT_EQ(pipelined_cycles(0, 1, 7), 0u);
+  EXPECT_EQ(pipelined_cycles(10, 2, 1), 19u); // max(IL-1, 1)
+}
+
+// Table 2 of the paper at 32x32, one iteration: 1026, 1038, 45741, 2050.
+// copy_in and copy_out come out exactly; update is 4 cycles longer and validate
+// 26 cycles shorter than published (docs/variants.md explains both).
+TEST(ModelVariants, PaperTableTwoFromStructure) {
+  const auto v = make_variant("paper");
+  const Phases p = phases(*v, 32, 1);
+  EXPECT_EQ(p.copy_in, 1026u);
+  EXPECT_EQ(p.update, 1042u);
+  EXPECT_EQ(p.validate, 45715u);
+  EXPECT_EQ(p.copy_out, 2050u);
+  EXPECT_LE(std::llabs(static_cast<long long>(p.update) - 1038), 4);
+  EXPECT_LE(std::llabs(static_cast<long long>(p.validate) - 45741), 26);
+  // The structure behind it: the collision's II comes from the indexing bug's
+  // recurrence, the relax loops' II from the dual-port array.
+  std::map<std::string, LoopTiming> loops;
+  for (const LoopTiming& t : v->loop_timings(32)) {
+    loops[t.name] = t;
+  }
+  EXPECT_EQ(loops["validate.collision"].ii, 31u);
+  EXPECT_NE(loops["validate.collision"].ii_bound.find("recurrence"), std::string::npos);
+  EXPECT_EQ(loops["validate.relax1"].ii, 2u);
+  EXPECT_NE(loops["validate.relax1"].ii_bound.find("ports"), std::string::npos);
+  EXPECT_EQ(loops["validate.relax1"].il, 44u);
+  EXPECT_EQ(loops["update"].ii, 1u);
+  EXPECT_EQ(loops["copy_out"].ii, 2u);
+}
+
+// The sweep within 0.5 % of the published milliseconds at 100 MHz.
+TEST(ModelVariants, PaperSweepWithinHalfAPercentOfThePublishedLatencies) {
+  const auto v = make_variant("paper");
+  const std::map<std::uint32_t, double> published{
+      {64, 1.998}, {128, 8.006}, {256, 32.065}, {512, 128.0}, {1024, 514.0}};
+  for (const auto& [n, ms] : published) {
+    const double got = static_cast<double>(phases(*v, n, 1).total()) * 1e-5;
+    EXPECT_LT(std::fabs(got - ms) / ms, 0.005) << n << "x" << n << ": " << got << " ms against " << ms;
+  }
+  // "36x36, 96 iterations = 42.004 ms" is 32x32 at 96 iterations.
+  const double got96 = static_cast<double>(phases(*v, 32, 96).total()) * 1e-5;
+  EXPECT_LT(std::fabs(got96 - 42.004) / 42.004, 0.005) << got96;
+}
+
+TEST(ModelVariants, PaperResourcesAndFit) {
+  const auto v = make_variant("paper");
+  const Resources r32 = v->resources(32);
+  EXPECT_EQ(r32.dsp, 203u); // update 30 + six relax loops 28 each + collision 5
+  EXPECT_LT(std::fabs(double(r32.dsp) - 198.0) / 198.0, 0.10);
+  EXPECT_EQ(r32.memory.bram18k, 36u);
+  EXPECT_LT(std::fabs(double(r32.memory.bram18k) - 37.0) / 37.0, 0.10);
+  EXPECT_TRUE(r32.fits(vu9p()));
+  EXPECT_TRUE(v->resources(256).fits(vu9p()));
+  for (std::uint32_t n : {512u, 1024u}) {
+    const Resources r = v->resources(n);
+    EXPECT_FALSE(r.fits(vu9p())) << n;
+    EXPECT_NE(r.shortfall(vu9p()).find("short by"), std::string::npos) << r.shortfall(vu9p());
+  }
+}
+
+TEST(ModelVariants, FixedCollisionRunsAtIiOne) {
+  const auto fixed = make_variant("paper-fixed");
+  const auto paper = make_variant("paper");
+  std::map<std::string, LoopTiming> loops;
+  for (const LoopTiming& t : fixed->loop_timings(32)) {
+    loops[t.name] = t;
+  }
+  EXPECT_EQ(loops["validate.collision"].ii, 1u);
+  // About 13 cycles per vertex and iteration at large N (the spec's estimate), against about 43.
+  const double n2 = 1024.0 * 1024.0;
+  const auto per_iteration = [&](const TimedVariant& v) {
+    return double(phases(v, 1024, 2).validate - phases(v, 1024, 1).validate) / n2;
+  };
+  EXPECT_NEAR(per_iteration(*fixed), 13.0, 0.5);
+  EXPECT_NEAR(per_iteration(*paper), 43.0, 0.5);
+  EXPECT_NEAR(double(fixed->resources(32).dsp), 220.0, 22.0);
+}
+
+// The operator table is a parameter: a slower fdiv lengthens the relax chain and
+// the collision recurrence by exactly the difference.
+TEST(ModelVariants, OperatorOverrideChangesTheCycles) {
+  OperatorTable slow = OperatorTable::vitis_ultrascale_plus();
+  slow.apply_override("fdiv=12");
+  const auto base = make_variant("paper");
+  const auto v = make_variant("paper", slow);
+  std::map<std::string, LoopTiming> a, b;
+  for (const LoopTiming& t : base->loop_timings(32)) {
+    a[t.name] = t;
+  }
+  for (const LoopTiming& t : v->loop_timings(32)) {
+    b[t.name] = t;
+  }
+  EXPECT_EQ(b["validate.relax1"].il, a["validate.relax1"].il + 4);
+  EXPECT_EQ(b["validate.collision"].ii, a["validate.collision"].ii + 4);
+  EXPECT_THROW(slow.apply_override("fdiv"), std::invalid_argument);
+  EXPECT_THROW(slow.apply_override("fdiv=x"), std::invalid_argument);
+  EXPECT_THROW(slow.apply_override("warp=3"), std::invalid_argument);
+  EXPECT_THROW(slow.apply_override("fdiv=0"), std::invalid_argument);
+}
+
+TEST(ModelVariants, UnknownVariantIsNamed) {
+  try {
+    (void)make_variant("warp");
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown variant 'warp' (known: paper"), std::string::npos);
+  }
+}
+
+} // namespace
