@@ -3,6 +3,7 @@
 add_library(clothsoc_model
   accelerator.cpp
   clock.cpp
+  cycle_stepper.cpp
   control_regs.cpp onchip_memory.cpp buffer_allocator.cpp
   axi.cpp axi_master.cpp ddr.cpp interconnect.cpp
   schedule.cpp

@@ -1,3 +1,4 @@
+#define SC_INCLUDE_DYNAMIC_PROCESSES
 #include "model/accelerator.hpp"
 
 #include "kernel/scene.hpp"
@@ -19,7 +20,8 @@ constexpr std::uint64_t kVertexBytes = sizeof(clothsoc::kernel::PackedVertex); /
 Accelerator::Accelerator(sc_core::sc_module_name name, const AcceleratorConfig& cfg, std::unique_ptr<Schedule> schedule)
     : sc_core::sc_module(name), regs("regs", cfg.clock * static_cast<double>(cfg.lite_latency_cycles)),
       m_axi("m_axi", cfg.port, cfg.clock, cfg.style), interrupt("interrupt"), phase_code("phase_code", 0),
-      iteration("iteration", -1), cfg_(cfg), clock_(cfg.clock), schedule_(std::move(schedule)) {
+      iteration("iteration", -1), cfg_(cfg), clock_(cfg.clock), schedule_(std::move(schedule)),
+      stepper_("stepper", cfg.clock) {
   regs.interrupt(interrupt);
   clothsoc::kernel::check_kernel_name(cfg_.kernel);
   if (cfg_.max_resolution < 2) {
@@ -100,20 +102,45 @@ void Accelerator::run() {
       image_.resize(bytes);
       std::map<std::string, std::uint64_t> fine;
       std::vector<std::string> fine_order;
+      // A copy phase: the DMA over the AXI port and the copy loop that consumes
+      // (produces) its burst stream; the phase lasts as long as the slower one.
       const auto dma = [&](bool write, std::uint64_t address) {
-        sc_core::sc_time local = sc_core::SC_ZERO_TIME;
         const sc_core::sc_time start = sc_core::sc_time_stamp();
-        const AxiTransferResult r = write ? m_axi.write(address, image_.data(), bytes, local)
-                                          : m_axi.read(address, image_.data(), bytes, local);
-        wait(local); // LT: the annotated completion; AT: already there (local is zero)
-        // The copy loop that consumes (produces) the burst stream may be the slower side.
-        const std::uint64_t loop =
-            write ? schedule_->copy_out_cycles(args.resolution) : schedule_->copy_in_cycles(args.resolution);
-        const std::uint64_t bus = clock_.to_cycles(sc_core::sc_time_stamp() - start);
-        if (loop > bus) {
-          wait(clock_.to_time(loop - bus));
+        AxiTransferResult r;
+        const auto transfer = [&] {
+          sc_core::sc_time local = sc_core::SC_ZERO_TIME;
+          r = write ? m_axi.write(address, image_.data(), bytes, local)
+                    : m_axi.read(address, image_.data(), bytes, local);
+          wait(local); // LT: the annotated completion; AT: already there (local is zero)
+        };
+        std::uint64_t phase = 0;
+        if (cfg_.cycle_accurate) {
+          // The DMA runs in a process of its own while the copy loop is stepped.
+          sc_core::sc_event dma_done;
+          bool finished = false;
+          sc_core::sc_spawn([&] {
+            transfer();
+            finished = true;
+            dma_done.notify();
+          });
+          const LoopSpec loop =
+              write ? schedule_->copy_out_loop(args.resolution) : schedule_->copy_in_loop(args.resolution);
+          stepper_.run(loop, schedule_->operator_table());
+          if (!finished) {
+            wait(dma_done);
+          }
+          phase = clock_.to_cycles(sc_core::sc_time_stamp() - start);
+        } else {
+          transfer();
+          const std::uint64_t loop =
+              write ? schedule_->copy_out_cycles(args.resolution) : schedule_->copy_in_cycles(args.resolution);
+          const std::uint64_t bus = clock_.to_cycles(sc_core::sc_time_stamp() - start);
+          if (loop > bus) {
+            wait(clock_.to_time(loop - bus));
+          }
+          phase = std::max(loop, bus);
         }
-        last_phases_.push_back({write ? "copy_out" : "copy_in", std::max(loop, bus)});
+        last_phases_.push_back({write ? "copy_out" : "copy_in", phase});
         if (!r.ok()) {
           err |= r.status == tlm::TLM_ADDRESS_ERROR_RESPONSE ? kErrBadPointer : kErrDma;
         }
@@ -127,17 +154,32 @@ void Accelerator::run() {
         kernel_for(args).frame(s);
         const auto out = clothsoc::kernel::pack(s);
         std::memcpy(image_.data(), out.data(), bytes);
-        // Its cycles: the schedule's steps, in order.
+        // Its cycles: the schedule's steps, in order; timed from the loops' closed
+        // form, or stepped cycle by cycle.
         std::uint64_t update = 0, validate = 0;
-        for (const PhaseStep& step : schedule_->compute_steps(args.resolution, args.iterations)) {
-          enter(step.phase, step.iteration);
-          wait(clock_.to_time(step.cycles));
-          (step.phase == Phase::Update ? update : validate) += step.cycles;
-          if (step.name != "update") {
-            if (fine.find(step.name) == fine.end()) {
-              fine_order.push_back(step.name);
+        const auto account = [&](Phase phase, const std::string& name, std::uint64_t cycles) {
+          (phase == Phase::Update ? update : validate) += cycles;
+          if (name != "update") {
+            // validate.relax1..6 are reported together as validate.relax.
+            const std::string row = name.substr(0, name.find_last_not_of("0123456789") + 1);
+            if (fine.find(row) == fine.end()) {
+              fine_order.push_back(row);
             }
-            fine[step.name] += step.cycles;
+            fine[row] += cycles;
+          }
+        };
+        if (cfg_.cycle_accurate) {
+          for (const PlannedStep& step : schedule_->plan(args.resolution, args.iterations)) {
+            enter(step.phase, step.iteration);
+            const std::uint64_t c = step.is_loop ? stepper_.run(step.loop, schedule_->operator_table())
+                                                 : (stepper_.idle(step.fixed_cycles), step.fixed_cycles);
+            account(step.phase, step.name, c);
+          }
+        } else {
+          for (const PhaseStep& step : schedule_->compute_steps(args.resolution, args.iterations)) {
+            enter(step.phase, step.iteration);
+            wait(clock_.to_time(step.cycles));
+            account(step.phase, step.name, step.cycles);
           }
         }
         last_phases_.push_back({"update", update});

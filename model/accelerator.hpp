@@ -19,6 +19,7 @@
 #include "model/buffer_allocator.hpp"
 #include "model/clock.hpp"
 #include "model/control_regs.hpp"
+#include "model/cycle_stepper.hpp"
 #include "model/schedule.hpp"
 
 #include "kernel/variants.hpp"
@@ -44,6 +45,10 @@ struct AcceleratorConfig {
   // simulate it anyway, as a what-if (the published 512x512 and 1024x1024 points
   // are synthesis estimates of such designs); allocation() says by how much.
   bool refuse_unfit = true;
+  // Step the variant's pipelines cycle by cycle (clocked processes, ports
+  // arbitrated per cycle) instead of timing them in closed form. Slow; for small
+  // meshes. The totals are the same (tested).
+  bool cycle_accurate = false;
 };
 
 struct PhaseRecord {
@@ -74,6 +79,8 @@ public:
   const std::vector<PhaseRecord>& last_phases() const { return last_phases_; }
   std::uint64_t last_cycles() const { return last_cycles_; }
   std::uint64_t runs() const { return runs_; }
+  // Cycles the cycle-stepped mode stepped (0 in the closed-form mode).
+  std::uint64_t stepped_cycles() const { return stepper_.cycles_stepped(); }
 
 private:
   void run();
@@ -84,6 +91,7 @@ private:
   AcceleratorConfig cfg_;
   Clock clock_;
   std::unique_ptr<Schedule> schedule_;
+  CycleStepper stepper_;
   Allocation allocation_;
   std::unique_ptr<clothsoc::kernel::ClothKernel> kernel_;
   KernelArgs kernel_args_{};

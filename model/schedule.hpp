@@ -6,6 +6,7 @@
 #pragma once
 
 #include "model/onchip_memory.hpp"
+#include "model/timing.hpp"
 
 #include <cstdint>
 #include <memory>
@@ -25,6 +26,18 @@ struct PhaseStep {
   int iteration = -1;   // validation iteration, or -1
 };
 
+// One step of a frame's compute, with the structure behind its cycles: a
+// pipelined loop (stepped cycle by cycle in the cycle-accurate mode), or a fixed
+// number of cycles (FSM overhead).
+struct PlannedStep {
+  Phase phase;
+  std::string name;
+  int iteration = -1;
+  bool is_loop = true;
+  LoopSpec loop;                  // when is_loop
+  std::uint64_t fixed_cycles = 0; // when not
+};
+
 class Schedule {
 public:
   virtual ~Schedule() = default;
@@ -39,6 +52,12 @@ public:
   // loop and the DMA that feeds (drains) it. 0: the DMA alone.
   virtual std::uint64_t copy_in_cycles(std::uint32_t /*n*/) const { return 0; }
   virtual std::uint64_t copy_out_cycles(std::uint32_t /*n*/) const { return 0; }
+  // The same frame as loops, for the cycle-stepped mode: the compute steps (their
+  // timed cycles are compute_steps()'), the copy loops and the operator table.
+  virtual std::vector<PlannedStep> plan(std::uint32_t n, std::uint32_t iterations) const = 0;
+  virtual LoopSpec copy_in_loop(std::uint32_t n) const = 0;
+  virtual LoopSpec copy_out_loop(std::uint32_t n) const = 0;
+  virtual const OperatorTable& operator_table() const = 0;
 };
 
 } // namespace clothsoc::model

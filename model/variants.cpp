@@ -1,5 +1,6 @@
 #include "model/variants.hpp"
 
+#include <map>
 #include <stdexcept>
 
 namespace clothsoc::model {
@@ -239,32 +240,39 @@ std::uint64_t TimedVariant::copy_out_cycles(std::uint32_t n) const {
   return time_loop(copy_out(n), ops_).cycles;
 }
 
-std::vector<PhaseStep> TimedVariant::compute_steps(std::uint32_t n, std::uint32_t iterations) const {
-  std::vector<PhaseStep> steps;
-  steps.push_back({Phase::Update, "update", time_loop(update(n), ops_).cycles});
+std::vector<PlannedStep> TimedVariant::plan(std::uint32_t n, std::uint32_t iterations) const {
+  std::vector<PlannedStep> steps;
+  steps.push_back({Phase::Update, "update", -1, true, update(n), 0});
   for (const LoopSpec& l : validate_prologue(n)) {
-    steps.push_back({Phase::Validate, l.name, time_loop(l, ops_).cycles});
+    steps.push_back({Phase::Validate, l.name, -1, true, l, 0});
   }
   const std::vector<LoopSpec> loops = iteration(n);
-  std::vector<LoopTiming> timed;
-  for (const LoopSpec& l : loops) {
-    timed.push_back(time_loop(l, ops_));
-  }
   for (std::uint32_t it = 0; it < iterations; ++it) {
     const int i = static_cast<int>(it);
-    std::uint64_t relax = 0;
-    for (const LoopTiming& t : timed) {
-      if (t.name.rfind("validate.relax", 0) == 0) {
-        relax += t.cycles;
-      }
+    for (const LoopSpec& l : loops) {
+      const bool relax = l.name.rfind("validate.relax", 0) == 0;
+      steps.push_back({relax ? Phase::Validate : Phase::Collision, l.name, i, true, l, 0});
     }
-    steps.push_back({Phase::Validate, "validate.relax", relax, i});
-    for (const LoopTiming& t : timed) {
-      if (t.name.rfind("validate.relax", 0) != 0) {
-        steps.push_back({Phase::Collision, t.name, t.cycles, i});
+    steps.push_back({Phase::Validate, "validate.overhead", i, false, {}, iteration_overhead()});
+  }
+  return steps;
+}
+
+std::vector<PhaseStep> TimedVariant::compute_steps(std::uint32_t n, std::uint32_t iterations) const {
+  // The timed form of plan(): each loop's cycles from time_loop (computed once
+  // per distinct loop: the iterations repeat the same loops).
+  std::map<std::string, std::uint64_t> cycles;
+  std::vector<PhaseStep> steps;
+  for (const PlannedStep& p : plan(n, iterations)) {
+    std::uint64_t c = p.fixed_cycles;
+    if (p.is_loop) {
+      auto it = cycles.find(p.name);
+      if (it == cycles.end()) {
+        it = cycles.emplace(p.name, time_loop(p.loop, ops_).cycles).first;
       }
+      c = it->second;
     }
-    steps.push_back({Phase::Validate, "validate.overhead", iteration_overhead(), i});
+    steps.push_back({p.phase, p.name, c, p.iteration});
   }
   return steps;
 }

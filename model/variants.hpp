@@ -32,6 +32,10 @@ public:
   const OperatorTable& operators() const { return ops_; }
 
   std::vector<PhaseStep> compute_steps(std::uint32_t n, std::uint32_t iterations) const override;
+  std::vector<PlannedStep> plan(std::uint32_t n, std::uint32_t iterations) const override;
+  LoopSpec copy_in_loop(std::uint32_t n) const override { return copy_in(n); }
+  LoopSpec copy_out_loop(std::uint32_t n) const override { return copy_out(n); }
+  const OperatorTable& operator_table() const override { return ops_; }
   std::uint64_t copy_in_cycles(std::uint32_t n) const override;
   std::uint64_t copy_out_cycles(std::uint32_t n) const override;
 

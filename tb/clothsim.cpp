@@ -51,6 +51,7 @@ struct RunArgs {
   int max_mesh = 256;
   std::string variant = "paper";
   std::vector<std::string> ops;
+  bool cycle_accurate = false;
 };
 
 int usage_error(const CLI::App& app, const std::string& message);
@@ -207,12 +208,13 @@ void print_summary(const clothsoc::kernel::Scene& scene, const clothsoc::tb::Nat
   }
 }
 
-void print_soc_summary(const clothsoc::kernel::Scene& scene, const clothsoc::tb::SocRunResult& r,
-                       const clothsoc::tb::SocConfig& soc) {
-  std::printf("scene %s through the SoC, %dx%d, %d iteration(s) per frame, kernel %s, %s, %s, %s\n", scene.name.c_str(),
-              scene.n, scene.n, scene.iterations, soc.accelerator.kernel.c_str(),
+void print_soc_summary(const clothsoc::kernel::Scene& scene, const std::string& variant,
+                       const clothsoc::tb::SocRunResult& r, const clothsoc::tb::SocConfig& soc) {
+  std::printf("scene %s through the SoC, %dx%d, %d iteration(s) per frame, variant %s, kernel %s, %s%s, %s, %s\n",
+              scene.name.c_str(), scene.n, scene.n, scene.iterations, variant.c_str(), soc.accelerator.kernel.c_str(),
               soc.host.style == clothsoc::model::TimingStyle::LooselyTimed ? "loosely timed" : "approximately timed",
-              soc.host.use_interrupt ? "interrupt" : "polling", soc.host.use_dmi ? "DMI" : "bursts");
+              soc.accelerator.cycle_accurate ? ", cycle-stepped" : "", soc.host.use_interrupt ? "interrupt" : "polling",
+              soc.host.use_dmi ? "DMI" : "bursts");
   if (r.frames.empty()) {
     return;
   }
@@ -306,6 +308,7 @@ int run(const CLI::App& app, const RunArgs& a) {
       opt.soc.accelerator.kernel =
           a.kernel.empty() ? clothsoc::model::make_variant(a.variant)->functional_kernel() : a.kernel;
       opt.soc.accelerator.max_resolution = static_cast<std::uint32_t>(a.max_mesh);
+      opt.soc.accelerator.cycle_accurate = a.cycle_accurate;
       const auto style =
           a.at ? clothsoc::model::TimingStyle::ApproximatelyTimed : clothsoc::model::TimingStyle::LooselyTimed;
       opt.soc.accelerator.style = style;
@@ -315,7 +318,7 @@ int run(const CLI::App& app, const RunArgs& a) {
       opt.soc.host.quantum = sc_core::sc_time(a.quantum_ns, sc_core::SC_NS);
       const clothsoc::tb::SocRunResult r = clothsoc::tb::run_soc(opt);
       if (!a.quiet) {
-        print_soc_summary(scene, r, opt.soc);
+        print_soc_summary(scene, opt.variant, r, opt.soc);
       }
     }
     if (dump_path && !a.quiet) {
@@ -371,6 +374,8 @@ int sc_main(int argc, char* argv[]) {
   run_cmd->add_option("--variant", a.variant, "SoC: the accelerator's kernel variant (see --list-variants)")
       ->capture_default_str();
   run_cmd->add_option("--op", a.ops, "SoC: an operator latency, e.g. --op fdiv=12 (repeatable)");
+  run_cmd->add_flag("--cycle-accurate", a.cycle_accurate,
+                    "SoC: step the pipelines cycle by cycle (slow; same totals as the default closed form)");
 
   SweepArgs sw;
   CLI::App* sweep_cmd = app.add_subcommand("sweep", "kernel latency of every variant at every mesh size (SoC model)");

@@ -298,3 +298,60 @@ TEST(Soc, PaperVariantKernelCyclesAreTheCycleModels) {
 }
 
 } // namespace
+
+namespace {
+
+// The cycle-stepped mode steps every pipeline cycle by cycle with the ports
+// arbitrated per cycle; its totals equal the closed-form model's exactly, for
+// every variant, at 8x8 and 32x32 with one iteration and 16x16 with four.
+TEST(Soc, CycleSteppedTotalsEqualTheFastModel) {
+  struct Case {
+    std::uint32_t n, iterations;
+  };
+  const Case cases[] = {{8, 1}, {32, 1}, {16, 4}};
+  std::vector<std::unique_ptr<tb::Soc>> fast, stepped;
+  std::vector<std::string> labels;
+  for (const auto& v : model::variant_list()) {
+    for (const Case& c : cases) {
+      kernel::Scene scene = kernel::load_scene("paper", kScenesDir);
+      scene.n = static_cast<int>(c.n);
+      scene.iterations = static_cast<int>(c.iterations);
+      const kernel::State s = kernel::make_grid(scene);
+      const auto packed = kernel::pack(s);
+      host::HostJob job;
+      job.resolution = c.n;
+      job.initial_image.resize(packed.size() * sizeof(kernel::PackedVertex));
+      std::memcpy(job.initial_image.data(), packed.data(), job.initial_image.size());
+      job.time_step = scene.dt;
+      job.iterations = c.iterations;
+      job.bias = scene.relaxation;
+      job.constraint_two = kernel::rest_lengths(s).edge;
+      job.constraint_dia = kernel::rest_lengths(s).diagonal;
+      job.frames = 1;
+      const std::string label = v.name + "_" + std::to_string(c.n) + "_" + std::to_string(c.iterations);
+      tb::SocConfig cfg;
+      cfg.accelerator.kernel = model::make_variant(v.name)->functional_kernel();
+      fast.push_back(std::make_unique<tb::Soc>(("fast_" + label).c_str(), cfg, model::make_variant(v.name), job));
+      cfg.accelerator.cycle_accurate = true;
+      stepped.push_back(
+          std::make_unique<tb::Soc>(("stepped_" + label).c_str(), cfg, model::make_variant(v.name), std::move(job)));
+      labels.push_back(label);
+    }
+  }
+  sc_core::sc_start();
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    ASSERT_TRUE(fast[i]->host.finished()) << labels[i] << ": " << fast[i]->host.failure();
+    ASSERT_TRUE(stepped[i]->host.finished()) << labels[i] << ": " << stepped[i]->host.failure();
+    EXPECT_EQ(stepped[i]->host.frames().at(0).kernel_cycles, fast[i]->host.frames().at(0).kernel_cycles) << labels[i];
+    const auto& a = fast[i]->accelerator.last_phases();
+    const auto& b = stepped[i]->accelerator.last_phases();
+    ASSERT_EQ(a.size(), b.size()) << labels[i];
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      EXPECT_EQ(a[k].name, b[k].name) << labels[i];
+      EXPECT_EQ(a[k].cycles, b[k].cycles) << labels[i] << " " << a[k].name;
+    }
+    EXPECT_GT(stepped[i]->accelerator.stepped_cycles(), 0u) << labels[i];
+  }
+}
+
+} // namespace
