@@ -121,6 +121,7 @@ std::uint64_t pipelined_cycles(std::uint64_t tc, std::uint64_t ii, std::uint64_t
 LoopTiming time_loop(const LoopSpec& loop, const OperatorTable& ops) {
   LoopTiming t;
   t.name = loop.name;
+  t.unit = loop.unit;
   t.trips = loop.trips;
   t.ii = std::max(1u, loop.min_ii);
   t.ii_bound = "pragma";
@@ -147,7 +148,7 @@ LoopTiming time_loop(const LoopSpec& loop, const OperatorTable& ops) {
   t.cycles = pipelined_cycles(loop.trips, t.ii, t.il) + (loop.instance && loop.trips > 0 ? 2 : 0);
   for (const auto& [op, count] : loop.body.op_counts()) {
     const OpSpec& s = ops.at(op);
-    const unsigned units = (count + t.ii - 1) / t.ii;
+    const unsigned units = (count + t.ii - 1) / t.ii * std::max(1u, loop.copies);
     t.dsp += units * s.dsp;
     t.lut += units * s.lut;
     t.ff += units * s.ff;

@@ -88,10 +88,15 @@ struct LoopSpec {
   std::vector<ArrayUse> arrays;
   std::vector<Recurrence> recurrences;
   bool instance = true; // an outlined *_Pipeline_* instance: +2 cycles
+  // Loops with the same non-empty unit run on one set of operators (one
+  // processing element stepping through several ranges); resources count it once.
+  std::string unit;
+  unsigned copies = 1; // identical hardware running in parallel (processing elements)
 };
 
 struct LoopTiming {
   std::string name;
+  std::string unit;
   std::uint64_t trips = 0;
   unsigned ii = 1;
   unsigned il = 0;

@@ -1,5 +1,8 @@
 #include "model/variants.hpp"
 
+#include "kernel/pbd.hpp"
+
+#include <algorithm>
 #include <map>
 #include <stdexcept>
 
@@ -215,6 +218,279 @@ private:
   bool fixed_;
 };
 
+// The reference's reciprocal square root in hardware: x2 = n*0.5 beside the
+// integer estimate, then y * (1.5 - (x2*y)*y). Returns the result's id.
+int quake_rsqrt(Dataflow& d, int n) {
+  const int x2 = d.add("fmul", {n});
+  const int y0 = d.add("iadd", {n});
+  const int t1 = d.add("fmul", {x2, y0});
+  const int t2 = d.add("fmul", {t1});
+  const int t3 = d.add("fsub", {t2});
+  return d.add("fmul", {t3, y0});
+}
+
+// One constraint of the coloured pipeline, the reference's formula with the Quake
+// rsqrt, and the sphere collision fused onto an endpoint whose last constraint of
+// the iteration this is (a static flag of the schedule): the pipeline's depth
+// includes that tail for every constraint.
+Dataflow pipelined_relax_body() {
+  Dataflow d;
+  const auto a = d.lanes("load", 3);
+  const auto b = d.lanes("load", 3);
+  std::vector<int> dx, sq;
+  for (int k = 0; k < 3; ++k) {
+    dx.push_back(d.add("fsub", {a[k], b[k]}));
+  }
+  for (int k = 0; k < 3; ++k) {
+    sq.push_back(d.add("fmul", {dx[k]}));
+  }
+  const int n2 = d.add("fadd", {d.add("fadd", {sq[0], sq[1]}), sq[2]});
+  const int inv = quake_rsqrt(d, n2);
+  const int f = d.add("fmul", {d.add("fsub", {d.add("fmul", {inv})})}); // (1 - L*inv) * BIAS
+  for (int side = 0; side < 2; ++side) {
+    std::vector<int> p;
+    for (int k = 0; k < 3; ++k) {
+      const int df = d.add("fmul", {dx[k], f});
+      p.push_back(d.add(side == 0 ? "fsub" : "fadd", {side == 0 ? a[k] : b[k], df}));
+    }
+    // The fused collision of this endpoint.
+    std::vector<int> q;
+    for (int k = 0; k < 3; ++k) {
+      q.push_back(d.add("fmul", {p[k]}));
+    }
+    const int r2 = d.add("fadd", {d.add("fadd", {q[0], q[1]}), q[2]});
+    const int sc = quake_rsqrt(d, r2);
+    const int keep = d.add("fcmp", {sc});
+    for (int k = 0; k < 3; ++k) {
+      d.add("store", {d.add("select", {keep, d.add("fmul", {p[k], sc})})});
+    }
+  }
+  return d;
+}
+
+// One processing element at II=1 over the constraints in graph-coloured order.
+// Each coordinate array is split into five simple-dual-port banks by
+// (r + 2c) mod 5, which puts the two vertices of every constraint of all six
+// families in different banks (offsets 1, 2, 2, 4, 3, 1, none 0 mod 5): a
+// constraint reads one word from each of two banks' read ports and, IL cycles
+// later, writes one to each of two write ports. Constraints of one colour share
+// no vertex, so there is no hazard inside a colour; between colours the
+// pipeline drains (twelve fills per iteration).
+class PipelinedVariant final : public TimedVariant {
+public:
+  explicit PipelinedVariant(const OperatorTable& ops)
+      : TimedVariant("pipelined",
+                     "one processing element at II=1, constraints in graph-coloured order, x/y/z in banked "
+                     "simple-dual-port arrays, collision fused into the relax pipeline",
+                     "colored-gs", ops) {}
+
+  std::vector<BufferSpec> buffers(std::uint32_t max_n) const override {
+    std::vector<BufferSpec> b;
+    const std::uint64_t v = std::uint64_t{max_n} * max_n;
+    for (const char* c : {"x", "y", "z"}) {
+      BufferSpec s;
+      s.name = c;
+      s.depth = v;
+      s.width_bits = 32;
+      s.partitions = 5;
+      s.kind = MemoryKind::Auto;
+      s.one_read_one_write = true;
+      b.push_back(s);
+    }
+    for (const char* c : {"vx", "vy", "vz"}) {
+      BufferSpec s;
+      s.name = c;
+      s.depth = v;
+      s.width_bits = 32;
+      s.kind = MemoryKind::Auto;
+      b.push_back(s);
+    }
+    return b;
+  }
+
+protected:
+  LoopSpec copy_in(std::uint32_t n) const override {
+    LoopSpec l;
+    l.name = "copy_in";
+    l.trips = std::uint64_t{n} * n;
+    l.body = copy_body("load_if"); // a 192-bit vertex per beat of the 256-bit port
+    return l;
+  }
+  LoopSpec update(std::uint32_t n) const override {
+    LoopSpec l;
+    l.name = "update";
+    l.trips = std::uint64_t{n} * n;
+    l.body = update_body();
+    l.arrays = {{"x/y/z bank (one read, one write port)", 1, 1}, {"vz", 2, 2}};
+    return l;
+  }
+  std::vector<LoopSpec> validate_prologue(std::uint32_t) const override { return {}; }
+
+public:
+  LoopSpec update_loop(std::uint32_t n) const { return update(n); }
+  // The relax pipeline of one processing element (trip count and name left to the caller).
+  LoopSpec relax_loop() const {
+    LoopSpec l;
+    l.unit = "pe";
+    l.body = pipelined_relax_body();
+    l.arrays = {{"bank of a (read port)", 1, 1},
+                {"bank of b (read port)", 1, 1},
+                {"bank of a (write port)", 1, 1},
+                {"bank of b (write port)", 1, 1}};
+    return l;
+  }
+
+protected:
+  std::vector<LoopSpec> iteration(std::uint32_t n) const override {
+    const std::vector<std::uint64_t>& count = color_sizes(n);
+    const int colors = static_cast<int>(count.size());
+    std::vector<LoopSpec> loops;
+    for (int c = 0; c < colors; ++c) {
+      LoopSpec l = relax_loop();
+      l.name = "validate.relax" + std::to_string(c + 1);
+      l.trips = count[static_cast<std::size_t>(c)];
+      loops.push_back(l);
+    }
+    return loops;
+  }
+  std::uint64_t iteration_overhead() const override { return 11; }
+  LoopSpec copy_out(std::uint32_t n) const override {
+    LoopSpec l;
+    l.name = "copy_out";
+    l.trips = std::uint64_t{n} * n;
+    l.body = copy_body("load");
+    l.arrays = {{"vertices_out (one 256-bit write a vertex)", 1, 1}};
+    return l;
+  }
+
+private:
+  // The constraints per colour of the kernel's colouring (the order the
+  // functional colored-gs kernel projects in), computed once per mesh size.
+  const std::vector<std::uint64_t>& color_sizes(std::uint32_t n) const {
+    auto it = colors_.find(n);
+    if (it == colors_.end()) {
+      const auto cs = clothsoc::kernel::grid_constraints(static_cast<int>(n), clothsoc::kernel::RestLengths{1, 2, 1});
+      int colors = 0;
+      const auto color = clothsoc::kernel::color_constraints(cs, static_cast<int>(n * n), &colors);
+      std::vector<std::uint64_t> count(static_cast<std::size_t>(colors), 0);
+      for (int c : color) {
+        ++count[static_cast<std::size_t>(c)];
+      }
+      it = colors_.emplace(n, std::move(count)).first;
+    }
+    return it->second;
+  }
+  mutable std::map<std::uint32_t, std::vector<std::uint64_t>> colors_;
+};
+
+// P processing elements like pipelined's, each owning a strip of N/P rows (its
+// own five banks per coordinate). Within a colour the constraints are
+// independent, so the PEs project the constraints inside their strips in
+// parallel (the colour's strip loop lasts as long as the fullest strip), then
+// PE 0 projects the constraints that cross a strip boundary (the seam loop),
+// which touch two strips' memories. The order inside a colour does not change
+// the result, so the functional kernel is colored-gs's.
+class MultiPeVariant final : public TimedVariant {
+public:
+  MultiPeVariant(unsigned pes, const OperatorTable& ops)
+      : TimedVariant("multi-pe:" + std::to_string(pes),
+                     std::to_string(pes) + " processing elements over row strips with their own banks, coloured "
+                                           "order, seams projected after the strips",
+                     "colored-gs", ops),
+        pes_(pes) {}
+
+  std::vector<BufferSpec> buffers(std::uint32_t max_n) const override {
+    std::vector<BufferSpec> b;
+    const std::uint64_t v = std::uint64_t{max_n} * max_n;
+    for (const char* c : {"x", "y", "z"}) {
+      BufferSpec s;
+      s.name = c;
+      s.depth = v;
+      s.width_bits = 32;
+      s.partitions = 5 * pes_;
+      s.kind = MemoryKind::Auto;
+      s.one_read_one_write = true;
+      b.push_back(s);
+    }
+    for (const char* c : {"vx", "vy", "vz"}) {
+      BufferSpec s;
+      s.name = c;
+      s.depth = v;
+      s.width_bits = 32;
+      s.kind = MemoryKind::Auto;
+      b.push_back(s);
+    }
+    return b;
+  }
+
+protected:
+  LoopSpec copy_in(std::uint32_t n) const override { return pipelined_.copy_in_loop(n); }
+  LoopSpec update(std::uint32_t n) const override {
+    LoopSpec l = pipelined_.update_loop(n);
+    l.trips = (l.trips + pes_ - 1) / pes_; // each PE updates its strip
+    l.copies = pes_;
+    return l;
+  }
+  std::vector<LoopSpec> validate_prologue(std::uint32_t) const override { return {}; }
+  std::vector<LoopSpec> iteration(std::uint32_t n) const override {
+    const auto& [strips, seams] = counts(n);
+    std::vector<LoopSpec> loops;
+    const LoopSpec pe = pipelined_.relax_loop();
+    for (std::size_t c = 0; c < strips.size(); ++c) {
+      LoopSpec l = pe;
+      l.name = "validate.relax" + std::to_string(c + 1);
+      l.trips = strips[c];
+      l.copies = pes_;
+      loops.push_back(l);
+      LoopSpec m = pe; // on PE 0: the same hardware
+      m.name = "validate.seam" + std::to_string(c + 1);
+      m.trips = seams[c];
+      m.copies = pes_;
+      loops.push_back(m);
+    }
+    return loops;
+  }
+  std::uint64_t iteration_overhead() const override { return 11; }
+  LoopSpec copy_out(std::uint32_t n) const override { return pipelined_.copy_out_loop(n); }
+
+private:
+  using Counts = std::pair<std::vector<std::uint64_t>, std::vector<std::uint64_t>>;
+  // Per colour: the most constraints inside one strip, and the constraints across strips.
+  const Counts& counts(std::uint32_t n) const {
+    auto it = counts_.find(n);
+    if (it == counts_.end()) {
+      const auto cs = clothsoc::kernel::grid_constraints(static_cast<int>(n), clothsoc::kernel::RestLengths{1, 2, 1});
+      int colors = 0;
+      const auto color = clothsoc::kernel::color_constraints(cs, static_cast<int>(n * n), &colors);
+      std::vector<std::vector<std::uint64_t>> per(static_cast<std::size_t>(colors),
+                                                  std::vector<std::uint64_t>(pes_, 0));
+      std::vector<std::uint64_t> seams(static_cast<std::size_t>(colors), 0);
+      const auto strip = [&](std::int32_t v) {
+        return static_cast<std::uint64_t>(v / static_cast<std::int32_t>(n)) * pes_ / n;
+      };
+      for (std::size_t k = 0; k < cs.size(); ++k) {
+        const auto c = static_cast<std::size_t>(color[k]);
+        const std::uint64_t sa = strip(cs[k].a);
+        if (sa == strip(cs[k].b)) {
+          ++per[c][sa];
+        } else {
+          ++seams[c];
+        }
+      }
+      std::vector<std::uint64_t> most;
+      for (const auto& p : per) {
+        most.push_back(*std::max_element(p.begin(), p.end()));
+      }
+      it = counts_.emplace(n, Counts{std::move(most), std::move(seams)}).first;
+    }
+    return it->second;
+  }
+
+  unsigned pes_;
+  PipelinedVariant pipelined_{OperatorTable::vitis_ultrascale_plus()};
+  mutable std::map<std::uint32_t, Counts> counts_;
+};
+
 } // namespace
 
 bool Resources::fits(const Device& d) const {
@@ -293,7 +569,17 @@ std::vector<LoopTiming> TimedVariant::loop_timings(std::uint32_t n) const {
 
 Resources TimedVariant::resources(std::uint32_t n, const Device& d) const {
   Resources r;
+  std::map<std::string, LoopTiming> units; // a shared unit counts once, at its largest
   for (const LoopTiming& t : loop_timings(n)) {
+    if (t.unit.empty()) {
+      r.dsp += t.dsp;
+      r.lut += t.lut;
+      r.ff += t.ff;
+    } else if (units[t.unit].dsp < t.dsp || units[t.unit].lut < t.lut) {
+      units[t.unit] = t;
+    }
+  }
+  for (const auto& [unit, t] : units) {
     r.dsp += t.dsp;
     r.lut += t.lut;
     r.ff += t.ff;
@@ -305,7 +591,7 @@ Resources TimedVariant::resources(std::uint32_t n, const Device& d) const {
 const std::vector<VariantInfo>& variant_list() {
   static const std::vector<VariantInfo> list = [] {
     std::vector<VariantInfo> l;
-    for (const char* name : {"paper", "paper-fixed"}) {
+    for (const char* name : {"paper", "paper-fixed", "pipelined", "multi-pe"}) {
       const auto v = make_variant(name);
       l.push_back({v->name(), v->summary()});
     }
@@ -321,7 +607,28 @@ std::unique_ptr<TimedVariant> make_variant(const std::string& name, const Operat
   if (name == "paper-fixed") {
     return std::make_unique<PaperVariant>(true, ops);
   }
-  throw std::invalid_argument("unknown variant '" + name + "' (known: paper, paper-fixed)");
+  if (name == "pipelined") {
+    return std::make_unique<PipelinedVariant>(ops);
+  }
+  if (name == "multi-pe" || name.rfind("multi-pe:", 0) == 0) {
+    unsigned pes = 4;
+    if (name.size() > 9) {
+      const std::string digits = name.substr(9);
+      std::size_t used = 0;
+      unsigned long p = 0;
+      try {
+        p = std::stoul(digits, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used != digits.size() || p < 1 || p > 64) {
+        throw std::invalid_argument("variant '" + name + "': the number of processing elements must be 1..64");
+      }
+      pes = static_cast<unsigned>(p);
+    }
+    return std::make_unique<MultiPeVariant>(pes, ops);
+  }
+  throw std::invalid_argument("unknown variant '" + name + "' (known: paper, paper-fixed, pipelined, multi-pe[:P])");
 }
 
 } // namespace clothsoc::model

@@ -145,8 +145,9 @@ int sweep(const CLI::App& app, const SweepArgs& a) {
   try {
     const auto points = clothsoc::tb::run_sweep(opt);
     if (!a.quiet) {
-      std::printf("%-12s %6s %5s %13s %12s %12s %8s %5s %8s %5s %5s %8s\n", "variant", "mesh", "iters", "kernel_cycles",
-                  "kernel_ms", "published_ms", "diff", "fits", "bram18k", "uram", "dsp", "wall_s");
+      std::printf("%-12s %6s %5s %13s %12s %12s %8s %5s %8s %5s %5s %8s %10s\n", "variant", "mesh", "iters",
+                  "kernel_cycles", "kernel_ms", "published_ms", "diff", "fits", "bram18k", "uram", "dsp", "wall_s",
+                  "vs_ref_max");
       for (const auto& p : points) {
         const double ms = static_cast<double>(p.kernel_cycles) * 1e-5;
         const double pub = p.variant == "paper" ? published_ms(p.mesh, p.iterations) : 0.0;
@@ -156,10 +157,10 @@ int sweep(const CLI::App& app, const SweepArgs& a) {
           std::snprintf(diff, sizeof diff, "%+.2f%%", 100.0 * (ms - pub) / pub);
           std::snprintf(pubs, sizeof pubs, "%.3f", pub);
         }
-        std::printf("%-12s %6u %5u %13llu %12.4f %12s %8s %5s %8llu %5llu %5u %8.3f\n", p.variant.c_str(), p.mesh,
-                    p.iterations, static_cast<unsigned long long>(p.kernel_cycles), ms, pubs, diff,
+        std::printf("%-12s %6u %5u %13llu %12.4f %12s %8s %5s %8llu %5llu %5u %8.3f %10.3g\n", p.variant.c_str(),
+                    p.mesh, p.iterations, static_cast<unsigned long long>(p.kernel_cycles), ms, pubs, diff,
                     p.fits ? "yes" : "no", static_cast<unsigned long long>(p.bram18k),
-                    static_cast<unsigned long long>(p.uram), p.dsp, p.wall_s);
+                    static_cast<unsigned long long>(p.uram), p.dsp, p.wall_s, p.ref_max_distance);
       }
       for (const auto& p : points) {
         if (!p.fits) {

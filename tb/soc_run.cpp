@@ -49,6 +49,7 @@ SocRunResult run_soc(const SocRunOptions& opt) {
     }
     if (frame == opt.frames) {
       res.last = kernel::compute_metrics(scene, s);
+      res.last_state = s;
     }
   };
   model::OperatorTable ops = model::OperatorTable::vitis_ultrascale_plus();

@@ -4,6 +4,7 @@
 
 #include "kernel/metrics.hpp"
 #include "kernel/scene.hpp"
+#include "kernel/state.hpp"
 #include "model/axi_master.hpp"
 #include "tb/soc.hpp"
 
@@ -30,6 +31,7 @@ struct SocRunResult {
   double wall_seconds = 0.0;
   std::uint64_t ddr_bytes_read = 0, ddr_bytes_written = 0;
   kernel::FrameMetrics last;    // of the last read-back frame
+  kernel::State last_state;     // the last frame as the host read it back
   model::Allocation allocation; // the variant's buffers on the device
 };
 

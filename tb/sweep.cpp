@@ -1,6 +1,9 @@
 #include "tb/sweep.hpp"
 
+#include "kernel/grid.hpp"
+#include "kernel/metrics.hpp"
 #include "kernel/scene.hpp"
+#include "kernel/variants.hpp"
 #include "model/variants.hpp"
 #include "tb/soc_run.hpp"
 
@@ -41,6 +44,11 @@ constexpr double kClockNs = 10.0;
     out << "frame_cycles " << static_cast<std::uint64_t>(r.frames.back().frame_time.to_seconds() * 1e9 / kClockNs + 0.5)
         << "\n";
     out << "wall_s " << r.wall_seconds << "\n";
+    // Distance from the reference kernel's frame (the paper's Jacobi order).
+    kernel::State ref = kernel::make_grid(run.scene);
+    kernel::make_kernel("reference", run.scene, ref)->frame(ref);
+    const kernel::Distance d = kernel::distance(ref, r.last_state);
+    out << "ref_distance " << d.max << " " << d.rms << "\n";
     for (const auto& p : r.phases) {
       out << "phase " << p.name << " " << p.cycles << "\n";
     }
@@ -100,6 +108,8 @@ SweepPoint run_point(const SweepOptions& opt, const std::string& variant, std::u
       in >> p.frame_cycles;
     } else if (key == "wall_s") {
       in >> p.wall_s;
+    } else if (key == "ref_distance") {
+      in >> p.ref_max_distance >> p.ref_rms_distance;
     } else if (key == "phase") {
       std::string name;
       std::uint64_t cycles = 0;
@@ -207,15 +217,17 @@ std::string phases_path(const std::string& path) {
 
 void write_sweep_csv(const std::string& path, const std::vector<SweepPoint>& points) {
   std::ostringstream s;
-  s << "variant,mesh,iterations,kernel_cycles,kernel_ms,frame_cycles,frame_ms,fits,bram18k,uram,dsp,wall_s\n";
+  s << "variant,mesh,iterations,kernel_cycles,kernel_ms,frame_cycles,frame_ms,fits,bram18k,uram,dsp,wall_s,"
+       "ref_max_distance,ref_rms_distance\n";
   char line[512];
   for (const SweepPoint& p : points) {
-    std::snprintf(line, sizeof line, "%s,%u,%u,%llu,%.6f,%llu,%.6f,%s,%llu,%llu,%u,%.6f\n", p.variant.c_str(), p.mesh,
-                  p.iterations, static_cast<unsigned long long>(p.kernel_cycles),
+    std::snprintf(line, sizeof line, "%s,%u,%u,%llu,%.6f,%llu,%.6f,%s,%llu,%llu,%u,%.6f,%.9g,%.9g\n", p.variant.c_str(),
+                  p.mesh, p.iterations, static_cast<unsigned long long>(p.kernel_cycles),
                   static_cast<double>(p.kernel_cycles) * kClockNs * 1e-6,
                   static_cast<unsigned long long>(p.frame_cycles),
                   static_cast<double>(p.frame_cycles) * kClockNs * 1e-6, p.fits ? "yes" : "no",
-                  static_cast<unsigned long long>(p.bram18k), static_cast<unsigned long long>(p.uram), p.dsp, p.wall_s);
+                  static_cast<unsigned long long>(p.bram18k), static_cast<unsigned long long>(p.uram), p.dsp, p.wall_s,
+                  p.ref_max_distance, p.ref_rms_distance);
     s << line;
   }
   std::ostringstream ph;

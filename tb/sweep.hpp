@@ -21,6 +21,9 @@ struct SweepPoint {
   std::uint64_t bram18k = 0, uram = 0;
   unsigned dsp = 0;
   double wall_s = 0.0; // simulating the point
+  // The variant's functional result after the frame against the reference
+  // kernel's (0 for the variants that implement the reference's order).
+  double ref_max_distance = 0.0, ref_rms_distance = 0.0;
 };
 
 struct SweepOptions {
@@ -36,7 +39,8 @@ std::vector<std::uint32_t> parse_mesh_list(const std::string& text);
 // Throws std::runtime_error when a point fails (with the point's message).
 std::vector<SweepPoint> run_sweep(const SweepOptions& opt);
 
-// Writes PATH (variant,mesh,iterations,kernel_cycles,kernel_ms,frame_cycles,frame_ms,fits,bram18k,uram,dsp,wall_s)
+// Writes PATH (variant,mesh,iterations,kernel_cycles,kernel_ms,frame_cycles,frame_ms,fits,bram18k,uram,dsp,wall_s,
+// ref_max_distance,ref_rms_distance)
 // and PATH with "-phases" before the extension (variant,mesh,iterations,phase,cycles),
 // each through a temporary file renamed into place. Throws std::runtime_error.
 void write_sweep_csv(const std::string& path, const std::vector<SweepPoint>& points);

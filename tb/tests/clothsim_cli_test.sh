@@ -131,7 +131,7 @@ soc_matches_native)
 sweep_report)
   # The latency sweep: one row per variant and mesh, the phases file beside it.
   expect_ok sweep --variants paper,paper-fixed --mesh 32:64 --report sweep.csv
-  [[ $(head -n 1 sweep.csv) == "variant,mesh,iterations,kernel_cycles,kernel_ms,frame_cycles,frame_ms,fits,bram18k,uram,dsp,wall_s" ]] ||
+  [[ $(head -n 1 sweep.csv) == "variant,mesh,iterations,kernel_cycles,kernel_ms,frame_cycles,frame_ms,fits,bram18k,uram,dsp,wall_s,ref_max_distance,ref_rms_distance" ]] ||
     fail "sweep.csv header: $(head -n 1 sweep.csv)"
   (($(wc -l <sweep.csv) == 5)) || fail "sweep.csv has $(($(wc -l <sweep.csv) - 1)) rows, expected 4"
   grep -q "^paper,32,1,49833," sweep.csv || fail "paper at 32x32 is not 49833 kernel cycles: $(grep '^paper,32' sweep.csv)"

@@ -141,3 +141,55 @@ TEST(ModelVariants, UnknownVariantIsNamed) {
 }
 
 } // namespace
+
+namespace {
+
+// One processing element at II=1 in coloured order: twelve colour loops (one
+// pipeline fill each), about 6 cycles per vertex and iteration at large N, one
+// set of operators however many loops.
+TEST(ModelVariants, PipelinedRunsEachColourAtIiOne) {
+  const auto v = make_variant("pipelined");
+  EXPECT_EQ(v->functional_kernel(), "colored-gs");
+  int colours = 0;
+  for (const LoopTiming& t : v->loop_timings(64)) {
+    if (t.name.rfind("validate.relax", 0) == 0) {
+      ++colours;
+      EXPECT_EQ(t.ii, 1u) << t.name;
+      EXPECT_EQ(t.unit, "pe");
+    }
+  }
+  EXPECT_EQ(colours, 12);
+  const auto per_iteration = [&](std::uint32_t n) {
+    return double(phases(*v, n, 2).validate - phases(*v, n, 1).validate) / (double(n) * n);
+  };
+  EXPECT_NEAR(per_iteration(1024), 6.0, 0.1);
+  EXPECT_GT(per_iteration(32), per_iteration(1024)); // the fills weigh more on small meshes
+  const Resources r = v->resources(512);
+  EXPECT_TRUE(r.fits(vu9p())); // the paper's structure does not fit at 512x512
+  EXPECT_LT(r.dsp, 200u);
+  EXPECT_FALSE(v->resources(1024).fits(vu9p()));
+}
+
+} // namespace
+
+namespace {
+
+// P processing elements over row strips: the relax work per vertex and iteration
+// drops to about 6/P plus the seams, the operators grow by P.
+TEST(ModelVariants, MultiPeScalesWithItsElements) {
+  const auto one = make_variant("pipelined");
+  const auto four = make_variant("multi-pe");
+  const auto eight = make_variant("multi-pe:8");
+  EXPECT_EQ(four->name(), "multi-pe:4");
+  const auto per_iteration = [&](const TimedVariant& v, std::uint32_t n) {
+    return double(phases(v, n, 2).validate - phases(v, n, 1).validate) / (double(n) * n);
+  };
+  EXPECT_NEAR(per_iteration(*four, 1024), 6.0 / 4, 0.1);
+  EXPECT_NEAR(per_iteration(*eight, 1024), 6.0 / 8, 0.1);
+  EXPECT_LT(per_iteration(*eight, 1024), per_iteration(*four, 1024));
+  EXPECT_GT(four->resources(32).dsp, 3 * one->resources(32).dsp);
+  EXPECT_THROW((void)make_variant("multi-pe:0"), std::invalid_argument);
+  EXPECT_THROW((void)make_variant("multi-pe:x"), std::invalid_argument);
+}
+
+} // namespace
