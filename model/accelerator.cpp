@@ -30,6 +30,11 @@ Accelerator::Accelerator(sc_core::sc_module_name name, const AcceleratorConfig& 
   allocation_ = allocate(schedule_->buffers(cfg_.max_resolution), cfg_.device,
                          std::string(basename()) + " (" + schedule_->name() + ", N up to " +
                              std::to_string(cfg_.max_resolution) + ")");
+  if (schedule_->streams() && cfg_.style == TimingStyle::ApproximatelyTimed) {
+    SC_REPORT_ERROR(kMsgType, "the streaming variants are modelled loosely timed only: their read and write "
+                              "streams share one AXI master port here, which an approximately timed transfer "
+                              "holds for its whole duration");
+  }
   try {
     if (cfg_.refuse_unfit) {
       require_fit(allocation_);
@@ -146,14 +151,60 @@ void Accelerator::run() {
         }
         return r.ok();
       };
-      enter(Phase::Load);
-      if (dma(false, args.vertices_in)) {
-        // The functional result: the frame the variant computes, on the loaded image.
+      // The functional result: the frame the variant computes, on the loaded image.
+      const auto compute_frame = [&] {
         auto* v = reinterpret_cast<const clothsoc::kernel::PackedVertex*>(image_.data());
         clothsoc::kernel::State s = clothsoc::kernel::unpack(static_cast<int>(n), v, n * n);
         kernel_for(args).frame(s);
         const auto out = clothsoc::kernel::pack(s);
         std::memcpy(image_.data(), out.data(), bytes);
+      };
+      if (schedule_->streams()) {
+        // Every pass streams the mesh in and out while its loop runs: the data of
+        // the first read and of the last write are real, the others timing only.
+        const auto steps = schedule_->plan(args.resolution, args.iterations);
+        std::uint64_t total = 0;
+        for (std::size_t k = 0; k < steps.size() && err == 0; ++k) {
+          const PlannedStep& step = steps[k];
+          enter(step.phase, step.iteration);
+          const sc_core::sc_time start = sc_core::sc_time_stamp();
+          sc_core::sc_time rd = sc_core::SC_ZERO_TIME;
+          sc_core::sc_time wr = sc_core::SC_ZERO_TIME;
+          const AxiTransferResult r = m_axi.read(args.vertices_in, k == 0 ? image_.data() : nullptr, bytes, rd);
+          if (r.ok() && k == 0) {
+            compute_frame();
+          }
+          const AxiTransferResult w =
+              r.ok() ? m_axi.write(args.vertices_out, k + 1 == steps.size() ? image_.data() : nullptr, bytes, wr) : r;
+          if (!r.ok() || !w.ok()) {
+            const auto status = r.ok() ? w.status : r.status;
+            err |= status == tlm::TLM_ADDRESS_ERROR_RESPONSE ? kErrBadPointer : kErrDma;
+          }
+          if (cfg_.cycle_accurate) {
+            stepper_.run(step.loop, schedule_->operator_table());
+          } else {
+            wait(clock_.to_time(time_loop(step.loop, schedule_->operator_table()).cycles));
+          }
+          const sc_core::sc_time bus = std::max(rd, wr); // both streams started with the pass
+          if (sc_core::sc_time_stamp() < start + bus) {
+            wait(start + bus - sc_core::sc_time_stamp());
+          }
+          const std::uint64_t c = clock_.to_cycles(sc_core::sc_time_stamp() - start);
+          total += c;
+          if (fine.find("stream.pass") == fine.end()) {
+            fine_order.push_back("stream.pass");
+          }
+          fine["stream.pass"] += c;
+        }
+        last_phases_.push_back({"copy_in", 0});
+        last_phases_.push_back({"update", 0});
+        last_phases_.push_back({"validate", total});
+        last_phases_.push_back({"copy_out", 0});
+        for (const std::string& name : fine_order) {
+          last_phases_.push_back({name, fine[name]});
+        }
+      } else if (enter(Phase::Load), dma(false, args.vertices_in)) {
+        compute_frame();
         // Its cycles: the schedule's steps, in order; timed from the loops' closed
         // form, or stepped cycle by cycle.
         std::uint64_t update = 0, validate = 0;

@@ -36,7 +36,7 @@ bool enabled(const tlm::tlm_generic_payload& p, std::uint64_t i) {
 
 Ddr::Ddr(sc_core::sc_module_name name, const DdrConfig& cfg)
     : sc_core::sc_module(name), socket("socket"), cfg_(cfg), mem_(allocate(cfg.capacity_bytes), &free_memory),
-      channel_free_(std::max(cfg.channels, 1u), sc_core::SC_ZERO_TIME), peq_(this, &Ddr::peq_cb) {
+      channel_busy_(std::max(cfg.channels, 1u)), peq_(this, &Ddr::peq_cb) {
   if (cfg_.capacity_bytes == 0 || cfg_.channels == 0 || cfg_.interleave_bytes == 0 ||
       !(cfg_.channel_gbytes_per_s > 0.0)) {
     SC_REPORT_ERROR(kMsgType, "DDR configuration needs a capacity, channels, an interleave and a bandwidth > 0");
@@ -50,6 +50,48 @@ Ddr::Ddr(sc_core::sc_module_name name, const DdrConfig& cfg)
   socket.register_nb_transport_fw(this, &Ddr::nb_transport_fw);
   socket.register_get_direct_mem_ptr(this, &Ddr::get_direct_mem_ptr);
   socket.register_transport_dbg(this, &Ddr::transport_dbg);
+}
+
+// The channel's busy intervals, kept merged. A loosely timed initiator can
+// arrive "earlier" than one already booked (two streams decoupled in time), so
+// a burst takes the first gap at or after its arrival long enough for it;
+// arrivals in time order (one stream, or approximately timed) reduce to
+// begin = max(arrival, the channel's last end).
+sc_core::sc_time Ddr::reserve(std::size_t channel, const sc_core::sc_time& arrival, const sc_core::sc_time& busy) {
+  auto& m = channel_busy_[channel];
+  const sc_core::sc_time now = sc_core::sc_time_stamp();
+  while (!m.empty() && m.begin()->second <= now) {
+    m.erase(m.begin()); // nothing can arrive before now
+  }
+  sc_core::sc_time t = arrival;
+  auto it = m.upper_bound(t);
+  if (it != m.begin()) {
+    const auto prev = std::prev(it);
+    t = std::max(t, prev->second);
+  }
+  while (it != m.end() && it->first < t + busy) {
+    t = std::max(t, it->second);
+    ++it;
+  }
+  const sc_core::sc_time end = t + busy;
+  // Insert [t, end), merging with a neighbour it touches.
+  auto next = m.lower_bound(t);
+  sc_core::sc_time start = t;
+  sc_core::sc_time stop = end;
+  if (next != m.begin()) {
+    const auto prev = std::prev(next);
+    if (prev->second == t) {
+      start = prev->first;
+      m.erase(prev);
+    }
+  }
+  next = m.lower_bound(end);
+  if (next != m.end() && next->first == end) {
+    stop = next->second;
+    m.erase(next);
+  }
+  m[start] = stop;
+  return end;
 }
 
 sc_core::sc_time Ddr::serve(tlm::tlm_generic_payload& p, const sc_core::sc_time& arrival) {
@@ -111,10 +153,9 @@ sc_core::sc_time Ddr::serve(tlm::tlm_generic_payload& p, const sc_core::sc_time&
   std::uint64_t left = length;
   while (left > 0) {
     const std::uint64_t piece = std::min(left, cfg_.interleave_bytes - a % cfg_.interleave_bytes);
-    sc_core::sc_time& free_at = channel_free_[static_cast<std::size_t>((a / cfg_.interleave_bytes) % cfg_.channels)];
-    const sc_core::sc_time begin = std::max(arrival, free_at);
-    free_at = begin + sc_core::sc_time(static_cast<double>(piece) / (cfg_.channel_gbytes_per_s * 1e9), sc_core::SC_SEC);
-    last = std::max(last, free_at);
+    const auto channel = static_cast<std::size_t>((a / cfg_.interleave_bytes) % cfg_.channels);
+    const sc_core::sc_time busy(static_cast<double>(piece) / (cfg_.channel_gbytes_per_s * 1e9), sc_core::SC_SEC);
+    last = std::max(last, reserve(channel, arrival, busy));
     a += piece;
     left -= piece;
   }

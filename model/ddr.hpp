@@ -1,7 +1,9 @@
 // Off-chip DDR memory: capacity, channels, bandwidth and latency, with counters.
 // Timing of one burst that reaches channel c at time t (LT: t = now + the
 // annotated delay; AT: the time of BEGIN_REQ):
-//   begin = max(t, free[c]);  end = begin + bytes / channel_bandwidth;  free[c] = end
+//   begin = the first time >= t at which channel c is free for bytes / channel_bandwidth
+//   (its busy intervals are kept; for arrivals in time order this is max(t, the
+//   end of its last burst));  end = begin + bytes / channel_bandwidth
 //   response at end + latency
 // Channels interleave on `interleave_bytes` boundaries. LT (b_transport) and AT
 // (nb_transport_fw, BEGIN_REQ -> BEGIN_RESP) give the same times for the same
@@ -25,6 +27,7 @@
 
 #include <cstdint>
 #include <deque>
+#include <map>
 #include <memory>
 #include <vector>
 
@@ -65,7 +68,8 @@ private:
 
   DdrConfig cfg_;
   std::unique_ptr<std::uint8_t, void (*)(void*)> mem_; // calloc: pages are mapped on first touch
-  std::vector<sc_core::sc_time> channel_free_;
+  sc_core::sc_time reserve(std::size_t channel, const sc_core::sc_time& arrival, const sc_core::sc_time& busy);
+  std::vector<std::map<sc_core::sc_time, sc_core::sc_time>> channel_busy_; // start -> end, merged
   tlm_utils::peq_with_cb_and_phase<Ddr> peq_;
   tlm::tlm_generic_payload* resp_current_ = nullptr;   // AT: BEGIN_RESP sent, END_RESP awaited
   std::deque<tlm::tlm_generic_payload*> resp_waiting_; // AT: due, waiting for resp_current_ to end

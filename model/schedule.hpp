@@ -58,6 +58,10 @@ public:
   virtual LoopSpec copy_in_loop(std::uint32_t n) const = 0;
   virtual LoopSpec copy_out_loop(std::uint32_t n) const = 0;
   virtual const OperatorTable& operator_table() const = 0;
+  // A streaming design keeps no copy of the mesh on chip: no copy phases; each
+  // step named "stream.pass<k>" reads the whole mesh from memory and writes it
+  // back while its loop runs, and lasts as long as the slowest of the three.
+  virtual bool streams() const { return false; }
 };
 
 } // namespace clothsoc::model

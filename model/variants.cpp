@@ -491,6 +491,126 @@ private:
   mutable std::map<std::uint32_t, Counts> counts_;
 };
 
+// Rows streamed from DDR through line buffers, D iterations fused (temporal
+// blocking): a chain of D stencil stages, each holding four rows of positions
+// (the constraints of vertex row r reach rows r-2..r+1, so a stage emits row r
+// once row r+2 has arrived) and computing one vertex a cycle: its six
+// constraints' corrections added in the reference's order and the collision.
+// Because every iteration is the reference's Jacobi step over the whole grid,
+// the fused stages compute exactly the reference (functional kernel
+// "reference": bit-exact). A pass streams the mesh in and out once: K iterations
+// take ceil(K / D) passes, the first with the update stage in front.
+class StreamingVariant final : public TimedVariant {
+public:
+  StreamingVariant(unsigned depth, const OperatorTable& ops)
+      : TimedVariant("streaming:" + std::to_string(depth),
+                     "rows streamed from DDR through line buffers, " + std::to_string(depth) +
+                         " iterations fused per pass (temporal blocking), one vertex a cycle per stage",
+                     "reference", ops),
+        depth_(depth) {}
+
+  bool streams() const override { return true; }
+
+  std::vector<BufferSpec> buffers(std::uint32_t max_n) const override {
+    std::vector<BufferSpec> b;
+    for (unsigned d = 0; d < depth_; ++d) {
+      BufferSpec s;
+      s.name = "stage" + std::to_string(d + 1) + ".line_buffer";
+      s.depth = 4ull * max_n; // four rows
+      s.width_bits = 192;     // position and velocity of a vertex
+      s.kind = MemoryKind::Auto;
+      s.one_read_one_write = true;
+      b.push_back(s);
+    }
+    return b;
+  }
+
+  std::vector<PlannedStep> plan(std::uint32_t n, std::uint32_t iterations) const override {
+    std::vector<PlannedStep> steps;
+    const std::uint32_t passes = iterations == 0 ? 1 : (iterations + depth_ - 1) / depth_;
+    for (std::uint32_t p = 0; p < passes; ++p) {
+      const std::uint32_t stages = iterations == 0 ? 0 : std::min(depth_, iterations - p * depth_);
+      steps.push_back({Phase::Validate, "stream.pass" + std::to_string(p + 1), static_cast<int>(p * depth_), true,
+                       pass(n, stages, p == 0), 0});
+    }
+    return steps;
+  }
+
+protected:
+  // One pass: N^2 trips (a vertex each), II=1 (a vertex in one beat of the
+  // 256-bit read and write ports); the iteration latency is the stages' chains
+  // plus each stage's line-buffer delay of 2N + 2 vertices.
+  LoopSpec pass(std::uint32_t n, std::uint32_t stages, bool with_update) const {
+    LoopSpec l;
+    l.name = "stream.pass";
+    l.trips = std::uint64_t{n} * n;
+    Dataflow d;
+    const int last = d.add("load_if");
+    if (with_update) {
+      l.extra_latency += update_body().latency(ops_); // the update stage in front
+    }
+    const unsigned stage_chain = stage_latency();
+    l.extra_latency += stages * (stage_chain + static_cast<unsigned>(2 * n + 2));
+    d.add("store", {last});
+    l.body = d;
+    l.arrays = {{"m_axi read port (a vertex a beat)", 1, 1}, {"m_axi write port", 1, 1}};
+    return l;
+  }
+
+  LoopSpec copy_in(std::uint32_t) const override { return {}; }
+  LoopSpec update(std::uint32_t) const override { return {}; }
+  std::vector<LoopSpec> validate_prologue(std::uint32_t) const override { return {}; }
+  std::vector<LoopSpec> iteration(std::uint32_t) const override { return {}; }
+  std::uint64_t iteration_overhead() const override { return 0; }
+  LoopSpec copy_out(std::uint32_t) const override { return {}; }
+
+private:
+  // One stage's chain for a vertex: the six constraints' corrections, computed
+  // in parallel (each the reference's relax with the Quake rsqrt), added into
+  // the vertex in order (12 dependent adds per coordinate), then the collision.
+  unsigned stage_latency() const {
+    Dataflow d;
+    const auto p = d.lanes("load", 6);
+    std::vector<int> dx;
+    for (int k = 0; k < 3; ++k) {
+      dx.push_back(d.add("fsub", {p[static_cast<std::size_t>(k)], p[static_cast<std::size_t>(k + 3)]}));
+    }
+    std::vector<int> sq;
+    for (int k = 0; k < 3; ++k) {
+      sq.push_back(d.add("fmul", {dx[static_cast<std::size_t>(k)]}));
+    }
+    const int n2 = d.add("fadd", {d.add("fadd", {sq[0], sq[1]}), sq[2]});
+    const int f = d.add("fmul", {d.add("fsub", {d.add("fmul", {quake_rsqrt(d, n2)})})});
+    int acc = d.add("fmul", {dx[0], f});
+    for (int k = 0; k < 12; ++k) {
+      acc = d.add("fadd", {acc});
+    }
+    std::vector<int> q;
+    for (int k = 0; k < 3; ++k) {
+      q.push_back(d.add("fmul", {acc}));
+    }
+    const int r2 = d.add("fadd", {d.add("fadd", {q[0], q[1]}), q[2]});
+    const int sc = quake_rsqrt(d, r2);
+    d.add("store", {d.add("select", {d.add("fcmp", {sc}), d.add("fmul", {acc, sc})})});
+    return d.latency(ops_);
+  }
+
+  unsigned depth_;
+
+protected:
+  unsigned extra_dsp() const override { return depth_ * dsp_per_stage() + 30; } // the stages and the update stage
+
+  // DSP per stage at II=1: six constraints (each 3 fsub, 3 fmul, 2 fadd, the
+  // Quake rsqrt's 4 fmul and 1 fsub, 2 fmul and 1 fsub for f, 3 fmul for d*f),
+  // 12 adds per coordinate into the vertex, and the collision (3 fmul, 2 fadd,
+  // rsqrt 4 fmul + 1 fsub, 3 fmul); the update stage's 30.
+  unsigned dsp_per_stage() const {
+    const unsigned fmul = 6 * (3 + 4 + 2 + 3) + (3 + 4 + 3);
+    const unsigned faddsub = 6 * (3 + 2 + 1 + 1) + 36 + (2 + 1);
+    return fmul * ops_.at("fmul").dsp + faddsub * ops_.at("fadd").dsp;
+  }
+};
+
 } // namespace
 
 bool Resources::fits(const Device& d) const {
@@ -584,6 +704,7 @@ Resources TimedVariant::resources(std::uint32_t n, const Device& d) const {
     r.lut += t.lut;
     r.ff += t.ff;
   }
+  r.dsp += extra_dsp();
   r.memory = allocate(buffers(n), d, name_ + " at " + std::to_string(n) + "x" + std::to_string(n));
   return r;
 }
@@ -591,7 +712,7 @@ Resources TimedVariant::resources(std::uint32_t n, const Device& d) const {
 const std::vector<VariantInfo>& variant_list() {
   static const std::vector<VariantInfo> list = [] {
     std::vector<VariantInfo> l;
-    for (const char* name : {"paper", "paper-fixed", "pipelined", "multi-pe"}) {
+    for (const char* name : {"paper", "paper-fixed", "pipelined", "multi-pe", "streaming"}) {
       const auto v = make_variant(name);
       l.push_back({v->name(), v->summary()});
     }
@@ -609,6 +730,24 @@ std::unique_ptr<TimedVariant> make_variant(const std::string& name, const Operat
   }
   if (name == "pipelined") {
     return std::make_unique<PipelinedVariant>(ops);
+  }
+  if (name == "streaming" || name.rfind("streaming:", 0) == 0) {
+    unsigned depth = 4;
+    if (name.size() > 10) {
+      const std::string digits = name.substr(10);
+      std::size_t used = 0;
+      unsigned long dd = 0;
+      try {
+        dd = std::stoul(digits, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used != digits.size() || dd < 1 || dd > 64) {
+        throw std::invalid_argument("variant '" + name + "': the fused depth must be 1..64");
+      }
+      depth = static_cast<unsigned>(dd);
+    }
+    return std::make_unique<StreamingVariant>(depth, ops);
   }
   if (name == "multi-pe" || name.rfind("multi-pe:", 0) == 0) {
     unsigned pes = 4;
@@ -628,7 +767,8 @@ std::unique_ptr<TimedVariant> make_variant(const std::string& name, const Operat
     }
     return std::make_unique<MultiPeVariant>(pes, ops);
   }
-  throw std::invalid_argument("unknown variant '" + name + "' (known: paper, paper-fixed, pipelined, multi-pe[:P])");
+  throw std::invalid_argument("unknown variant '" + name +
+                              "' (known: paper, paper-fixed, pipelined, multi-pe[:P], streaming[:D])");
 }
 
 } // namespace clothsoc::model

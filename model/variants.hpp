@@ -55,6 +55,8 @@ protected:
   virtual std::vector<LoopSpec> iteration(std::uint32_t n) const = 0;
   virtual std::uint64_t iteration_overhead() const = 0;
   virtual LoopSpec copy_out(std::uint32_t n) const = 0;
+  // DSP of hardware outside the declared loops' bodies (a streaming stage chain).
+  virtual unsigned extra_dsp() const { return 0; }
 
   std::string name_, summary_, functional_;
   OperatorTable ops_;

@@ -193,3 +193,36 @@ TEST(ModelVariants, MultiPeScalesWithItsElements) {
 }
 
 } // namespace
+
+namespace {
+
+// Rows streamed through line buffers with D iterations fused: the only
+// structure that holds 1024x1024 on the device; about 1/D cycles per vertex and
+// iteration; the reference's result, bit for bit (it is the reference's Jacobi
+// step per stage).
+TEST(ModelVariants, StreamingFitsTheLargeMeshAndFusesIterations) {
+  const auto v = make_variant("streaming");
+  EXPECT_EQ(v->name(), "streaming:4");
+  EXPECT_EQ(v->functional_kernel(), "reference");
+  EXPECT_TRUE(v->streams());
+  const Resources r = v->resources(1024);
+  EXPECT_TRUE(r.fits(vu9p())) << r.shortfall(vu9p());
+  EXPECT_GT(r.dsp, 1000u);
+  EXPECT_LT(r.dsp, static_cast<unsigned>(vu9p().dsp));
+  EXPECT_EQ(v->plan(64, 96).size(), 24u); // ceil(96 / 4) passes
+  EXPECT_EQ(v->plan(64, 0).size(), 1u);   // the update alone still streams once
+  const auto total = [&](std::uint32_t n, std::uint32_t k) {
+    std::uint64_t c = 0;
+    for (const PhaseStep& s : v->compute_steps(n, k)) {
+      c += s.cycles;
+    }
+    return double(c);
+  };
+  const double n2 = 1024.0 * 1024.0;
+  EXPECT_NEAR(total(1024, 96) / (96 * n2), 0.25, 0.01);
+  const auto deep = make_variant("streaming:16");
+  EXPECT_GT(deep->resources(32).dsp, v->resources(32).dsp);
+  EXPECT_THROW((void)make_variant("streaming:0"), std::invalid_argument);
+}
+
+} // namespace

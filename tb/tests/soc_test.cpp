@@ -355,3 +355,51 @@ TEST(Soc, CycleSteppedTotalsEqualTheFastModel) {
 }
 
 } // namespace
+
+namespace {
+
+// The streaming variant through the SoC: no copy phases, its passes stream the
+// mesh over the AXI port, and the positions read back are the reference's.
+TEST(Soc, StreamingVariantReadsBackTheReference) {
+  const kernel::Scene scene = kernel::load_scene("paper", kScenesDir);
+  tb::NativeRunOptions native;
+  native.scene = scene;
+  native.frames = 12;
+  native.dump_path = temp_path("native_stream");
+  native.dump_frames = {12};
+  tb::run_native(native);
+  tb::SocRunOptions soc;
+  soc.scene = scene;
+  soc.frames = 12;
+  soc.variant = "streaming";
+  soc.soc.accelerator.kernel = "reference";
+  soc.dump_path = temp_path("soc_stream");
+  soc.dump_frames = {12};
+  const tb::SocRunResult r = tb::run_soc(soc);
+  EXPECT_TRUE(slurp(*native.dump_path) == slurp(*soc.dump_path));
+  std::map<std::string, std::uint64_t> got;
+  for (const auto& p : r.phases) {
+    got[p.name] = p.cycles;
+  }
+  EXPECT_EQ(got["copy_in"], 0u);
+  EXPECT_EQ(got["copy_out"], 0u);
+  EXPECT_EQ(got["validate"], r.frames.back().kernel_cycles);
+  EXPECT_EQ(got["stream.pass"], r.frames.back().kernel_cycles);
+  std::remove(native.dump_path->c_str());
+  std::remove(soc.dump_path->c_str());
+}
+
+TEST(Soc, StreamingRefusesApproximateTiming) {
+  tb::SocConfig cfg;
+  cfg.accelerator.style = model::TimingStyle::ApproximatelyTimed;
+  EXPECT_NONFATAL_FAILURE(
+      {
+        try {
+          tb::Soc soc("soc", cfg, model::make_variant("streaming"), host::HostJob{});
+        } catch (const sc_core::sc_report&) {
+        }
+      },
+      "modelled loosely timed only");
+}
+
+} // namespace
