@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <map>
+#include <optional>
 #include <stdexcept>
 
 namespace clothsoc::model {
@@ -721,6 +722,33 @@ const std::vector<VariantInfo>& variant_list() {
   return list;
 }
 
+namespace {
+
+// "BASE" or "BASE:P" -> P (fallback for a bare BASE), 1..64; nothing for another name.
+std::optional<unsigned> parameter(const std::string& name, const std::string& base, unsigned fallback,
+                                  const char* what) {
+  if (name == base) {
+    return fallback;
+  }
+  if (name.rfind(base + ":", 0) != 0) {
+    return std::nullopt;
+  }
+  const std::string digits = name.substr(base.size() + 1);
+  std::size_t used = 0;
+  unsigned long v = 0;
+  try {
+    v = std::stoul(digits, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != digits.size() || v < 1 || v > 64) {
+    throw std::invalid_argument("variant '" + name + "': " + what + " must be 1..64");
+  }
+  return static_cast<unsigned>(v);
+}
+
+} // namespace
+
 std::unique_ptr<TimedVariant> make_variant(const std::string& name, const OperatorTable& ops) {
   if (name == "paper") {
     return std::make_unique<PaperVariant>(false, ops);
@@ -731,41 +759,11 @@ std::unique_ptr<TimedVariant> make_variant(const std::string& name, const Operat
   if (name == "pipelined") {
     return std::make_unique<PipelinedVariant>(ops);
   }
-  if (name == "streaming" || name.rfind("streaming:", 0) == 0) {
-    unsigned depth = 4;
-    if (name.size() > 10) {
-      const std::string digits = name.substr(10);
-      std::size_t used = 0;
-      unsigned long dd = 0;
-      try {
-        dd = std::stoul(digits, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used != digits.size() || dd < 1 || dd > 64) {
-        throw std::invalid_argument("variant '" + name + "': the fused depth must be 1..64");
-      }
-      depth = static_cast<unsigned>(dd);
-    }
-    return std::make_unique<StreamingVariant>(depth, ops);
+  if (const auto depth = parameter(name, "streaming", 4, "the fused depth")) {
+    return std::make_unique<StreamingVariant>(*depth, ops);
   }
-  if (name == "multi-pe" || name.rfind("multi-pe:", 0) == 0) {
-    unsigned pes = 4;
-    if (name.size() > 9) {
-      const std::string digits = name.substr(9);
-      std::size_t used = 0;
-      unsigned long p = 0;
-      try {
-        p = std::stoul(digits, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used != digits.size() || p < 1 || p > 64) {
-        throw std::invalid_argument("variant '" + name + "': the number of processing elements must be 1..64");
-      }
-      pes = static_cast<unsigned>(p);
-    }
-    return std::make_unique<MultiPeVariant>(pes, ops);
+  if (const auto pes = parameter(name, "multi-pe", 4, "the number of processing elements")) {
+    return std::make_unique<MultiPeVariant>(*pes, ops);
   }
   throw std::invalid_argument("unknown variant '" + name +
                               "' (known: paper, paper-fixed, pipelined, multi-pe[:P], streaming[:D])");
