@@ -97,6 +97,12 @@ void Accelerator::run() {
       wait(regs.start_event());
     }
     const KernelArgs args = regs.take_start();
+    // The kernel samples ap_start on its own clock's edge (the host's writes
+    // arrive on the bus clock, which need not share the kernel's period).
+    const sc_dt::uint64 off = sc_core::sc_time_stamp().value() % clock_.period().value();
+    if (off != 0) {
+      wait(clock_.period() - sc_core::sc_time::from_value(off));
+    }
     const sc_core::sc_time t0 = sc_core::sc_time_stamp();
     ++runs_;
     last_phases_.clear();

@@ -52,6 +52,7 @@ struct RunArgs {
   std::string variant = "paper";
   std::vector<std::string> ops;
   bool cycle_accurate = false;
+  double clock_ns = 10.0;
 };
 
 int usage_error(const CLI::App& app, const std::string& message);
@@ -63,6 +64,7 @@ struct SweepArgs {
   std::string report;
   std::vector<std::string> ops;
   bool quiet = false;
+  double clock_ns = 10.0;
 };
 
 // The paper's published Vitis HLS latencies (ms at 100 MHz) for one iteration,
@@ -126,6 +128,7 @@ int sweep(const CLI::App& app, const SweepArgs& a) {
       ops.apply_override(o);
     }
     opt.op_overrides = a.ops;
+    opt.clock_ns = a.clock_ns;
   } catch (const std::invalid_argument& e) {
     return usage_error(app, e.what());
   }
@@ -149,8 +152,8 @@ int sweep(const CLI::App& app, const SweepArgs& a) {
                   "kernel_cycles", "kernel_ms", "published_ms", "diff", "fits", "bram18k", "uram", "dsp", "wall_s",
                   "vs_ref_max");
       for (const auto& p : points) {
-        const double ms = static_cast<double>(p.kernel_cycles) * 1e-5;
-        const double pub = p.variant == "paper" ? published_ms(p.mesh, p.iterations) : 0.0;
+        const double ms = static_cast<double>(p.kernel_cycles) * p.clock_ns * 1e-6;
+        const double pub = p.variant == "paper" && p.clock_ns == 10.0 ? published_ms(p.mesh, p.iterations) : 0.0;
         char diff[32] = "-";
         char pubs[32] = "-";
         if (pub > 0.0) {
@@ -310,6 +313,7 @@ int run(const CLI::App& app, const RunArgs& a) {
           a.kernel.empty() ? clothsoc::model::make_variant(a.variant)->functional_kernel() : a.kernel;
       opt.soc.accelerator.max_resolution = static_cast<std::uint32_t>(a.max_mesh);
       opt.soc.accelerator.cycle_accurate = a.cycle_accurate;
+      opt.soc.accelerator.clock = sc_core::sc_time(a.clock_ns, sc_core::SC_NS);
       const auto style =
           a.at ? clothsoc::model::TimingStyle::ApproximatelyTimed : clothsoc::model::TimingStyle::LooselyTimed;
       opt.soc.accelerator.style = style;
@@ -375,6 +379,9 @@ int sc_main(int argc, char* argv[]) {
   run_cmd->add_option("--variant", a.variant, "SoC: the accelerator's kernel variant (see --list-variants)")
       ->capture_default_str();
   run_cmd->add_option("--op", a.ops, "SoC: an operator latency, e.g. --op fdiv=12 (repeatable)");
+  run_cmd->add_option("--clock", a.clock_ns, "SoC: the accelerator's clock period in ns (default 10 = 100 MHz)")
+      ->check(CLI::Range(0.1, 1000.0))
+      ->capture_default_str();
   run_cmd->add_flag("--cycle-accurate", a.cycle_accurate,
                     "SoC: step the pipelines cycle by cycle (slow; same totals as the default closed form)");
 
@@ -387,6 +394,9 @@ int sc_main(int argc, char* argv[]) {
   sweep_cmd->add_option("--report", sw.report, "write the CSV report to PATH (and PATH-phases)");
   sweep_cmd->add_option("--op", sw.ops, "an operator latency, e.g. --op fdiv=12 (repeatable)");
   sweep_cmd->add_flag("--quiet,-q", sw.quiet, "print nothing but errors");
+  sweep_cmd->add_option("--clock", sw.clock_ns, "the accelerator's clock period in ns (the paper's 10 = 100 MHz)")
+      ->check(CLI::Range(0.1, 1000.0))
+      ->capture_default_str();
   app.require_subcommand(0, 1);
 
   try {

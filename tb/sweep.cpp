@@ -20,8 +20,6 @@ namespace clothsoc::tb {
 
 namespace {
 
-constexpr double kClockNs = 10.0;
-
 // The child's side: simulate one point and print its figures, one per line.
 [[noreturn]] void run_point_child(const SweepOptions& opt, const std::string& variant, std::uint32_t mesh, int fd) {
   std::ostringstream out;
@@ -37,12 +35,13 @@ constexpr double kClockNs = 10.0;
     run.variant = variant;
     run.op_overrides = opt.op_overrides;
     run.soc.accelerator.max_resolution = mesh;
+    run.soc.accelerator.clock = sc_core::sc_time(opt.clock_ns, sc_core::SC_NS);
     run.soc.accelerator.refuse_unfit = false; // reported as not fitting, still timed
     run.soc.accelerator.kernel = model::make_variant(variant)->functional_kernel();
     const SocRunResult r = run_soc(run);
     out << "kernel_cycles " << r.frames.back().kernel_cycles << "\n";
-    out << "frame_cycles " << static_cast<std::uint64_t>(r.frames.back().frame_time.to_seconds() * 1e9 / kClockNs + 0.5)
-        << "\n";
+    out << "frame_cycles "
+        << static_cast<std::uint64_t>(r.frames.back().frame_time.to_seconds() * 1e9 / opt.clock_ns + 0.5) << "\n";
     out << "wall_s " << r.wall_seconds << "\n";
     // Distance from the reference kernel's frame (the paper's Jacobi order).
     kernel::State ref = kernel::make_grid(run.scene);
@@ -98,6 +97,7 @@ SweepPoint run_point(const SweepOptions& opt, const std::string& variant, std::u
   p.variant = variant;
   p.mesh = mesh;
   p.iterations = opt.iterations;
+  p.clock_ns = opt.clock_ns;
   std::istringstream in(text);
   std::string key;
   std::string error;
@@ -223,9 +223,9 @@ void write_sweep_csv(const std::string& path, const std::vector<SweepPoint>& poi
   for (const SweepPoint& p : points) {
     std::snprintf(line, sizeof line, "%s,%u,%u,%llu,%.6f,%llu,%.6f,%s,%llu,%llu,%u,%.6f,%.9g,%.9g\n", p.variant.c_str(),
                   p.mesh, p.iterations, static_cast<unsigned long long>(p.kernel_cycles),
-                  static_cast<double>(p.kernel_cycles) * kClockNs * 1e-6,
+                  static_cast<double>(p.kernel_cycles) * p.clock_ns * 1e-6,
                   static_cast<unsigned long long>(p.frame_cycles),
-                  static_cast<double>(p.frame_cycles) * kClockNs * 1e-6, p.fits ? "yes" : "no",
+                  static_cast<double>(p.frame_cycles) * p.clock_ns * 1e-6, p.fits ? "yes" : "no",
                   static_cast<unsigned long long>(p.bram18k), static_cast<unsigned long long>(p.uram), p.dsp, p.wall_s,
                   p.ref_max_distance, p.ref_rms_distance);
     s << line;

@@ -13,6 +13,7 @@ struct SweepPoint {
   std::string variant;
   std::uint32_t mesh = 0;
   std::uint32_t iterations = 0;
+  double clock_ns = 10.0;
   std::uint64_t kernel_cycles = 0; // ap_start taken to ap_done
   std::uint64_t frame_cycles = 0;  // the host's frame, with its transfers
   std::vector<std::pair<std::string, std::uint64_t>> phases;
@@ -31,6 +32,7 @@ struct SweepOptions {
   std::vector<std::uint32_t> meshes;
   std::uint32_t iterations = 1;
   std::vector<std::string> op_overrides;
+  double clock_ns = 10.0; // the accelerator's clock period (the paper's 100 MHz)
 };
 
 // "32:1024" (powers of two from 32 to 1024) or "32,64,100". Throws std::invalid_argument.

@@ -139,6 +139,9 @@ sweep_report)
   for ph in copy_in,1026 update,1042 validate,45715 copy_out,2050; do
     grep -q "^paper,32,1,$ph\$" sweep-phases.csv || fail "no phase row paper,32,1,$ph"
   done
+  # The clock is a parameter: the same cycles, half the time at 5 ns.
+  expect_ok sweep --variants paper --mesh 32 --clock 5 --report clock.csv
+  grep -q "^paper,32,1,49833,0.249165," clock.csv || fail "paper at 32x32 and 5 ns: $(grep '^paper' clock.csv)"
   cs sweep --mesh 32 --report /nonexistent-dir/sweep.csv
   ((rc == 1)) || fail "an unwritable report exited with $rc, expected 1"
   grep -q "/nonexistent-dir/sweep.csv" <<<"$out" || fail "the refusal does not name the path: $out"
