@@ -105,36 +105,29 @@ void PbdKernel::reference_frame(State& s) {
   }
   const float bias = scene_.relaxation;
   for (int it = 0; it < scene_.iterations; ++it) {
-    if (solver_ == Solver::Jacobi) {
-      // Sum every correction against the iteration-start state, as the reference does.
-      const Array x0 = s.x;
-      const Array y0 = s.y;
-      const Array z0 = s.z;
-      for (const Constraint& c : order_) {
-        const float ddx = x0[c.a] - x0[c.b];
-        const float ddy = y0[c.a] - y0[c.b];
-        const float ddz = z0[c.a] - z0[c.b];
-        const float f = (1.0f - c.rest * rsqrt(scene_.rsqrt, (ddx * ddx + ddy * ddy) + ddz * ddz)) * bias;
-        s.x[c.a] = s.x[c.a] - ddx * f;
-        s.y[c.a] = s.y[c.a] - ddy * f;
-        s.z[c.a] = s.z[c.a] - ddz * f;
-        s.x[c.b] = s.x[c.b] + ddx * f;
-        s.y[c.b] = s.y[c.b] + ddy * f;
-        s.z[c.b] = s.z[c.b] + ddz * f;
-      }
-    } else {
-      for (const Constraint& c : order_) {
-        const float ddx = s.x[c.a] - s.x[c.b];
-        const float ddy = s.y[c.a] - s.y[c.b];
-        const float ddz = s.z[c.a] - s.z[c.b];
-        const float f = (1.0f - c.rest * rsqrt(scene_.rsqrt, (ddx * ddx + ddy * ddy) + ddz * ddz)) * bias;
-        s.x[c.a] = s.x[c.a] - ddx * f;
-        s.y[c.a] = s.y[c.a] - ddy * f;
-        s.z[c.a] = s.z[c.a] - ddz * f;
-        s.x[c.b] = s.x[c.b] + ddx * f;
-        s.y[c.b] = s.y[c.b] + ddy * f;
-        s.z[c.b] = s.z[c.b] + ddz * f;
-      }
+    // Jacobi sums every correction against the iteration-start state, as the
+    // reference does; the in-place orders read the positions as they change.
+    const bool jacobi = solver_ == Solver::Jacobi;
+    Array x0, y0, z0;
+    if (jacobi) {
+      x0 = s.x;
+      y0 = s.y;
+      z0 = s.z;
+    }
+    const Array& rx = jacobi ? x0 : s.x;
+    const Array& ry = jacobi ? y0 : s.y;
+    const Array& rz = jacobi ? z0 : s.z;
+    for (const Constraint& c : order_) {
+      const float ddx = rx[c.a] - rx[c.b];
+      const float ddy = ry[c.a] - ry[c.b];
+      const float ddz = rz[c.a] - rz[c.b];
+      const float f = (1.0f - c.rest * rsqrt(scene_.rsqrt, (ddx * ddx + ddy * ddy) + ddz * ddz)) * bias;
+      s.x[c.a] = s.x[c.a] - ddx * f;
+      s.y[c.a] = s.y[c.a] - ddy * f;
+      s.z[c.a] = s.z[c.a] - ddz * f;
+      s.x[c.b] = s.x[c.b] + ddx * f;
+      s.y[c.b] = s.y[c.b] + ddy * f;
+      s.z[c.b] = s.z[c.b] + ddz * f;
     }
     if (scene_.sphere) {
       for (Eigen::Index i = 0; i < s.x.size(); ++i) {
