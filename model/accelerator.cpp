@@ -20,8 +20,9 @@ constexpr std::uint64_t kVertexBytes = sizeof(clothsoc::kernel::PackedVertex); /
 Accelerator::Accelerator(sc_core::sc_module_name name, const AcceleratorConfig& cfg, std::unique_ptr<Schedule> schedule)
     : sc_core::sc_module(name), regs("regs", cfg.clock * static_cast<double>(cfg.lite_latency_cycles)),
       m_axi("m_axi", cfg.port, cfg.clock, cfg.style), interrupt("interrupt"), phase_code("phase_code", 0),
-      iteration("iteration", -1), cfg_(cfg), clock_(cfg.clock), schedule_(std::move(schedule)),
-      stepper_("stepper", cfg.clock) {
+      iteration("iteration", -1), ap_start_port("ap_start", false), ap_idle_port("ap_idle", true),
+      ap_done_port("ap_done", false), ap_ready_port("ap_ready", false), bytes_moved("bytes_moved", 0), cfg_(cfg),
+      clock_(cfg.clock), schedule_(std::move(schedule)), stepper_("stepper", cfg.clock) {
   regs.interrupt(interrupt);
   clothsoc::kernel::check_kernel_name(cfg_.kernel);
   if (cfg_.max_resolution < 2) {
@@ -43,6 +44,14 @@ Accelerator::Accelerator(sc_core::sc_module_name name, const AcceleratorConfig& 
     SC_REPORT_ERROR(kMsgType, e.what());
   }
   SC_THREAD(run);
+  SC_METHOD(end_pulses);
+  sensitive << pulse_end_;
+  dont_initialize();
+}
+
+void Accelerator::end_pulses() {
+  ap_done_port.write(false);
+  ap_ready_port.write(false);
 }
 
 void Accelerator::enter(Phase p, int it) {
@@ -104,6 +113,8 @@ void Accelerator::run() {
       wait(clock_.period() - sc_core::sc_time::from_value(off));
     }
     const sc_core::sc_time t0 = sc_core::sc_time_stamp();
+    ap_start_port.write(true);
+    ap_idle_port.write(false);
     ++runs_;
     last_phases_.clear();
     std::uint32_t err = check(args);
@@ -152,6 +163,7 @@ void Accelerator::run() {
           phase = std::max(loop, bus);
         }
         last_phases_.push_back({write ? "copy_out" : "copy_in", phase});
+        bytes_moved.write(m_axi.bytes_moved());
         if (!r.ok()) {
           err |= r.status == tlm::TLM_ADDRESS_ERROR_RESPONSE ? kErrBadPointer : kErrDma;
         }
@@ -250,6 +262,12 @@ void Accelerator::run() {
     }
     enter(Phase::Done);
     last_cycles_ = clock_.to_cycles(sc_core::sc_time_stamp() - t0);
+    bytes_moved.write(m_axi.bytes_moved());
+    ap_start_port.write(false);
+    ap_done_port.write(true);
+    ap_ready_port.write(true);
+    ap_idle_port.write(true);
+    pulse_end_.notify(clock_.period());
     regs.finish(err, last_cycles_);
   }
 }

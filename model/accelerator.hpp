@@ -63,6 +63,15 @@ public:
   sc_core::sc_out<bool> interrupt;    // the IRQ line
   sc_core::sc_signal<int> phase_code; // the state machine's phase (Phase), for tracing
   sc_core::sc_signal<int> iteration;  // the validation iteration, -1 outside validate
+  // The ap_ctrl_hs handshake as the kernel's ports would show it (for traces):
+  // ap_start high from the cycle the kernel samples it until it is done (the
+  // host holds it until ap_ready, which for this non-pipelined kernel comes
+  // with ap_done); ap_done and ap_ready pulse for one cycle; ap_idle low while
+  // running. The register file's view (clear-on-read bits) is ControlRegs'.
+  sc_core::sc_signal<bool> ap_start_port, ap_idle_port;
+  // Raised by the state machine's thread, lowered a cycle later by a method.
+  sc_core::sc_signal<bool, sc_core::SC_MANY_WRITERS> ap_done_port, ap_ready_port;
+  sc_core::sc_signal<sc_dt::uint64> bytes_moved; // by the AXI master, updated after each transfer
 
   Accelerator(sc_core::sc_module_name name, const AcceleratorConfig& cfg, std::unique_ptr<Schedule> schedule);
 
@@ -87,6 +96,8 @@ private:
   std::uint32_t check(const KernelArgs& a) const;
   clothsoc::kernel::ClothKernel& kernel_for(const KernelArgs& a);
   void enter(Phase p, int it = -1);
+  void end_pulses();
+  sc_core::sc_event pulse_end_;
 
   AcceleratorConfig cfg_;
   Clock clock_;

@@ -8,6 +8,7 @@ add_library(clothsoc_tb STATIC
   soc.cpp
   soc_run.cpp
   sweep.cpp
+  trace.cpp
 )
 target_include_directories(clothsoc_tb PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(clothsoc_tb PUBLIC clothsoc_model clothsoc_host clothsoc_kernel)

@@ -53,6 +53,7 @@ struct RunArgs {
   std::vector<std::string> ops;
   bool cycle_accurate = false;
   double clock_ns = 10.0;
+  std::string vcd;
 };
 
 int usage_error(const CLI::App& app, const std::string& message);
@@ -279,6 +280,9 @@ int run(const CLI::App& app, const RunArgs& a) {
   } else if (!dump_frames.empty()) {
     return usage_error(app, "--dump-frames needs --dump PATH");
   }
+  if (a.native && !a.vcd.empty()) {
+    return usage_error(app, "--vcd traces the SoC model: it does not go with --native");
+  }
   try {
     clothsoc::tb::check_dump_frames(dump_frames, frames);
   } catch (const std::invalid_argument& e) {
@@ -314,6 +318,9 @@ int run(const CLI::App& app, const RunArgs& a) {
       opt.soc.accelerator.max_resolution = static_cast<std::uint32_t>(a.max_mesh);
       opt.soc.accelerator.cycle_accurate = a.cycle_accurate;
       opt.soc.accelerator.clock = sc_core::sc_time(a.clock_ns, sc_core::SC_NS);
+      if (!a.vcd.empty()) {
+        opt.vcd_path = a.vcd;
+      }
       const auto style =
           a.at ? clothsoc::model::TimingStyle::ApproximatelyTimed : clothsoc::model::TimingStyle::LooselyTimed;
       opt.soc.accelerator.style = style;
@@ -382,6 +389,7 @@ int sc_main(int argc, char* argv[]) {
   run_cmd->add_option("--clock", a.clock_ns, "SoC: the accelerator's clock period in ns (default 10 = 100 MHz)")
       ->check(CLI::Range(0.1, 1000.0))
       ->capture_default_str();
+  run_cmd->add_option("--vcd", a.vcd, "SoC: write a VCD trace (handshake, interrupt, phase, iteration, AXI bytes)");
   run_cmd->add_flag("--cycle-accurate", a.cycle_accurate,
                     "SoC: step the pipelines cycle by cycle (slow; same totals as the default closed form)");
 

@@ -3,6 +3,7 @@
 #include "kernel/grid.hpp"
 #include "model/variants.hpp"
 #include "tb/dump.hpp"
+#include "tb/trace.hpp"
 
 #include <chrono>
 #include <cstring>
@@ -57,8 +58,13 @@ SocRunResult run_soc(const SocRunOptions& opt) {
     ops.apply_override(o);
   }
   Soc soc("soc", opt.soc, model::make_variant(opt.variant, ops), std::move(job));
+  std::unique_ptr<SocTrace> trace;
+  if (opt.vcd_path) {
+    trace = std::make_unique<SocTrace>(*opt.vcd_path, soc);
+  }
   const auto t0 = std::chrono::steady_clock::now();
   sc_core::sc_start();
+  trace.reset(); // flushes and closes the VCD
   res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!soc.host.finished()) {
     throw std::runtime_error(soc.host.failure().empty() ? "the SoC run ended before the host finished"

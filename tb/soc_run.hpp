@@ -23,6 +23,7 @@ struct SocRunOptions {
   SocConfig soc;                         // bus, memory, accelerator, host settings
   std::string variant = "paper";         // the timed variant (model/variants.hpp)
   std::vector<std::string> op_overrides; // operator latencies, e.g. "fdiv=12"
+  std::optional<std::string> vcd_path;   // a VCD trace of the run (tb/trace.hpp)
 };
 
 struct SocRunResult {

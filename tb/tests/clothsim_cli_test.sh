@@ -12,6 +12,7 @@ case_name=$1
 clothsim=$2
 work=$3
 scripts=$4
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 rm -rf -- "$work"
 mkdir -p "$work"
 cd "$work" || exit 1
@@ -153,6 +154,26 @@ sweep_report)
   expect_ok --list-variants
   grep -q "^paper-fixed" <<<"$out" || fail "--list-variants does not list paper-fixed"
   pass "sweep rows and phases as published at 32x32; bad report path, variant and range refused"
+  ;;
+vcd_trace)
+  # For every variant at 32x32: the trace's ap_start-to-ap_done interval is the
+  # reported kernel latency, read back by a VCD reader of the test's own.
+  expect_ok --list-variants
+  variants=$(awk '{print $1}' <<<"$out")
+  [[ -n $variants ]] || fail "no variants listed"
+  for v in $variants; do
+    expect_ok run --scene paper --iterations 1 --frames 1 --variant "$v" --vcd "$v.vcd"
+    cycles=$(sed -n 's/^kernel latency (ap_start to ap_done): \([0-9]*\) cycles.*/\1/p' <<<"$out")
+    [[ -n $cycles ]] || fail "$v: no kernel latency in the output: $out"
+    [[ -s $v.vcd ]] || fail "$v: no trace written"
+    /usr/bin/python3 "$here/vcd_check.py" "$v.vcd" "$cycles" || fail "$v: the trace disagrees"
+  done
+  cs run --native --scene paper --frames 1 --vcd native.vcd
+  ((rc == 2)) || fail "--vcd with --native exited with $rc, expected 2"
+  cs run --scene paper --frames 1 --vcd /nonexistent-dir/t.vcd
+  ((rc == 1)) || fail "an unwritable trace exited with $rc, expected 1"
+  grep -q "/nonexistent-dir/t.vcd" <<<"$out" || fail "the refusal does not name the trace path: $out"
+  pass "ap_start to ap_done in the VCD equals the kernel latency for: $(tr '\n' ' ' <<<"$variants")"
   ;;
 threads_identical)
   for t in 1 2; do
