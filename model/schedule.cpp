@@ -1,7 +1,5 @@
 #include "model/schedule.hpp"
 
-#include <algorithm>
-
 namespace clothsoc::model {
 
 const char* phase_name(Phase p) {

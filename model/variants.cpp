@@ -121,12 +121,16 @@ Dataflow collision_chain(bool with_turnaround) {
   return d;
 }
 
-// Copies of the whole vertex array: one vertex a trip, moved as two 96-bit halves
-// (position, velocity) through one port of the side that has only one.
-Dataflow copy_body(const char* load_op) {
-  Dataflow d;
-  d.add("store", {d.add(load_op)});
-  return d;
+// A copy of the whole vertex array: one vertex a trip, a load (load_op) and a
+// store; `arrays` says through which ports (a vertex moved as two 96-bit halves
+// through a one-port side needs two accesses there).
+LoopSpec copy_loop(const char* name, std::uint32_t n, const char* load_op, std::vector<ArrayUse> arrays = {}) {
+  LoopSpec l;
+  l.name = name;
+  l.trips = std::uint64_t{n} * n;
+  l.body.add("store", {l.body.add(load_op)});
+  l.arrays = std::move(arrays);
+  return l;
 }
 
 // The published design (paper) and the same with the collision indexed correctly (paper-fixed).
@@ -151,11 +155,7 @@ public:
 
 protected:
   LoopSpec copy_in(std::uint32_t n) const override {
-    LoopSpec l;
-    l.name = "copy_in";
-    l.trips = std::uint64_t{n} * n;
-    l.body = copy_body("load_if"); // read the memory interface (1 cycle), write the local array
-    return l;
+    return copy_loop("copy_in", n, "load_if"); // read the memory interface (1 cycle), write the local array
   }
 
   LoopSpec update(std::uint32_t n) const override {
@@ -168,12 +168,7 @@ protected:
   }
 
   std::vector<LoopSpec> validate_prologue(std::uint32_t n) const override {
-    LoopSpec l;
-    l.name = "validate.memcpy";
-    l.trips = std::uint64_t{n} * n;
-    l.body = copy_body("load");
-    l.arrays = {{"vertices (memcpy: two halves through one port)", 2, 1}};
-    return {l};
+    return {copy_loop("validate.memcpy", n, "load", {{"vertices (memcpy: two halves through one port)", 2, 1}})};
   }
 
   std::vector<LoopSpec> iteration(std::uint32_t n) const override {
@@ -207,12 +202,7 @@ protected:
   std::uint64_t iteration_overhead() const override { return 11; }
 
   LoopSpec copy_out(std::uint32_t n) const override {
-    LoopSpec l;
-    l.name = "copy_out";
-    l.trips = std::uint64_t{n} * n;
-    l.body = copy_body("load");
-    l.arrays = {{"vertices_out (memory interface, one port)", 2, 1}};
-    return l;
+    return copy_loop("copy_out", n, "load", {{"vertices_out (memory interface, one port)", 2, 1}});
   }
 
 private:
@@ -311,11 +301,7 @@ public:
 
 protected:
   LoopSpec copy_in(std::uint32_t n) const override {
-    LoopSpec l;
-    l.name = "copy_in";
-    l.trips = std::uint64_t{n} * n;
-    l.body = copy_body("load_if"); // a 192-bit vertex per beat of the 256-bit port
-    return l;
+    return copy_loop("copy_in", n, "load_if"); // a 192-bit vertex per beat of the 256-bit port
   }
   LoopSpec update(std::uint32_t n) const override {
     LoopSpec l;
@@ -356,12 +342,7 @@ protected:
   }
   std::uint64_t iteration_overhead() const override { return 11; }
   LoopSpec copy_out(std::uint32_t n) const override {
-    LoopSpec l;
-    l.name = "copy_out";
-    l.trips = std::uint64_t{n} * n;
-    l.body = copy_body("load");
-    l.arrays = {{"vertices_out (one 256-bit write a vertex)", 1, 1}};
-    return l;
+    return copy_loop("copy_out", n, "load", {{"vertices_out (one 256-bit write a vertex)", 1, 1}});
   }
 
 private:
