@@ -48,6 +48,19 @@ AxiMaster::AxiMaster(sc_core::sc_module_name name, const AxiPortConfig& port, sc
   socket.register_nb_transport_bw(this, &AxiMaster::nb_transport_bw);
 }
 
+void AxiMaster::report(Activity::Kind kind, bool write, const AxiBurst& b, const sc_core::sc_time& issue,
+                       const sc_core::sc_time& done) const {
+  Activity a;
+  a.kind = kind;
+  a.write = write;
+  a.address = b.address;
+  a.bytes = b.bytes;
+  a.beats = b.beats;
+  a.start = issue;
+  a.end = done;
+  observer_(a);
+}
+
 AxiTransferResult AxiMaster::read(std::uint64_t address, std::uint8_t* data, std::uint64_t bytes,
                                   sc_core::sc_time& local) {
   return transfer(false, address, data, bytes, local);
@@ -136,6 +149,9 @@ AxiTransferResult AxiMaster::transfer_lt(bool write, std::uint64_t address, std:
     bytes_ += b.bytes;
     done[k] = later(response, (k == 0 ? issue : done[k - 1]) + beats_time(b.beats));
     end = done[k];
+    if (observer_) {
+      report(Activity::Kind::AxiBurst, write, b, issue, done[k]);
+    }
   }
   const sc_core::sc_time now = sc_core::sc_time_stamp();
   local = end > now ? end - now : sc_core::SC_ZERO_TIME;
@@ -204,6 +220,9 @@ AxiTransferResult AxiMaster::transfer_at(bool write, std::uint64_t address, std:
       if (f.status == tlm::TLM_OK_RESPONSE) {
         f.done = later(f.response, prev + beats_time(bursts[chained].beats));
         bytes_ += bursts[chained].bytes;
+        if (observer_) {
+          report(Activity::Kind::AxiDone, write, bursts[chained], f.issue, f.done);
+        }
       } else {
         f.done = later(f.response, prev);
         if (!failed) {
@@ -254,6 +273,9 @@ AxiTransferResult AxiMaster::transfer_at(bool write, std::uint64_t address, std:
     prepare(*f.payload, write, data, bursts[k].address - address, bursts[k]);
     flight_of_[f.payload] = k;
     issued = k + 1;
+    if (observer_) {
+      report(Activity::Kind::AxiIssue, write, bursts[k], issue, issue);
+    }
     ++bursts_;
     ++res.bursts;
     request_open_ = true;

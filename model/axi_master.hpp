@@ -28,6 +28,7 @@
 // an error); in LT transfers are independent.
 #pragma once
 
+#include "model/activity.hpp"
 #include "model/axi.hpp"
 
 #include <systemc>
@@ -70,6 +71,8 @@ public:
   TimingStyle style() const { return style_; }
   std::uint64_t bytes_moved() const { return bytes_; }
   std::uint64_t bursts_issued() const { return bursts_; }
+  // Reports every completed burst (its address handshake and last beat) for tracing.
+  void observe(ActivityObserver observer) { observer_ = std::move(observer); }
 
 private:
   // Payloads with a memory manager, each carrying its AxiExtension for life.
@@ -111,6 +114,9 @@ private:
   sc_core::sc_time cycle_;
   TimingStyle style_;
   std::uint64_t bytes_ = 0, bursts_ = 0;
+  ActivityObserver observer_;
+  void report(Activity::Kind kind, bool write, const AxiBurst& b, const sc_core::sc_time& issue,
+              const sc_core::sc_time& done) const;
   PayloadPool pool_;
   std::vector<Flight> flights_;
   std::map<const tlm::tlm_generic_payload*, std::size_t> flight_of_;

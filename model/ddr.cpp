@@ -155,7 +155,20 @@ sc_core::sc_time Ddr::serve(tlm::tlm_generic_payload& p, const sc_core::sc_time&
     const std::uint64_t piece = std::min(left, cfg_.interleave_bytes - a % cfg_.interleave_bytes);
     const auto channel = static_cast<std::size_t>((a / cfg_.interleave_bytes) % cfg_.channels);
     const sc_core::sc_time busy(static_cast<double>(piece) / (cfg_.channel_gbytes_per_s * 1e9), sc_core::SC_SEC);
-    last = std::max(last, reserve(channel, arrival, busy));
+    const sc_core::sc_time free_again = reserve(channel, arrival, busy);
+    last = std::max(last, free_again);
+    if (observer_) {
+      Activity act;
+      act.kind = Activity::Kind::DdrAccess;
+      act.write =
+          p.is_write() || (p.get_command() == tlm::TLM_IGNORE_COMMAND && p.get_extension<AxiExtension>()->write);
+      act.address = a;
+      act.bytes = piece;
+      act.channel = static_cast<unsigned>(channel);
+      act.start = free_again - busy;
+      act.end = free_again;
+      observer_(act);
+    }
     a += piece;
     left -= piece;
   }

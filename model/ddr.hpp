@@ -20,6 +20,8 @@
 // a time (the next waits for END_RESP); an error answers TLM_COMPLETED at once.
 #pragma once
 
+#include "model/activity.hpp"
+
 #include <systemc>
 #include <tlm>
 #include <tlm_utils/peq_with_cb_and_phase.h>
@@ -53,6 +55,8 @@ public:
   std::uint64_t transactions() const { return transactions_; }
   // Direct access for the testbench's checks (not a bus path).
   std::uint8_t* data() { return mem_.get(); }
+  // Reports every piece of an access a channel serves (for tracing).
+  void observe(ActivityObserver observer) { observer_ = std::move(observer); }
 
 private:
   void b_transport(tlm::tlm_generic_payload& p, sc_core::sc_time& delay);
@@ -74,6 +78,7 @@ private:
   tlm::tlm_generic_payload* resp_current_ = nullptr;   // AT: BEGIN_RESP sent, END_RESP awaited
   std::deque<tlm::tlm_generic_payload*> resp_waiting_; // AT: due, waiting for resp_current_ to end
   std::uint64_t bytes_read_ = 0, bytes_written_ = 0, transactions_ = 0;
+  ActivityObserver observer_;
 };
 
 } // namespace clothsoc::model

@@ -14,17 +14,20 @@
 #include <tlm_utils/simple_initiator_socket.h>
 #include <tlm_utils/simple_target_socket.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <functional>
 #include <memory>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
 namespace {
 
+using clothsoc::model::Activity;
 using clothsoc::model::AddressRange;
 using clothsoc::model::AxiBurst;
 using clothsoc::model::AxiBurstType;
@@ -697,6 +700,52 @@ TEST(ModelBus, LooselyAndApproximatelyTimedEndAtTheSameTime) {
               at.completions.back().to_string().c_str(), sc_core::sc_time_stamp().to_string().c_str());
   for (std::size_t i = 0; i < lt.completions.size(); ++i) {
     EXPECT_EQ(lt.completions[i].value() % cycle().value(), 0u) << "operation " << i;
+  }
+}
+
+// The activity the master and the DDR report for tracing: the same bursts, at
+// the same times, loosely and approximately timed; the DDR's pieces add up to
+// its byte counters.
+TEST(ModelBus, ObservedActivityIsTheSameLooselyAndApproximatelyTimed) {
+  struct Seen {
+    std::vector<std::tuple<std::size_t, bool, std::uint64_t, std::uint64_t, unsigned, sc_time, sc_time>> bursts;
+    std::uint64_t ddr_read = 0, ddr_written = 0;
+    bool ordered = true;
+  };
+  Traffic lt("lt", TimingStyle::LooselyTimed);
+  Traffic at("at", TimingStyle::ApproximatelyTimed);
+  Seen seen_lt, seen_at;
+  for (auto [t, seen] : {std::pair{&lt, &seen_lt}, std::pair{&at, &seen_at}}) {
+    for (std::size_t m = 0; m < t->bus.masters.size(); ++m) {
+      t->bus.m(m).observe([seen, m](const Activity& a) {
+        if (a.kind == Activity::Kind::AxiBurst || a.kind == Activity::Kind::AxiDone) {
+          seen->bursts.emplace_back(m, a.write, a.address, a.bytes, a.beats, a.start, a.end);
+          seen->ordered = seen->ordered && a.end > a.start;
+        }
+      });
+    }
+    t->bus.ddr.observe([seen](const Activity& a) {
+      EXPECT_EQ(a.kind, Activity::Kind::DdrAccess);
+      EXPECT_LT(a.channel, 4u);
+      EXPECT_GE(a.end, a.start);
+      (a.write ? seen->ddr_written : seen->ddr_read) += a.bytes;
+    });
+  }
+  sc_core::sc_start();
+  ASSERT_FALSE(seen_lt.bursts.empty());
+  EXPECT_TRUE(seen_lt.ordered);
+  EXPECT_TRUE(seen_at.ordered);
+  std::sort(seen_lt.bursts.begin(), seen_lt.bursts.end());
+  std::sort(seen_at.bursts.begin(), seen_at.bursts.end());
+  EXPECT_EQ(seen_lt.bursts, seen_at.bursts);
+  std::uint64_t bursts = 0;
+  for (const auto& m : lt.bus.masters) {
+    bursts += m->bursts_issued();
+  }
+  EXPECT_EQ(seen_lt.bursts.size(), bursts);
+  for (auto [t, seen] : {std::pair{&lt, &seen_lt}, std::pair{&at, &seen_at}}) {
+    EXPECT_EQ(seen->ddr_read, t->bus.ddr.bytes_read());
+    EXPECT_EQ(seen->ddr_written, t->bus.ddr.bytes_written());
   }
 }
 
