@@ -43,6 +43,32 @@ Accelerator::Accelerator(sc_core::sc_module_name name, const AcceleratorConfig& 
   } catch (const std::runtime_error& e) {
     SC_REPORT_ERROR(kMsgType, e.what());
   }
+  if (cfg_.trace_ports) {
+    for (const BufferSpec& b : schedule_->buffers(cfg_.max_resolution)) {
+      port_buffers_.push_back(b.name);
+      std::string signal = "ports_busy_" + b.name;
+      std::replace(signal.begin(), signal.end(), '.', '_'); // '.' separates hierarchy levels
+      ports_busy.push_back(std::make_unique<sc_core::sc_signal<double>>(signal.c_str(), 0.0));
+    }
+    port_values_.assign(port_buffers_.size(), 0.0);
+    if (cfg_.cycle_accurate) {
+      stepper_.observe_ports([this](const LoopSpec& loop, const std::vector<unsigned>& busy) {
+        std::fill(port_values_.begin(), port_values_.end(), 0.0);
+        for (std::size_t k = 0; k < loop.arrays.size(); ++k) {
+          for (const std::string& b : loop.arrays[k].buffers) {
+            const auto it = std::find(port_buffers_.begin(), port_buffers_.end(), b);
+            if (it != port_buffers_.end()) {
+              port_values_[static_cast<std::size_t>(it - port_buffers_.begin())] +=
+                  static_cast<double>(busy[k]) * loop.copies;
+            }
+          }
+        }
+        for (std::size_t k = 0; k < ports_busy.size(); ++k) {
+          ports_busy[k]->write(port_values_[k]);
+        }
+      });
+    }
+  }
   SC_THREAD(run);
   SC_METHOD(end_pulses);
   sensitive << pulse_end_;
@@ -52,6 +78,32 @@ Accelerator::Accelerator(sc_core::sc_module_name name, const AcceleratorConfig& 
 void Accelerator::end_pulses() {
   ap_done_port.write(false);
   ap_ready_port.write(false);
+}
+
+void Accelerator::show_ports(const std::vector<std::pair<std::string, double>>& busy) {
+  if (!cfg_.trace_ports) {
+    return;
+  }
+  std::fill(port_values_.begin(), port_values_.end(), 0.0);
+  for (const auto& [buffer, ports] : busy) {
+    const auto it = std::find(port_buffers_.begin(), port_buffers_.end(), buffer);
+    if (it == port_buffers_.end()) {
+      SC_REPORT_ERROR(kMsgType, ("a loop uses the ports of '" + buffer + "', which " + schedule_->name() +
+                                 " does not declare among its buffers")
+                                    .c_str());
+      continue;
+    }
+    port_values_[static_cast<std::size_t>(it - port_buffers_.begin())] = ports;
+  }
+  for (std::size_t k = 0; k < ports_busy.size(); ++k) {
+    ports_busy[k]->write(port_values_[k]);
+  }
+}
+
+void Accelerator::show_loop_ports(const LoopSpec& loop) {
+  if (cfg_.trace_ports && !cfg_.cycle_accurate) {
+    show_ports(buffer_ports_busy(loop, time_loop(loop, schedule_->operator_table()).ii));
+  }
 }
 
 void Accelerator::enter(Phase p, int it) {
@@ -136,6 +188,7 @@ void Accelerator::run() {
           wait(local); // LT: the annotated completion; AT: already there (local is zero)
         };
         std::uint64_t phase = 0;
+        show_loop_ports(write ? schedule_->copy_out_loop(args.resolution) : schedule_->copy_in_loop(args.resolution));
         if (cfg_.cycle_accurate) {
           // The DMA runs in a process of its own while the copy loop is stepped.
           sc_core::sc_event dma_done;
@@ -162,6 +215,7 @@ void Accelerator::run() {
           }
           phase = std::max(loop, bus);
         }
+        show_ports({});
         last_phases_.push_back({write ? "copy_out" : "copy_in", phase});
         bytes_moved.write(m_axi.bytes_moved());
         if (!r.ok()) {
@@ -185,6 +239,7 @@ void Accelerator::run() {
         for (std::size_t k = 0; k < steps.size() && err == 0; ++k) {
           const PlannedStep& step = steps[k];
           enter(step.phase, step.iteration);
+          show_loop_ports(step.loop);
           const sc_core::sc_time start = sc_core::sc_time_stamp();
           sc_core::sc_time rd = sc_core::SC_ZERO_TIME;
           sc_core::sc_time wr = sc_core::SC_ZERO_TIME;
@@ -214,6 +269,7 @@ void Accelerator::run() {
           }
           fine["stream.pass"] += c;
         }
+        show_ports({});
         last_phases_.push_back({"copy_in", 0});
         last_phases_.push_back({"update", 0});
         last_phases_.push_back({"validate", total});
@@ -247,10 +303,12 @@ void Accelerator::run() {
         } else {
           for (const PhaseStep& step : schedule_->compute_steps(args.resolution, args.iterations)) {
             enter(step.phase, step.iteration);
+            show_ports(step.ports_busy);
             wait(clock_.to_time(step.cycles));
             account(step.phase, step.name, step.cycles);
           }
         }
+        show_ports({});
         last_phases_.push_back({"update", update});
         last_phases_.push_back({"validate", validate});
         enter(Phase::Store);

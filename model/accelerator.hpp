@@ -49,6 +49,10 @@ struct AcceleratorConfig {
   // arbitrated per cycle) instead of timing them in closed form. Slow; for small
   // meshes. The totals are the same (tested).
   bool cycle_accurate = false;
+  // Drive ports_busy (the busy ports of each on-chip buffer) for a trace: the
+  // running loop's steady-state rate (accesses x copies / II per buffer), or in
+  // the cycle-stepped mode the ports taken in each cycle. Off: not driven.
+  bool trace_ports = false;
 };
 
 struct PhaseRecord {
@@ -72,6 +76,9 @@ public:
   // Raised by the state machine's thread, lowered a cycle later by a method.
   sc_core::sc_signal<bool, sc_core::SC_MANY_WRITERS> ap_done_port, ap_ready_port;
   sc_core::sc_signal<sc_dt::uint64> bytes_moved; // by the AXI master, updated after each transfer
+  // With trace_ports: one per on-chip buffer, in port_buffers() order.
+  std::vector<std::unique_ptr<sc_core::sc_signal<double>>> ports_busy;
+  const std::vector<std::string>& port_buffers() const { return port_buffers_; }
 
   Accelerator(sc_core::sc_module_name name, const AcceleratorConfig& cfg, std::unique_ptr<Schedule> schedule);
 
@@ -97,6 +104,11 @@ private:
   clothsoc::kernel::ClothKernel& kernel_for(const KernelArgs& a);
   void enter(Phase p, int it = -1);
   void end_pulses();
+  // With trace_ports: the given buffers' busy ports, every other buffer's 0.
+  void show_ports(const std::vector<std::pair<std::string, double>>& busy);
+  void show_loop_ports(const LoopSpec& loop);
+  std::vector<std::string> port_buffers_;
+  std::vector<double> port_values_;
   sc_core::sc_event pulse_end_;
 
   AcceleratorConfig cfg_;

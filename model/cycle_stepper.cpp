@@ -81,6 +81,7 @@ std::uint64_t CycleStepper::run(const LoopSpec& loop, const OperatorTable& ops) 
     history = std::max<std::size_t>(history, r.distance);
   }
   std::deque<std::uint64_t> issued; // issue cycles of the last `history` iterations
+  std::vector<unsigned> busy;
 
   std::uint64_t t = 0; // cycles since the loop was entered
   if (loop.instance) {
@@ -115,6 +116,13 @@ std::uint64_t CycleStepper::run(const LoopSpec& loop, const OperatorTable& ops) 
         last_issue = t;
         ++next;
       }
+    }
+    if (port_observer_) {
+      busy.clear();
+      for (const PortArbiter& p : ports) {
+        busy.push_back(p.busy(t));
+      }
+      port_observer_(loop, busy);
     }
     if (next == loop.trips && t >= last_issue + drain) {
       break;

@@ -17,6 +17,7 @@
 #include <systemc>
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 namespace clothsoc::model {
@@ -48,6 +49,11 @@ public:
   // Waits `cycles` clock edges (an FSM state sequence).
   void idle(std::uint64_t cycles);
 
+  // Called every stepped cycle of a loop with the ports each of its arrays
+  // (loop.arrays order) has taken in that cycle; for traces. Unset: no cost.
+  using PortObserver = std::function<void(const LoopSpec& loop, const std::vector<unsigned>& busy)>;
+  void observe_ports(PortObserver observer) { port_observer_ = std::move(observer); }
+
   std::uint64_t cycles_stepped() const { return stepped_; }
   std::uint64_t port_stalls() const { return port_stalls_; } // cycles an issue waited for a port
 
@@ -55,6 +61,7 @@ private:
   void tick();
 
   sc_core::sc_time period_;
+  PortObserver port_observer_;
   std::uint64_t stepped_ = 0, port_stalls_ = 0;
 };
 

@@ -24,6 +24,8 @@ struct PhaseStep {
   std::string name;     // e.g. "update", "validate.relax"
   std::uint64_t cycles; // compute cycles of this step (DMA phases are timed by the bus)
   int iteration = -1;   // validation iteration, or -1
+  // The ports of each on-chip buffer the step keeps busy on average (for traces).
+  std::vector<std::pair<std::string, double>> ports_busy = {};
 };
 
 // One step of a frame's compute, with the structure behind its cycles: a

@@ -156,4 +156,22 @@ LoopTiming time_loop(const LoopSpec& loop, const OperatorTable& ops) {
   return t;
 }
 
+std::vector<std::pair<std::string, double>> buffer_ports_busy(const LoopSpec& loop, unsigned ii) {
+  std::vector<std::pair<std::string, double>> out;
+  if (loop.trips == 0) {
+    return out;
+  }
+  for (const ArrayUse& a : loop.arrays) {
+    for (const std::string& b : a.buffers) {
+      auto it = std::find_if(out.begin(), out.end(), [&](const auto& e) { return e.first == b; });
+      if (it == out.end()) {
+        out.emplace_back(b, 0.0);
+        it = out.end() - 1;
+      }
+      it->second += static_cast<double>(a.accesses) * loop.copies / std::max(1u, ii);
+    }
+  }
+  return out;
+}
+
 } // namespace clothsoc::model

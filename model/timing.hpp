@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace clothsoc::model {
@@ -71,6 +72,10 @@ struct ArrayUse {
   std::string array;
   unsigned accesses; // per iteration, reads and writes
   unsigned ports;    // ports serving the array (2 per bank)
+  // The on-chip buffers (BufferSpec names) whose ports these accesses take, each
+  // `accesses` per iteration; empty for a port of the memory interface. Only
+  // traced (busy ports per buffer), never timed.
+  std::vector<std::string> buffers = {};
 };
 
 struct Recurrence {
@@ -108,6 +113,11 @@ struct LoopTiming {
 };
 
 LoopTiming time_loop(const LoopSpec& loop, const OperatorTable& ops);
+
+// The ports of each on-chip buffer the loop keeps busy on average while it runs
+// at initiation interval ii: accesses x copies / ii per buffer, summed over the
+// loop's ArrayUses, in the order the buffers first appear.
+std::vector<std::pair<std::string, double>> buffer_ports_busy(const LoopSpec& loop, unsigned ii);
 
 // Vitis's rule for one pipelined loop (UG1399; the spec's example: tc 1024, il 7,
 // ii 1 gives 1029 cycles in a 1031-cycle instance); tc = 0 costs nothing.

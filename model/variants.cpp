@@ -32,6 +32,19 @@ void add_vertex_array(std::vector<BufferSpec>& out, const std::string& name, std
   }
 }
 
+// The BufferSpec names of a vertex array's fields (add_vertex_array), or of the
+// first three (the positions).
+std::vector<std::string> fields_of(const std::string& name, bool positions_only = false) {
+  std::vector<std::string> out;
+  for (const char* field : {"px", "py", "pz", "vx", "vy", "vz"}) {
+    if (positions_only && field[0] == 'v') {
+      break;
+    }
+    out.push_back(name + "." + field);
+  }
+  return out;
+}
+
 // update_positions for one vertex, as the published source orders it: the
 // gravity test on the old position, then the velocity, then the position.
 Dataflow update_body() {
@@ -155,7 +168,9 @@ public:
 
 protected:
   LoopSpec copy_in(std::uint32_t n) const override {
-    return copy_loop("copy_in", n, "load_if"); // read the memory interface (1 cycle), write the local array
+    // Read the memory interface (1 cycle), write the local array.
+    return copy_loop("copy_in", n, "load_if",
+                     {{"vertices_local.<field> (written)", 1, 2, fields_of("vertices_local")}});
   }
 
   LoopSpec update(std::uint32_t n) const override {
@@ -163,12 +178,15 @@ protected:
     l.name = "update";
     l.trips = std::uint64_t{n} * n;
     l.body = update_body();
-    l.arrays = {{"vertices_local.<field>", 2, 2}}; // a read and a write of each field array
+    // A read and a write of each field array.
+    l.arrays = {{"vertices_local.<field>", 2, 2, fields_of("vertices_local")}};
     return l;
   }
 
   std::vector<LoopSpec> validate_prologue(std::uint32_t n) const override {
-    return {copy_loop("validate.memcpy", n, "load", {{"vertices (memcpy: two halves through one port)", 2, 1}})};
+    return {copy_loop("validate.memcpy", n, "load",
+                      {{"vertices (memcpy: two halves through one port)", 2, 1, fields_of("vertices")},
+                       {"vertices_copy.<field> (written)", 1, 2, fields_of("vertices_copy")}})};
   }
 
   std::vector<LoopSpec> iteration(std::uint32_t n) const override {
@@ -181,14 +199,14 @@ protected:
       l.body = relax_body(true);
       // Each constraint reads and writes two vertices of one dual-port array; the
       // source's DEPENDENCE pragma removes the recurrence through it.
-      l.arrays = {{"vertices.<field> (a and b read and written)", 4, 2}};
+      l.arrays = {{"vertices.<field> (a and b read and written)", 4, 2, fields_of("vertices", true)}};
       loops.push_back(l);
     }
     LoopSpec c;
     c.name = "validate.collision";
     c.trips = std::uint64_t{n} * n;
     c.body = collision_chain(false);
-    c.arrays = {{"vertices.<field>", 2, 2}};
+    c.arrays = {{"vertices.<field>", 2, 2, fields_of("vertices", true)}};
     if (!fixed_) {
       // The published loop indexes with the validation counter, the same vertex
       // every trip: each trip reads what the previous one wrote.
@@ -202,7 +220,9 @@ protected:
   std::uint64_t iteration_overhead() const override { return 11; }
 
   LoopSpec copy_out(std::uint32_t n) const override {
-    return copy_loop("copy_out", n, "load", {{"vertices_out (memory interface, one port)", 2, 1}});
+    return copy_loop("copy_out", n, "load",
+                     {{"vertices_out (memory interface, one port)", 2, 1},
+                      {"vertices.<field> (read)", 1, 2, fields_of("vertices")}});
   }
 
 private:
@@ -301,14 +321,19 @@ public:
 
 protected:
   LoopSpec copy_in(std::uint32_t n) const override {
-    return copy_loop("copy_in", n, "load_if"); // a 192-bit vertex per beat of the 256-bit port
+    // A 192-bit vertex per beat of the 256-bit port, into the write ports.
+    return copy_loop("copy_in", n, "load_if",
+                     {{"x/y/z/vx/vy/vz (write port)", 1, 1, {"x", "y", "z", "vx", "vy", "vz"}}});
   }
   LoopSpec update(std::uint32_t n) const override {
     LoopSpec l;
     l.name = "update";
     l.trips = std::uint64_t{n} * n;
     l.body = update_body();
-    l.arrays = {{"x/y/z bank (one read, one write port)", 1, 1}, {"vz", 2, 2}};
+    l.arrays = {{"x/y/z bank (read port)", 1, 1, {"x", "y", "z"}},
+                {"x/y/z bank (write port)", 1, 1, {"x", "y", "z"}},
+                {"vz", 2, 2, {"vz"}},
+                {"vx/vy (read)", 1, 2, {"vx", "vy"}}};
     return l;
   }
   std::vector<LoopSpec> validate_prologue(std::uint32_t) const override { return {}; }
@@ -320,10 +345,11 @@ public:
     LoopSpec l;
     l.unit = "pe";
     l.body = pipelined_relax_body();
-    l.arrays = {{"bank of a (read port)", 1, 1},
-                {"bank of b (read port)", 1, 1},
-                {"bank of a (write port)", 1, 1},
-                {"bank of b (write port)", 1, 1}};
+    const std::vector<std::string> xyz = {"x", "y", "z"};
+    l.arrays = {{"bank of a (read port)", 1, 1, xyz},
+                {"bank of b (read port)", 1, 1, xyz},
+                {"bank of a (write port)", 1, 1, xyz},
+                {"bank of b (write port)", 1, 1, xyz}};
     return l;
   }
 
@@ -342,7 +368,9 @@ protected:
   }
   std::uint64_t iteration_overhead() const override { return 11; }
   LoopSpec copy_out(std::uint32_t n) const override {
-    return copy_loop("copy_out", n, "load", {{"vertices_out (one 256-bit write a vertex)", 1, 1}});
+    return copy_loop("copy_out", n, "load",
+                     {{"vertices_out (one 256-bit write a vertex)", 1, 1},
+                      {"x/y/z/vx/vy/vz (read port)", 1, 1, {"x", "y", "z", "vx", "vy", "vz"}}});
   }
 
 private:
@@ -536,6 +564,11 @@ protected:
     d.add("store", {last});
     l.body = d;
     l.arrays = {{"m_axi read port (a vertex a beat)", 1, 1}, {"m_axi write port", 1, 1}};
+    for (unsigned s = 0; s < stages; ++s) {
+      // Each stage writes the vertex into its line buffer and reads the one 2N + 2 back.
+      l.arrays.push_back(
+          {"line buffer (one read, one write port)", 2, 2, {"stage" + std::to_string(s + 1) + ".line_buffer"}});
+    }
     return l;
   }
 
@@ -639,18 +672,19 @@ std::vector<PlannedStep> TimedVariant::plan(std::uint32_t n, std::uint32_t itera
 std::vector<PhaseStep> TimedVariant::compute_steps(std::uint32_t n, std::uint32_t iterations) const {
   // The timed form of plan(): each loop's cycles from time_loop (computed once
   // per distinct loop: the iterations repeat the same loops).
-  std::map<std::string, std::uint64_t> cycles;
+  std::map<std::string, std::pair<std::uint64_t, std::vector<std::pair<std::string, double>>>> timed;
   std::vector<PhaseStep> steps;
   for (const PlannedStep& p : plan(n, iterations)) {
-    std::uint64_t c = p.fixed_cycles;
-    if (p.is_loop) {
-      auto it = cycles.find(p.name);
-      if (it == cycles.end()) {
-        it = cycles.emplace(p.name, time_loop(p.loop, ops_).cycles).first;
-      }
-      c = it->second;
+    if (!p.is_loop) {
+      steps.push_back({p.phase, p.name, p.fixed_cycles, p.iteration});
+      continue;
     }
-    steps.push_back({p.phase, p.name, c, p.iteration});
+    auto it = timed.find(p.name);
+    if (it == timed.end()) {
+      const LoopTiming t = time_loop(p.loop, ops_);
+      it = timed.emplace(p.name, std::make_pair(t.cycles, buffer_ports_busy(p.loop, t.ii))).first;
+    }
+    steps.push_back({p.phase, p.name, it->second.first, p.iteration, it->second.second});
   }
   return steps;
 }

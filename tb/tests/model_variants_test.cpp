@@ -226,3 +226,41 @@ TEST(ModelVariants, StreamingFitsTheLargeMeshAndFusesIterations) {
 }
 
 } // namespace
+
+// The busy ports a trace shows: every buffer a loop names is one the variant
+// declares, no buffer is shown busier than its ports allow, and the paper's
+// relax loops keep two of each position array's two ports busy.
+TEST(ModelVariants, BusyPortsNameDeclaredBuffersWithinTheirPorts) {
+  for (const auto& info : variant_list()) {
+    const auto v = make_variant(info.name);
+    std::map<std::string, double> ports;
+    for (const BufferSpec& b : v->buffers(64)) {
+      ports[b.name] = 2.0 * b.partitions;
+    }
+    std::vector<LoopSpec> loops = {v->copy_in_loop(64), v->copy_out_loop(64)};
+    for (const PlannedStep& s : v->plan(64, 2)) {
+      if (s.is_loop) {
+        loops.push_back(s.loop);
+      }
+    }
+    bool any = false;
+    for (const LoopSpec& l : loops) {
+      const LoopTiming t = time_loop(l, v->operator_table());
+      for (const auto& [buffer, busy] : buffer_ports_busy(l, t.ii)) {
+        ASSERT_EQ(ports.count(buffer), 1u) << info.name << ": loop " << l.name << " names buffer " << buffer;
+        EXPECT_GT(busy, 0.0) << info.name << " " << l.name << " " << buffer;
+        EXPECT_LE(busy, ports[buffer] * l.copies) << info.name << " " << l.name << " " << buffer;
+        any = true;
+      }
+    }
+    EXPECT_TRUE(any) << info.name << " shows no busy ports at all";
+  }
+  const auto paper = make_variant("paper");
+  for (const PhaseStep& s : paper->compute_steps(32, 1)) {
+    if (s.name == "validate.relax1") {
+      ASSERT_EQ(s.ports_busy.size(), 3u);
+      EXPECT_EQ(s.ports_busy[0].first, "vertices.px");
+      EXPECT_DOUBLE_EQ(s.ports_busy[0].second, 2.0); // 4 accesses at II=2
+    }
+  }
+}
