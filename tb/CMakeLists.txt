@@ -5,6 +5,7 @@
 add_library(clothsoc_tb STATIC
   dump.cpp
   native_run.cpp
+  output.cpp
   soc.cpp
   soc_run.cpp
   sweep.cpp

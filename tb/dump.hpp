@@ -1,10 +1,11 @@
 // The frame dump: CSV with the header frame,index,x,y,z,vx,vy,vz, one row per
 // vertex for each listed frame, numbers as %.9g (which round-trips a float).
-// Written to a temporary file beside the target and renamed into place by
-// commit(), so an interrupted or failed run leaves no half-written dump.
+// Written through a PendingFile (tb/output.hpp) renamed into place by commit(),
+// so an interrupted or failed run leaves no half-written dump.
 #pragma once
 
 #include "kernel/state.hpp"
+#include "tb/output.hpp"
 
 #include <cstdio>
 #include <set>
@@ -19,13 +20,6 @@ std::set<int> parse_frame_list(const std::string& list);
 // Throws std::invalid_argument when a listed frame lies beyond a run of `frames`.
 void check_dump_frames(const std::set<int>& dump_frames, int frames);
 
-// Makes SIGINT, SIGTERM and SIGHUP remove the temporary files of the open
-// DumpWriters (with unlink() only, which is async-signal-safe), then end the
-// process by the same signal (so a shell sees status 128 + signal, 130 for
-// SIGINT). A signal ignored at start (nohup, a background job) stays ignored.
-// For programs (clothsim); call it once, before the first DumpWriter.
-void install_dump_signal_cleanup();
-
 class DumpWriter {
 public:
   // Opens the temporary file now, so an unwritable path is refused before any
@@ -39,11 +33,10 @@ public:
   // Flushes, closes and renames the temporary file onto the target path.
   void commit();
 
-  const std::string& path() const { return path_; }
+  const std::string& path() const { return out_.target(); }
 
 private:
-  std::string path_;
-  std::string tmp_;
+  PendingFile out_;
   std::FILE* f_ = nullptr;
 };
 

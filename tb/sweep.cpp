@@ -5,6 +5,7 @@
 #include "kernel/scene.hpp"
 #include "kernel/variants.hpp"
 #include "model/variants.hpp"
+#include "tb/output.hpp"
 #include "tb/soc_run.hpp"
 
 #include <cerrno>
@@ -136,27 +137,6 @@ SweepPoint run_point(const SweepOptions& opt, const std::string& variant, std::u
   return p;
 }
 
-void write_atomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) {
-      throw std::runtime_error("cannot write the report '" + path + "': " + std::strerror(errno));
-    }
-    f << text;
-    f.flush();
-    if (!f) {
-      std::remove(tmp.c_str());
-      throw std::runtime_error("writing the report '" + path + "' failed");
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int err = errno;
-    std::remove(tmp.c_str());
-    throw std::runtime_error("cannot move the report into place at '" + path + "': " + std::strerror(err));
-  }
-}
-
 } // namespace
 
 std::vector<std::uint32_t> parse_mesh_list(const std::string& text) {
@@ -237,8 +217,8 @@ void write_sweep_csv(const std::string& path, const std::vector<SweepPoint>& poi
       ph << p.variant << "," << p.mesh << "," << p.iterations << "," << name << "," << cycles << "\n";
     }
   }
-  write_atomically(path, s.str());
-  write_atomically(phases_path(path), ph.str());
+  write_file_atomically(path, s.str());
+  write_file_atomically(phases_path(path), ph.str());
 }
 
 } // namespace clothsoc::tb
