@@ -17,9 +17,10 @@ readonly SYSTEMC_SHA256=10804a3635ca8130e6a816b99f223811b5921ec7da8040f35900bdb5
 readonly CXX_STANDARD=20
 readonly SYSTEMC_BUILD_TYPE=Release
 
-# Debian packages the build, the tests and the benchmarks need.
+# Debian packages the build, the tests and the benchmarks need (gtkwave: its
+# vcd2fst converts traces in the tests; and users open the traces with it).
 readonly PACKAGES=(cmake ninja-build gcc g++ make libeigen3-dev libgtest-dev libgmock-dev
-  libbenchmark-dev nlohmann-json3-dev libcli11-dev xz-utils python3-matplotlib)
+  libbenchmark-dev nlohmann-json3-dev libcli11-dev xz-utils python3-matplotlib gtkwave)
 
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 deps_dir=${CLOTHSOC_DEPS_DIR:-$root/.deps}

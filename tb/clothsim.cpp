@@ -54,6 +54,9 @@ struct RunArgs {
   bool cycle_accurate = false;
   double clock_ns = 10.0;
   std::string vcd;
+  std::string vcd_level = "bus";
+  std::string vcd_window;
+  double vcd_limit_mb = 100.0;
 };
 
 int usage_error(const CLI::App& app, const std::string& message);
@@ -283,13 +286,23 @@ int run(const CLI::App& app, const RunArgs& a) {
   if (a.native && !a.vcd.empty()) {
     return usage_error(app, "--vcd traces the SoC model: it does not go with --native");
   }
+  clothsoc::tb::TraceOptions trace;
+  try {
+    trace.level = clothsoc::tb::parse_trace_level(a.vcd_level);
+    if (!a.vcd_window.empty()) {
+      trace.window = clothsoc::tb::parse_trace_window(a.vcd_window);
+    }
+  } catch (const std::invalid_argument& e) {
+    return usage_error(app, e.what());
+  }
+  trace.limit_bytes = static_cast<std::uint64_t>(a.vcd_limit_mb * 1e6);
+  if (trace.level == clothsoc::tb::TraceLevel::Cycle && !a.vcd.empty() && !a.cycle_accurate) {
+    return usage_error(app, "--vcd-level cycle shows the stepped pipelines: add --cycle-accurate");
+  }
   try {
     clothsoc::tb::check_dump_frames(dump_frames, frames);
   } catch (const std::invalid_argument& e) {
     return usage_error(app, e.what());
-  }
-  if (dump_path) {
-    clothsoc::tb::install_dump_signal_cleanup(); // Ctrl-C leaves no temporary dump file
   }
   try {
     if (a.native) {
@@ -320,6 +333,7 @@ int run(const CLI::App& app, const RunArgs& a) {
       opt.soc.accelerator.clock = sc_core::sc_time(a.clock_ns, sc_core::SC_NS);
       if (!a.vcd.empty()) {
         opt.vcd_path = a.vcd;
+        opt.trace = trace;
       }
       const auto style =
           a.at ? clothsoc::model::TimingStyle::ApproximatelyTimed : clothsoc::model::TimingStyle::LooselyTimed;
@@ -389,7 +403,19 @@ int sc_main(int argc, char* argv[]) {
   run_cmd->add_option("--clock", a.clock_ns, "SoC: the accelerator's clock period in ns (default 10 = 100 MHz)")
       ->check(CLI::Range(0.1, 1000.0))
       ->capture_default_str();
-  run_cmd->add_option("--vcd", a.vcd, "SoC: write a VCD trace (handshake, interrupt, phase, iteration, AXI bytes)");
+  run_cmd->add_option("--vcd", a.vcd, "SoC: write a VCD trace to PATH (traces/README.md lists the signals)");
+  run_cmd
+      ->add_option("--vcd-level", a.vcd_level,
+                   "SoC: what the trace shows: phase (handshake, phase, iteration), bus (+ AXI bursts, DDR, "
+                   "busy BRAM ports) or cycle (+ ports cycle by cycle; needs --cycle-accurate)")
+      ->capture_default_str();
+  run_cmd->add_option("--vcd-window", a.vcd_window,
+                      "SoC: trace the bus detail only from FROM to TO microseconds of simulated time (FROM:TO)");
+  run_cmd
+      ->add_option("--vcd-limit", a.vcd_limit_mb,
+                   "SoC: stop the bus detail (with a warning) when the trace reaches this many MB; 0: no limit")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   run_cmd->add_flag("--cycle-accurate", a.cycle_accurate,
                     "SoC: step the pipelines cycle by cycle (slow; same totals as the default closed form)");
 
@@ -407,6 +433,8 @@ int sc_main(int argc, char* argv[]) {
       ->capture_default_str();
   app.require_subcommand(0, 1);
 
+  // Ctrl-C (or SIGTERM, SIGHUP) leaves no half-written dump, trace or report.
+  clothsoc::tb::install_output_signal_cleanup();
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -57,14 +57,22 @@ SocRunResult run_soc(const SocRunOptions& opt) {
   for (const std::string& o : opt.op_overrides) {
     ops.apply_override(o);
   }
-  Soc soc("soc", opt.soc, model::make_variant(opt.variant, ops), std::move(job));
+  SocConfig cfg = opt.soc;
+  if (opt.vcd_path) {
+    if (opt.trace.level == TraceLevel::Cycle && !cfg.accelerator.cycle_accurate) {
+      throw std::invalid_argument("a cycle-level trace shows the stepped pipelines: it needs --cycle-accurate");
+    }
+    check_trace_path(*opt.vcd_path);
+    cfg.accelerator.trace_ports = opt.trace.level >= TraceLevel::Bus;
+  }
+  Soc soc("soc", cfg, model::make_variant(opt.variant, ops), std::move(job));
   std::unique_ptr<SocTrace> trace;
   if (opt.vcd_path) {
-    trace = std::make_unique<SocTrace>(*opt.vcd_path, soc);
+    trace = std::make_unique<SocTrace>(*opt.vcd_path, soc, opt.trace);
   }
   const auto t0 = std::chrono::steady_clock::now();
   sc_core::sc_start();
-  trace.reset(); // flushes and closes the VCD
+
   res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!soc.host.finished()) {
     throw std::runtime_error(soc.host.failure().empty() ? "the SoC run ended before the host finished"
@@ -75,6 +83,9 @@ SocRunResult run_soc(const SocRunOptions& opt) {
   res.ddr_bytes_read = soc.ddr.bytes_read();
   res.ddr_bytes_written = soc.ddr.bytes_written();
   res.allocation = soc.accelerator.allocation();
+  if (trace) {
+    trace->commit();
+  }
   if (dump) {
     dump->commit();
   }

@@ -7,6 +7,7 @@
 #include "kernel/state.hpp"
 #include "model/axi_master.hpp"
 #include "tb/soc.hpp"
+#include "tb/trace.hpp"
 
 #include <optional>
 #include <set>
@@ -24,6 +25,7 @@ struct SocRunOptions {
   std::string variant = "paper";         // the timed variant (model/variants.hpp)
   std::vector<std::string> op_overrides; // operator latencies, e.g. "fdiv=12"
   std::optional<std::string> vcd_path;   // a VCD trace of the run (tb/trace.hpp)
+  TraceOptions trace;                    // level cycle needs soc.accelerator.cycle_accurate
 };
 
 struct SocRunResult {

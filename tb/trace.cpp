@@ -1,48 +1,383 @@
 #include "tb/trace.hpp"
 
-#include <cerrno>
-#include <cstdio>
-#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <sstream>
 #include <stdexcept>
+#include <vector>
 
 namespace clothsoc::tb {
 
-SocTrace::SocTrace(const std::string& path, Soc& soc) {
+namespace {
+
+std::string vcd_base(const std::string& path) {
   std::string base = path;
   if (base.size() > 4 && base.compare(base.size() - 4, 4, ".vcd") == 0) {
     base.resize(base.size() - 4);
   }
-  path_ = base + ".vcd";
-  // SystemC reports an unwritable trace file only once simulation starts: probe first.
-  std::FILE* probe = std::fopen(path_.c_str(), "w");
-  if (probe == nullptr) {
-    throw std::runtime_error("cannot write the trace '" + path_ + "': " + std::strerror(errno));
+  return base;
+}
+
+} // namespace
+
+TraceLevel parse_trace_level(const std::string& text) {
+  if (text == "phase") {
+    return TraceLevel::Phase;
   }
-  std::fclose(probe);
-  // The timescale is set on purpose: no need to say so on the terminal.
+  if (text == "bus") {
+    return TraceLevel::Bus;
+  }
+  if (text == "cycle") {
+    return TraceLevel::Cycle;
+  }
+  throw std::invalid_argument("unknown trace level '" + text + "' for --vcd-level (expected phase, bus or cycle)");
+}
+
+const char* to_string(TraceLevel level) {
+  switch (level) {
+  case TraceLevel::Phase:
+    return "phase";
+  case TraceLevel::Bus:
+    return "bus";
+  case TraceLevel::Cycle:
+    return "cycle";
+  }
+  return "?";
+}
+
+std::pair<sc_core::sc_time, sc_core::sc_time> parse_trace_window(const std::string& text) {
+  const auto colon = text.find(':');
+  const auto number = [&](const std::string& part) {
+    std::size_t used = 0;
+    double v = -1.0;
+    try {
+      v = std::stod(part, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (part.empty() || used != part.size() || !(v >= 0.0) || v > 1e12) {
+      throw std::invalid_argument("bad --vcd-window '" + text +
+                                  "' (expected FROM:TO in microseconds of simulated time, e.g. 0:500)");
+    }
+    return sc_core::sc_time(v, sc_core::SC_US);
+  };
+  if (colon == std::string::npos) {
+    number("");
+  }
+  const sc_core::sc_time from = number(text.substr(0, colon));
+  const sc_core::sc_time to = number(text.substr(colon + 1));
+  if (to <= from) {
+    throw std::invalid_argument("--vcd-window '" + text + "' ends before it starts");
+  }
+  return {from, to};
+}
+
+std::string gtkwave_save_file(const std::vector<TraceGroup>& groups, const std::string& vcd) {
+  // GTKWave's trace flags (its save-file format): 0x8 binary, 0x2 hex, 0x4
+  // decimal, 0x400 signed, 0x20 right-justified; 0x200 a comment row, with
+  // 0x800000 / 0x1000000 opening / closing a collapsible group.
+  const auto flags = [](const std::string& format) -> const char* {
+    if (format == "bin") {
+      return "@28";
+    }
+    if (format == "hex") {
+      return "@22";
+    }
+    if (format == "sdec") {
+      return "@424";
+    }
+    return format == "real" ? "@20" : "@24";
+  };
+  std::ostringstream os;
+  os << "[*] clothsoc: the key signals of an SoC trace, grouped (written by clothsim; see traces/README.md)\n";
+  if (!vcd.empty()) {
+    os << "[dumpfile] \"" << std::filesystem::absolute(vcd).string() << "\"\n";
+  }
+  os << "[timestart] 0\n[sst_expanded] 1\n[signals_width] 260\n";
+  for (const TraceGroup& g : groups) {
+    os << "@800200\n-" << g.name << "\n";
+    for (const TracedSignal& sig : g.signals) {
+      os << flags(sig.format) << "\nSystemC." << sig.name;
+      if (sig.width > 1) {
+        os << "[" << sig.width - 1 << ":0]";
+      }
+      os << "\n";
+    }
+    os << "@1000200\n-" << g.name << "\n";
+  }
+  return os.str();
+}
+
+std::string check_trace_path(const std::string& path) {
+  const std::string file = vcd_base(path) + ".vcd";
+  check_writable(file, "trace"); // SystemC would report it only once simulation starts
+  return file;
+}
+
+// Replays the activity the AXI master and the DDR report (model/activity.hpp)
+// as signals at the times it happened: a loosely timed transfer is reported
+// when it is issued, ahead of simulated time. Events update a shadow of the
+// signals (several can land in one delta, where a signal's read() still gives
+// the value before it); after each instant the shadow is written out while the
+// bus detail is on (inside the window, under the size limit).
+class BusActivityTrace : public sc_core::sc_module {
+public:
+  struct Channel {
+    sc_core::sc_signal<std::uint32_t> addr;
+    sc_core::sc_signal<unsigned> len;    // beats of the last burst issued
+    sc_core::sc_signal<bool> valid;      // high in the cycle of each burst's address handshake
+    sc_core::sc_signal<unsigned> active; // bursts issued and not yet through their last beat
+    sc_core::sc_signal<std::uint32_t> bursts;
+    std::uint32_t addr_now = 0, bursts_now = 0;
+    unsigned len_now = 0, active_now = 0;
+    bool valid_now = false;
+    explicit Channel(const std::string& p)
+        : addr((p + "_addr").c_str(), 0), len((p + "_len").c_str(), 0), valid((p + "_valid").c_str(), false),
+          active((p + "_active").c_str(), 0), bursts((p + "_bursts").c_str(), 0) {}
+    void sync() {
+      addr.write(addr_now);
+      len.write(len_now);
+      valid.write(valid_now);
+      active.write(active_now);
+      bursts.write(bursts_now);
+    }
+  };
+
+  Channel rd{"axi_rd"}, wr{"axi_wr"};
+  sc_core::sc_signal<sc_dt::uint64> ddr_read{"ddr_read_bytes", 0}, ddr_written{"ddr_written_bytes", 0};
+  std::vector<std::unique_ptr<sc_core::sc_signal<bool>>> ddr_busy;
+  sc_core::sc_signal<bool> detail{"detail", false}; // high while the bus detail is recorded
+
+  BusActivityTrace(sc_core::sc_module_name name, Soc& soc, const TraceOptions& opt, sc_core::sc_trace_file* tf,
+                   std::string file)
+      : sc_core::sc_module(name), cycle_(soc.accelerator.config().clock), opt_(opt), tf_(tf), file_(std::move(file)) {
+    const unsigned channels = soc.ddr.config().channels;
+    for (unsigned c = 0; c < channels; ++c) {
+      ddr_busy.push_back(std::make_unique<sc_core::sc_signal<bool>>(("ddr_ch" + std::to_string(c)).c_str(), false));
+    }
+    ddr_pieces_.assign(channels, 0);
+    soc.accelerator.m_axi.observe([this](const model::Activity& a) { on_burst(a); });
+    soc.ddr.observe([this](const model::Activity& a) { on_ddr(a); });
+    SC_THREAD(replay);
+  }
+
+  // Where the detail stopped at the size limit (SC_ZERO_TIME: it did not).
+  const sc_core::sc_time& stopped_at() const { return stopped_at_; }
+
+private:
+  // Queues f for time t, taken to the first edge of the accelerator's clock at
+  // or after it: the trace shows the bus on that clock (DDR pieces end between
+  // edges, which the trace's time unit of one cycle cannot show).
+  void at(const sc_core::sc_time& when, std::function<void()> f) {
+    const sc_dt::uint64 period = cycle_.value();
+    const sc_core::sc_time t = sc_core::sc_time::from_value((when.value() + period - 1) / period * period);
+    const bool earlier = events_.empty() || t < events_.begin()->first;
+    events_.emplace(t, std::move(f)); // equal times keep their order
+    if (earlier) {
+      added_.notify(sc_core::SC_ZERO_TIME);
+    }
+  }
+
+  void on_burst(const model::Activity& a) {
+    Channel& ch = a.write ? wr : rd;
+    if (a.kind != model::Activity::Kind::AxiDone) {
+      const auto addr = static_cast<std::uint32_t>(a.address);
+      const unsigned beats = a.beats;
+      // Lowered a cycle later; the next burst's handshake in that cycle, queued
+      // after this, raises it again (no change shows).
+      at(a.start, [&ch, addr, beats] {
+        ch.addr_now = addr;
+        ch.len_now = beats;
+        ch.valid_now = true;
+        ++ch.active_now;
+        ++ch.bursts_now;
+      });
+      at(a.start + cycle_, [&ch] { ch.valid_now = false; });
+    }
+    if (a.kind != model::Activity::Kind::AxiIssue) {
+      at(a.end, [&ch] { --ch.active_now; });
+    }
+  }
+
+  void on_ddr(const model::Activity& a) {
+    const unsigned c = a.channel;
+    const std::uint64_t bytes = a.bytes;
+    const bool write = a.write;
+    at(a.start, [this, c] { ++ddr_pieces_[c]; });
+    at(a.end, [this, c, bytes, write] {
+      --ddr_pieces_[c];
+      (write ? written_now_ : read_now_) += bytes;
+    });
+  }
+
+  bool in_window(const sc_core::sc_time& t) const {
+    return !opt_.window || (t >= opt_.window->first && t <= opt_.window->second);
+  }
+
+  void sync() {
+    rd.sync();
+    wr.sync();
+    ddr_read.write(read_now_);
+    ddr_written.write(written_now_);
+    for (std::size_t c = 0; c < ddr_busy.size(); ++c) {
+      ddr_busy[c]->write(ddr_pieces_[c] > 0);
+    }
+  }
+
+  void check_size() {
+    if (opt_.limit_bytes == 0 || ++syncs_ % 1024 != 0) {
+      return;
+    }
+    std::error_code ec;
+    const auto size = std::filesystem::file_size(file_, ec);
+    if (!ec && size >= opt_.limit_bytes) {
+      stopped_at_ = sc_core::sc_time_stamp();
+      std::ostringstream os;
+      os << "bus detail stopped at " << stopped_at_ << ": the trace reached its size limit of "
+         << opt_.limit_bytes / 1000000 << " MB (--vcd-limit; --vcd-window picks the part to see)";
+      tf_->write_comment(os.str());
+      SC_REPORT_WARNING("/clothsoc/tb/trace", os.str().c_str());
+    }
+  }
+
+  void replay() {
+    if (opt_.window && opt_.window->first > sc_core::SC_ZERO_TIME) {
+      at(opt_.window->first, [] {}); // an instant to write the shadow out at
+    }
+    if (opt_.window) {
+      at(opt_.window->second, [] {});
+    }
+    for (;;) {
+      if (events_.empty()) {
+        wait(added_);
+        continue;
+      }
+      const sc_core::sc_time next = events_.begin()->first;
+      const sc_core::sc_time now = sc_core::sc_time_stamp();
+      if (next > now) {
+        wait(next - now, added_);
+        continue;
+      }
+      // Everything due now (or, never expected, already past) in one delta.
+      while (!events_.empty() && events_.begin()->first <= now) {
+        auto f = std::move(events_.begin()->second);
+        events_.erase(events_.begin());
+        f();
+      }
+      const bool on = in_window(now) && stopped_at_ == sc_core::SC_ZERO_TIME;
+      detail.write(on);
+      if (on) {
+        sync();
+        check_size();
+      }
+    }
+  }
+
+  sc_core::sc_time cycle_;
+  TraceOptions opt_;
+  sc_core::sc_trace_file* tf_;
+  std::string file_;
+  std::multimap<sc_core::sc_time, std::function<void()>> events_;
+  sc_core::sc_event added_;
+  std::vector<unsigned> ddr_pieces_;
+  std::uint64_t read_now_ = 0, written_now_ = 0, syncs_ = 0;
+  sc_core::sc_time stopped_at_ = sc_core::SC_ZERO_TIME;
+};
+
+SocTrace::SocTrace(const std::string& path, Soc& soc, const TraceOptions& opt) {
+  const TraceLevel level = opt.level;
+  model::Accelerator& a = soc.accelerator;
+  if (level >= TraceLevel::Bus && !a.config().trace_ports) {
+    throw std::invalid_argument("a " + std::string(to_string(level)) +
+                                "-level trace needs the accelerator built with trace_ports");
+  }
+  if (level == TraceLevel::Cycle && !a.config().cycle_accurate) {
+    throw std::invalid_argument("a cycle-level trace needs the cycle-stepped mode (--cycle-accurate)");
+  }
+  path_ = check_trace_path(path);
+  // Written under a temporary name (SystemC adds the ".vcd") and renamed by commit().
+  out_ = std::make_unique<PendingFile>(path_, "trace", ".vcd");
+  // The timescale is set on purpose: no need to say so on the terminal. And the
+  // approximately timed DDR answers between clock edges (its latency and
+  // bandwidth are not whole cycles), where no traced signal changes: every
+  // traced writer acts on the accelerator's clock, the bus replay included.
   sc_core::sc_report_handler::set_actions("tracing timescale unit set", sc_core::SC_INFO, sc_core::SC_DO_NOTHING);
-  tf_ = sc_core::sc_create_vcd_trace_file(base.c_str());
+  sc_core::sc_report_handler::set_actions("current kernel time is not representable in VCD time units",
+                                          sc_core::SC_DO_NOTHING);
+  tf_ = sc_core::sc_create_vcd_trace_file(vcd_base(out_->tmp()).c_str());
   // One step of the time axis is one cycle of the paper's 10 ns clock when the
   // accelerator runs on it; any other clock gets 1 ps steps.
-  if (soc.accelerator.config().clock == sc_core::sc_time(10, sc_core::SC_NS)) {
+  if (a.config().clock == sc_core::sc_time(10, sc_core::SC_NS)) {
     tf_->set_time_unit(10, sc_core::SC_NS);
   } else {
     tf_->set_time_unit(1, sc_core::SC_PS);
   }
-  model::Accelerator& a = soc.accelerator;
-  sc_core::sc_trace(tf_, a.ap_start_port, "ap_start");
-  sc_core::sc_trace(tf_, a.ap_done_port, "ap_done");
-  sc_core::sc_trace(tf_, a.ap_idle_port, "ap_idle");
-  sc_core::sc_trace(tf_, a.ap_ready_port, "ap_ready");
-  sc_core::sc_trace(tf_, soc.irq, "interrupt");
-  sc_core::sc_trace(tf_, a.phase_code, "phase");
-  sc_core::sc_trace(tf_, a.iteration, "iteration");
-  sc_core::sc_trace(tf_, a.bytes_moved, "axi_bytes_moved");
+  // Dots make the VCD's scopes (GTKWave shows them as a tree); each signal also
+  // goes into its group of the GTKWave save file written beside the trace.
+  const auto trace = [&](const auto& signal, const std::string& name, const char* group, int width,
+                         const char* format) {
+    sc_core::sc_trace(tf_, signal, name);
+    if (groups_.empty() || groups_.back().name != group) {
+      groups_.push_back({group, {}});
+    }
+    groups_.back().signals.push_back({name, width, format});
+  };
+  trace(a.ap_start_port, "accel.ap_start", "ap_ctrl handshake", 1, "bin");
+  trace(a.ap_done_port, "accel.ap_done", "ap_ctrl handshake", 1, "bin");
+  trace(a.ap_idle_port, "accel.ap_idle", "ap_ctrl handshake", 1, "bin");
+  trace(a.ap_ready_port, "accel.ap_ready", "ap_ctrl handshake", 1, "bin");
+  trace(soc.irq, "accel.interrupt", "ap_ctrl handshake", 1, "bin");
+  trace(a.phase_code, "accel.phase",
+        "state machine (phase: 0 idle 1 load 2 update 3 validate 4 collision 5 store 6 done)", 32, "dec");
+  trace(a.iteration, "accel.iteration",
+        "state machine (phase: 0 idle 1 load 2 update 3 validate 4 collision 5 store 6 done)", 32, "sdec");
+  trace(a.bytes_moved, "accel.axi_bytes_moved",
+        "state machine (phase: 0 idle 1 load 2 update 3 validate 4 collision 5 store 6 done)", 64, "dec");
+  if (level != TraceLevel::Phase) {
+    bus_ = std::make_unique<BusActivityTrace>("bus_trace", soc, opt, tf_, out_->tmp());
+    for (auto* ch : {&bus_->rd, &bus_->wr}) {
+      const bool rd = ch == &bus_->rd;
+      const std::string p = rd ? "axi.read." : "axi.write.";
+      const char* g = rd ? "AXI read channel (m_axi)" : "AXI write channel (m_axi)";
+      trace(ch->valid, p + "valid", g, 1, "bin");
+      trace(ch->addr, p + "addr", g, 32, "hex");
+      trace(ch->len, p + "len", g, 32, "dec");
+      trace(ch->active, p + "active", g, 32, "dec");
+      trace(ch->bursts, p + "bursts", g, 32, "dec");
+    }
+    trace(bus_->ddr_read, "ddr.read_bytes", "DDR", 64, "dec");
+    trace(bus_->ddr_written, "ddr.written_bytes", "DDR", 64, "dec");
+    for (std::size_t c = 0; c < bus_->ddr_busy.size(); ++c) {
+      trace(*bus_->ddr_busy[c], "ddr.ch" + std::to_string(c) + "_busy", "DDR", 1, "bin");
+    }
+    for (std::size_t k = 0; k < a.ports_busy.size(); ++k) {
+      trace(*a.ports_busy[k], "bram." + a.port_buffers()[k], "busy BRAM/URAM ports per buffer", 0, "real");
+    }
+    trace(bus_->detail, "trace.bus_detail", "trace", 1, "bin");
+  }
+  // The save file: written now (its signals are known), moved into place with the trace.
+  gtkw_ = std::make_unique<PendingFile>(vcd_base(path_) + ".gtkw", "GTKWave save file");
+  std::ofstream f(gtkw_->tmp());
+  f << gtkwave_save_file(groups_, path_);
+  if (!f) {
+    throw std::runtime_error("cannot write the GTKWave save file '" + gtkw_->target() + "'");
+  }
+}
+
+void SocTrace::commit() {
+  if (tf_ != nullptr) {
+    sc_core::sc_close_vcd_trace_file(tf_);
+    tf_ = nullptr;
+  }
+  out_->commit();
+  gtkw_->commit();
 }
 
 SocTrace::~SocTrace() {
   if (tf_ != nullptr) {
-    sc_core::sc_close_vcd_trace_file(tf_);
+    sc_core::sc_close_vcd_trace_file(tf_); // uncommitted: out_ removes it
   }
 }
 

@@ -1,33 +1,98 @@
-// VCD traces of an SoC run: the accelerator's ap_ctrl handshake, the interrupt,
-// the state machine's phase and iteration, and the bytes its AXI port moved.
-// No per-vertex signals, so the size grows with the number of phases, not the
-// mesh. With no trace requested nothing is traced (no cost).
+// VCD traces of an SoC run (sc_trace; the signals and the phase legend are in
+// traces/README.md, the GTKWave save file traces/clothsoc.gtkw groups them).
+// Three levels, each with everything of the one before:
+//   phase  the accelerator's ap_ctrl handshake, the interrupt, the state
+//          machine's phase and iteration, the bytes its AXI port moved;
+//   bus    every AXI burst (address, length, a pulse for its address
+//          handshake, busy until its last beat) on the read and the write
+//          channel, DDR traffic (bytes read and written, each channel busy),
+//          the busy ports of every on-chip buffer (the running loop's rate);
+//   cycle  the busy ports cycle by cycle (needs the cycle-stepped mode).
+// No per-vertex signals: the size grows with the bursts and the phases (the
+// bus detail can be limited to a window of time and stops at a size limit,
+// 100 MB by default). With no trace requested nothing is observed or recorded.
 //
-// Phase codes (signal "phase"): 0 idle, 1 load (copy in), 2 update, 3 validate,
-// 4 collision, 5 store (copy out), 6 done.
+// Phase codes (signal "accel.phase"): 0 idle, 1 load (copy in), 2 update, 3
+// validate, 4 collision, 5 store (copy out), 6 done.
 #pragma once
 
+#include "tb/output.hpp"
 #include "tb/soc.hpp"
 
 #include <systemc>
 
+#include <cstdint>
+#include <memory>
+#include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace clothsoc::tb {
 
+enum class TraceLevel { Phase = 0, Bus = 1, Cycle = 2 };
+
+// "phase", "bus" or "cycle"; throws std::invalid_argument naming the choices.
+TraceLevel parse_trace_level(const std::string& text);
+const char* to_string(TraceLevel level);
+
+// Checks that the trace file for `path` (".vcd" added when missing) can be
+// written, before anything is simulated; returns the file's path. Throws
+// std::runtime_error naming the path.
+std::string check_trace_path(const std::string& path);
+
+struct TraceOptions {
+  TraceLevel level = TraceLevel::Bus;
+  // The bus detail (AXI, DDR) only inside [first, second] of simulated time;
+  // the handshake, phase and port signals are traced throughout.
+  std::optional<std::pair<sc_core::sc_time, sc_core::sc_time>> window;
+  // The bus detail stops (with a warning and a comment in the trace) once the
+  // file reaches this size; 0: no limit.
+  std::uint64_t limit_bytes = 100'000'000;
+};
+
+// "FROM:TO" in microseconds of simulated time (e.g. "0:500"); throws
+// std::invalid_argument naming what is wrong.
+std::pair<sc_core::sc_time, sc_core::sc_time> parse_trace_window(const std::string& text);
+
+struct TracedSignal {
+  std::string name;   // as traced ("accel.ap_start"); the VCD's scopes follow the dots
+  int width = 1;      // bits; 0 for a real
+  std::string format; // bin, hex, dec, sdec or real
+};
+struct TraceGroup {
+  std::string name;
+  std::vector<TracedSignal> signals;
+};
+
+// A GTKWave save file showing the groups (collapsible, in order); with vcd
+// non-empty it names that trace as its dump file.
+std::string gtkwave_save_file(const std::vector<TraceGroup>& groups, const std::string& vcd);
+
+class BusActivityTrace;
+
 class SocTrace {
 public:
-  // path: the VCD file (".vcd" is added when missing). Throws std::runtime_error
-  // naming the path when it cannot be written (checked before simulating).
-  SocTrace(const std::string& path, Soc& soc);
+  // Traces `soc` at `level` into path (".vcd" added when missing). For the bus
+  // and cycle levels the accelerator must have been built with trace_ports (and
+  // cycle_accurate for cycle): std::invalid_argument otherwise. Call during
+  // elaboration, before sc_start.
+  SocTrace(const std::string& path, Soc& soc, const TraceOptions& opt);
   ~SocTrace();
   SocTrace(const SocTrace&) = delete;
   SocTrace& operator=(const SocTrace&) = delete;
   const std::string& path() const { return path_; }
+  // Closes the trace and moves it and its GTKWave save file (the same path with
+  // .gtkw) into place; destroyed without it, both are removed. Throws
+  // std::runtime_error.
+  void commit();
 
 private:
   std::string path_;
+  std::unique_ptr<PendingFile> out_, gtkw_;
+  std::vector<TraceGroup> groups_;
   sc_core::sc_trace_file* tf_ = nullptr;
+  std::unique_ptr<BusActivityTrace> bus_;
 };
 
 } // namespace clothsoc::tb

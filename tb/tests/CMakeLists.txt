@@ -44,7 +44,7 @@ set_tests_properties(render_frames.smoke PROPERTIES TIMEOUT 120)
 
 # The clothsim command line (tests/clothsim_cli_test.sh), one test per case, each in
 # its own work folder.
-foreach(case dump_format soc_matches_native sweep_report vcd_trace threads_identical default_dump_frame bad_options unwritable_dump no_partial_dump
+foreach(case dump_format soc_matches_native sweep_report vcd_trace vcd_levels threads_identical default_dump_frame bad_options unwritable_dump no_partial_dump
              list_scenes textbook_scenes render)
   add_test(NAME clothsim_cli.${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/clothsim_cli_test.sh ${case} $<TARGET_FILE:clothsim>
@@ -58,3 +58,7 @@ target_compile_definitions(soc_test PRIVATE CLOTHSOC_SCENES_DIR="${PROJECT_SOURC
 
 # The cycle model and the kernel variants.
 clothsoc_test(model_variants_test SOURCES model_variants_test.cpp LIBS clothsoc_model)
+
+# The sweep plot (scripts/plot_sweep.py) on generated reports: good and bad input.
+add_test(NAME plot_sweep.smoke COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/plot_sweep_test.py ${PROJECT_SOURCE_DIR}/scripts/plot_sweep.py ${CMAKE_CURRENT_BINARY_DIR}/plot_sweep_work)
+set_tests_properties(plot_sweep.smoke PROPERTIES TIMEOUT 120)

@@ -156,24 +156,93 @@ sweep_report)
   pass "sweep rows and phases as published at 32x32; bad report path, variant and range refused"
   ;;
 vcd_trace)
-  # For every variant at 32x32: the trace's ap_start-to-ap_done interval is the
-  # reported kernel latency, read back by a VCD reader of the test's own.
+  # For every variant at 32x32 (bus level, the default): the trace's
+  # ap_start-to-ap_done interval is the reported kernel latency, its DDR
+  # counters end at the reported totals, the AXI channels show bursts, buffers
+  # show busy ports, the GTKWave save file beside it names only signals it has;
+  # GTKWave's vcd2fst converts it and the round trip keeps the latency.
   expect_ok --list-variants
   variants=$(awk '{print $1}' <<<"$out")
   [[ -n $variants ]] || fail "no variants listed"
   for v in $variants; do
-    expect_ok run --scene paper --iterations 1 --frames 1 --variant "$v" --vcd "$v.vcd"
+    expect_ok run --scene paper --iterations 1 --frames 2 --variant "$v" --vcd "$v.vcd"
     cycles=$(sed -n 's/^kernel latency (ap_start to ap_done): \([0-9]*\) cycles.*/\1/p' <<<"$out")
-    [[ -n $cycles ]] || fail "$v: no kernel latency in the output: $out"
-    [[ -s $v.vcd ]] || fail "$v: no trace written"
-    /usr/bin/python3 "$here/vcd_check.py" "$v.vcd" "$cycles" || fail "$v: the trace disagrees"
+    read -r rd wr < <(sed -n 's/.*DDR read \([0-9]*\) bytes, written \([0-9]*\) bytes$/\1 \2/p' <<<"$out")
+    [[ -n $cycles && -n $rd && -n $wr ]] || fail "$v: no kernel latency or DDR totals in the output: $out"
+    [[ -s $v.vcd && -s $v.gtkw ]] || fail "$v: no trace or no GTKWave save file written"
+    /usr/bin/python3 "$here/vcd_check.py" "$v.vcd" "$cycles" --ddr-read "$rd" --ddr-written "$wr" --bram \
+      --gtkw "$v.gtkw" || fail "$v: the trace disagrees"
+    vcd2fst "$v.vcd" "$v.fst" >/dev/null || fail "$v: vcd2fst could not convert the trace"
+    fst2vcd "$v.fst" >"$v.rt.vcd" 2>/dev/null || fail "$v: fst2vcd could not read the FST back"
+    /usr/bin/python3 "$here/vcd_check.py" "$v.rt.vcd" "$cycles" >/dev/null || fail "$v: the FST round trip disagrees"
+    [[ $v == paper ]] && paper_cycles=$cycles
   done
+  # The save file in traces/ fits a paper trace.
+  /usr/bin/python3 "$here/vcd_check.py" paper.vcd "$paper_cycles" --gtkw "$scripts/../traces/clothsoc.gtkw" >/dev/null ||
+    fail "traces/clothsoc.gtkw names signals a paper trace does not have"
   cs run --native --scene paper --frames 1 --vcd native.vcd
   ((rc == 2)) || fail "--vcd with --native exited with $rc, expected 2"
   cs run --scene paper --frames 1 --vcd /nonexistent-dir/t.vcd
   ((rc == 1)) || fail "an unwritable trace exited with $rc, expected 1"
   grep -q "/nonexistent-dir/t.vcd" <<<"$out" || fail "the refusal does not name the trace path: $out"
-  pass "ap_start to ap_done in the VCD equals the kernel latency for: $(tr '\n' ' ' <<<"$variants")"
+  pass "for $(tr '\n' ' ' <<<"$variants"): ap_start to ap_done = the kernel latency, DDR totals, bursts, ports, save file, FST"
+  ;;
+vcd_levels)
+  # phase: no bus signals; cycle: needs --cycle-accurate and gives the same
+  # latency; the size limit stops the bus detail with a warning; the window
+  # keeps the bus detail inside it; bad values exit 2; Ctrl-C leaves no trace.
+  expect_ok run --scene paper --iterations 1 --frames 1 --vcd-level phase --vcd phase.vcd
+  cycles=$(sed -n 's/^kernel latency (ap_start to ap_done): \([0-9]*\) cycles.*/\1/p' <<<"$out")
+  /usr/bin/python3 "$here/vcd_check.py" phase.vcd "$cycles" >/dev/null || fail "phase-level trace disagrees"
+  ! grep -Eq 'scope module (axi|ddr|bram)' phase.vcd || fail "a phase-level trace has bus signals"
+  cs run --scene paper --iterations 1 --frames 1 --vcd-level cycle --vcd c.vcd
+  ((rc == 2)) || fail "--vcd-level cycle without --cycle-accurate exited with $rc, expected 2"
+  grep -q "add --cycle-accurate" <<<"$out" || fail "no clear message for --vcd-level cycle alone: $out"
+  expect_ok run --scene paper --mesh 16 --iterations 1 --frames 1 --variant pipelined --cycle-accurate \
+    --vcd-level cycle --vcd cyc.vcd
+  c2=$(sed -n 's/^kernel latency (ap_start to ap_done): \([0-9]*\) cycles.*/\1/p' <<<"$out")
+  /usr/bin/python3 "$here/vcd_check.py" cyc.vcd "$c2" --bram >/dev/null || fail "cycle-level trace disagrees"
+  for bad in "--vcd-level gate" "--vcd-window 9:3" "--vcd-window 1" "--vcd-limit -1"; do
+    # shellcheck disable=SC2086
+    cs run --scene paper --frames 1 --vcd bad.vcd $bad
+    ((rc == 2)) || fail "$bad exited with $rc, expected 2"
+    grep -q "Usage:" <<<"$out" || fail "$bad: no usage printed"
+  done
+  [[ ! -e bad.vcd ]] || fail "a refused run left a trace"
+  expect_ok run --scene paper --mesh 64 --iterations 1 --frames 8 --vcd-limit 0.2 --vcd lim.vcd
+  grep -q "bus detail stopped" <<<"$out" || fail "no warning when the size limit stopped the bus detail: $out"
+  grep -q "bus detail stopped" lim.vcd || fail "no comment in the trace where the bus detail stopped"
+  size=$(stat -c %s lim.vcd)
+  ((size < 400000)) || fail "the limited trace is $size bytes"
+  expect_ok run --scene paper --iterations 1 --frames 2 --vcd-window 600:700 --vcd win.vcd
+  /usr/bin/python3 - win.vcd <<'PY' || fail "bus activity outside the --vcd-window"
+import re, sys
+text = open(sys.argv[1]).read()
+ident = re.search(r"\$var\s+\w+\s+\d+\s+(\S+)\s+bursts", text).group(1)
+now, times = 0, []
+for tok in text.split("$enddefinitions", 1)[1].split("\n"):
+    if tok.startswith("#"):
+        now = int(tok[1:])
+    elif tok.endswith(" " + ident) and tok.startswith("b") and now > 0:
+        times.append(now)
+# 10 ns units: the window is 60000..70000
+assert times and all(60000 <= t <= 70000 for t in times), times[:5]
+PY
+  # Ctrl-C in the middle of a long traced run: no trace, no save file, no temporary.
+  timeout 300 "$clothsim" run --scene paper --mesh 128 --frames 400 --vcd-limit 0 --vcd int.vcd >/dev/null 2>&1 &
+  pid=$!
+  for _ in $(seq 50); do
+    compgen -G "int.vcd.tmp.*" >/dev/null && break
+    sleep 0.1
+  done
+  sleep 0.5
+  kill -INT "$pid"
+  wait "$pid"
+  st=$?
+  ((st == 130)) || fail "the interrupted run exited with $st, expected 130"
+  leftovers=$(ls int.* 2>/dev/null)
+  [[ -z $leftovers ]] || fail "an interrupted run left: $leftovers"
+  pass "phase and cycle levels, size limit, window, bad values, no trace after Ctrl-C"
   ;;
 threads_identical)
   for t in 1 2; do
