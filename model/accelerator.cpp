@@ -158,6 +158,7 @@ void Accelerator::run() {
       wait(regs.start_event());
     }
     const KernelArgs args = regs.take_start();
+    last_args_ = args;
     // The kernel samples ap_start on its own clock's edge (the host's writes
     // arrive on the bus clock, which need not share the kernel's period).
     const sc_dt::uint64 off = sc_core::sc_time_stamp().value() % clock_.period().value();

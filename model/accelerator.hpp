@@ -94,6 +94,8 @@ public:
   // (validate.memcpy, validate.relax, validate.collision, validate.overhead).
   const std::vector<PhaseRecord>& last_phases() const { return last_phases_; }
   std::uint64_t last_cycles() const { return last_cycles_; }
+  // The arguments the last run was started with.
+  const KernelArgs& last_args() const { return last_args_; }
   std::uint64_t runs() const { return runs_; }
   // Cycles the cycle-stepped mode stepped (0 in the closed-form mode).
   std::uint64_t stepped_cycles() const { return stepper_.cycles_stepped(); }
@@ -118,6 +120,7 @@ private:
   Allocation allocation_;
   std::unique_ptr<clothsoc::kernel::ClothKernel> kernel_;
   KernelArgs kernel_args_{};
+  KernelArgs last_args_{};
   std::vector<std::uint8_t> image_; // the on-chip copy of the vertex buffer
   std::vector<PhaseRecord> last_phases_;
   std::uint64_t last_cycles_ = 0;

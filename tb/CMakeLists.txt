@@ -6,19 +6,22 @@ add_library(clothsoc_tb STATIC
   dump.cpp
   native_run.cpp
   output.cpp
+  progress.cpp
+  report.cpp
   soc.cpp
   soc_run.cpp
   sweep.cpp
   trace.cpp
 )
 target_include_directories(clothsoc_tb PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(clothsoc_tb PUBLIC clothsoc_model clothsoc_host clothsoc_kernel)
+target_link_libraries(clothsoc_tb PUBLIC clothsoc_model clothsoc_host clothsoc_kernel PRIVATE nlohmann_json::nlohmann_json)
 clothsoc_warnings(clothsoc_tb)
 
 add_executable(clothsim clothsim.cpp)
 target_link_libraries(clothsim PRIVATE clothsoc_tb CLI11::CLI11)
 target_compile_definitions(clothsim PRIVATE CLOTHSOC_VERSION="${PROJECT_VERSION}"
-                                            CLOTHSOC_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+                                            CLOTHSOC_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
+                                            CLOTHSOC_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
 clothsoc_warnings(clothsim)
 
 if(CLOTHSOC_BUILD_TESTS)

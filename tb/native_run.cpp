@@ -4,6 +4,7 @@
 #include "kernel/topology.hpp"
 #include "kernel/variants.hpp"
 #include "tb/dump.hpp"
+#include "tb/progress.hpp"
 
 #include <chrono>
 #include <memory>
@@ -31,16 +32,28 @@ NativeRunResult run_native(const NativeRunOptions& opt) {
   }
   res.last = kernel::compute_metrics(scene, state);
   double wall = 0.0;
+  Progress progress("running " + scene.name + " " + std::to_string(scene.n) + "x" + std::to_string(scene.n),
+                    static_cast<std::uint64_t>(opt.frames), opt.progress);
   for (int f = 1; f <= opt.frames; ++f) {
     const auto t0 = std::chrono::steady_clock::now();
     k->frame(state);
-    wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    wall += dt;
     res.last = kernel::compute_metrics(scene, state);
     res.run.add(res.last);
+    if (opt.per_frame) {
+      FrameReport r;
+      r.frame = f;
+      r.wall_ms = dt * 1e3;
+      r.metrics = res.last;
+      res.per_frame.push_back(std::move(r));
+    }
+    progress.update(static_cast<std::uint64_t>(f), "frames");
     if (dump && opt.dump_frames.count(f) != 0) {
       dump->write_frame(f, state);
     }
   }
+  progress.finish();
   res.wall_seconds = wall;
   res.projections = static_cast<double>(kernel::constraint_count(scene.n)) * scene.iterations * scene.substeps *
                     static_cast<double>(opt.frames);

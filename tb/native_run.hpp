@@ -4,10 +4,12 @@
 
 #include "kernel/metrics.hpp"
 #include "kernel/scene.hpp"
+#include "tb/report.hpp"
 
 #include <optional>
 #include <set>
 #include <string>
+#include <vector>
 
 namespace clothsoc::tb {
 
@@ -19,15 +21,18 @@ struct NativeRunOptions {
   std::optional<std::string> dump_path;
   std::set<int> dump_frames; // frame 0 is the initial state
   bool quiet = false;
+  bool per_frame = false; // record a FrameReport per frame (wall time and metrics)
+  bool progress = false;  // a status line on a terminal
 };
 
 struct NativeRunResult {
   std::string kernel;
   int frames = 0;
-  double wall_seconds = 0.0; // kernel frames only (no dump, no metrics)
-  double projections = 0.0;  // constraint projections computed
-  kernel::FrameMetrics last; // metrics of the final frame
-  kernel::RunMetrics run;    // aggregated over all frames
+  double wall_seconds = 0.0;          // kernel frames only (no dump, no metrics)
+  double projections = 0.0;           // constraint projections computed
+  kernel::FrameMetrics last;          // metrics of the final frame
+  kernel::RunMetrics run;             // aggregated over all frames
+  std::vector<FrameReport> per_frame; // with NativeRunOptions::per_frame
 };
 
 // Throws std::runtime_error (unwritable dump, ...) or std::invalid_argument.

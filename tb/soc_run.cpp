@@ -3,6 +3,7 @@
 #include "kernel/grid.hpp"
 #include "model/variants.hpp"
 #include "tb/dump.hpp"
+#include "tb/progress.hpp"
 #include "tb/trace.hpp"
 
 #include <chrono>
@@ -10,6 +11,62 @@
 #include <stdexcept>
 
 namespace clothsoc::tb {
+
+namespace {
+
+// Watches the accelerator's ap_done: per frame, the cycles and phases it
+// reports, the wall time since the previous frame, and (per_frame) the metrics
+// of the result it left in DDR, read directly (no bus traffic, no time).
+class FrameWatch : public sc_core::sc_module {
+public:
+  std::vector<FrameReport> frames;
+
+  FrameWatch(sc_core::sc_module_name name, Soc& soc, const kernel::Scene& scene, bool metrics, Progress* progress)
+      : sc_core::sc_module(name), soc_(soc), scene_(scene), metrics_(metrics), progress_(progress),
+        last_(std::chrono::steady_clock::now()) {
+    SC_METHOD(on_done);
+    sensitive << soc.accelerator.ap_done_port.posedge_event();
+    dont_initialize();
+  }
+
+private:
+  void start_of_simulation() override { last_ = std::chrono::steady_clock::now(); }
+
+  void on_done() {
+    const auto now = std::chrono::steady_clock::now();
+    FrameReport f;
+    f.frame = static_cast<int>(frames.size()) + 1;
+    const model::Accelerator& a = soc_.accelerator;
+    f.kernel_cycles = a.last_cycles();
+    f.kernel_ms = static_cast<double>(f.kernel_cycles) * a.config().clock.to_seconds() * 1e3;
+    for (const model::PhaseRecord& p : a.last_phases()) {
+      f.phases.emplace_back(p.name, p.cycles);
+    }
+    f.wall_ms = std::chrono::duration<double, std::milli>(now - last_).count();
+    last_ = now;
+    if (metrics_) {
+      const std::uint64_t out = a.last_args().vertices_out - kDdrBase;
+      const std::uint64_t count = std::uint64_t{a.last_args().resolution} * a.last_args().resolution;
+      if (a.last_args().resolution == static_cast<std::uint32_t>(scene_.n) &&
+          out + count * sizeof(kernel::PackedVertex) <= soc_.ddr.config().capacity_bytes) {
+        const auto* v = reinterpret_cast<const kernel::PackedVertex*>(soc_.ddr.data() + out);
+        f.metrics = kernel::compute_metrics(scene_, kernel::unpack(scene_.n, v, count));
+      }
+    }
+    frames.push_back(std::move(f));
+    if (progress_ != nullptr) {
+      progress_->update(frames.size(), "frames");
+    }
+  }
+
+  Soc& soc_;
+  const kernel::Scene& scene_;
+  bool metrics_;
+  Progress* progress_;
+  std::chrono::steady_clock::time_point last_;
+};
+
+} // namespace
 
 SocRunResult run_soc(const SocRunOptions& opt) {
   const kernel::Scene& scene = opt.scene;
@@ -70,10 +127,17 @@ SocRunResult run_soc(const SocRunOptions& opt) {
   if (opt.vcd_path) {
     trace = std::make_unique<SocTrace>(*opt.vcd_path, soc, opt.trace);
   }
+  Progress progress("simulating " + scene.name + " " + std::to_string(scene.n) + "x" + std::to_string(scene.n),
+                    static_cast<std::uint64_t>(opt.frames), opt.progress);
+  std::unique_ptr<FrameWatch> watch;
+  if (opt.per_frame || progress.active()) {
+    watch = std::make_unique<FrameWatch>("frame_watch", soc, scene, opt.per_frame, &progress);
+  }
   const auto t0 = std::chrono::steady_clock::now();
   sc_core::sc_start();
 
   res.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  progress.finish();
   if (!soc.host.finished()) {
     throw std::runtime_error(soc.host.failure().empty() ? "the SoC run ended before the host finished"
                                                         : soc.host.failure());
@@ -83,6 +147,13 @@ SocRunResult run_soc(const SocRunOptions& opt) {
   res.ddr_bytes_read = soc.ddr.bytes_read();
   res.ddr_bytes_written = soc.ddr.bytes_written();
   res.allocation = soc.accelerator.allocation();
+  if (opt.per_frame) {
+    res.per_frame = std::move(watch->frames);
+    for (std::size_t k = 0; k < res.per_frame.size() && k < res.frames.size(); ++k) {
+      res.per_frame[k].host_seen_ms = res.frames[k].kernel_seen.to_seconds() * 1e3;
+      res.per_frame[k].frame_ms = res.frames[k].frame_time.to_seconds() * 1e3;
+    }
+  }
   if (trace) {
     trace->commit();
   }

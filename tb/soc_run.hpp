@@ -6,6 +6,7 @@
 #include "kernel/scene.hpp"
 #include "kernel/state.hpp"
 #include "model/axi_master.hpp"
+#include "tb/report.hpp"
 #include "tb/soc.hpp"
 #include "tb/trace.hpp"
 
@@ -26,6 +27,10 @@ struct SocRunOptions {
   std::vector<std::string> op_overrides; // operator latencies, e.g. "fdiv=12"
   std::optional<std::string> vcd_path;   // a VCD trace of the run (tb/trace.hpp)
   TraceOptions trace;                    // level cycle needs soc.accelerator.cycle_accurate
+  // Record a FrameReport per frame (the tb reads each result from DDR without
+  // bus traffic, so the run's timing is unchanged).
+  bool per_frame = false;
+  bool progress = false; // a status line on a terminal
 };
 
 struct SocRunResult {
@@ -33,9 +38,10 @@ struct SocRunResult {
   std::vector<model::PhaseRecord> phases; // of the last frame
   double wall_seconds = 0.0;
   std::uint64_t ddr_bytes_read = 0, ddr_bytes_written = 0;
-  kernel::FrameMetrics last;    // of the last read-back frame
-  kernel::State last_state;     // the last frame as the host read it back
-  model::Allocation allocation; // the variant's buffers on the device
+  kernel::FrameMetrics last;          // of the last read-back frame
+  kernel::State last_state;           // the last frame as the host read it back
+  model::Allocation allocation;       // the variant's buffers on the device
+  std::vector<FrameReport> per_frame; // with SocRunOptions::per_frame
 };
 
 // Elaborates the SoC and simulates it (SystemC elaborates once per process:

@@ -1,0 +1,100 @@
+#include "tb/report.hpp"
+
+#include "tb/output.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+namespace clothsoc::tb {
+
+namespace {
+
+constexpr const char* kFamilyNames[kernel::kFamilies] = {"edge", "bend", "diagonal"};
+
+// JSON has no NaN or Inf: a non-finite metric (a run that blew up) is null.
+nlohmann::ordered_json number(double v) {
+  return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
+}
+
+std::string g(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+} // namespace
+
+std::string phases_path(const std::string& path) {
+  const auto slash = path.find_last_of('/');
+  const auto dot = path.find_last_of('.');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) {
+    return path + "-phases";
+  }
+  return path.substr(0, dot) + "-phases" + path.substr(dot);
+}
+
+std::string json_path(const std::string& csv_path) {
+  const auto slash = csv_path.find_last_of('/');
+  const auto dot = csv_path.find_last_of('.');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) {
+    return csv_path + ".json";
+  }
+  return csv_path.substr(0, dot) + ".json";
+}
+
+void write_run_report(const std::string& path, const RunReport& r) {
+  std::ostringstream csv;
+  csv << "frame,kernel_cycles,kernel_ms,host_seen_ms,frame_ms,wall_ms";
+  for (const char* f : kFamilyNames) {
+    csv << "," << f << "_mean," << f << "_p99," << f << "_max";
+  }
+  csv << ",penetration,kinetic,potential,energy,non_finite\n";
+  std::ostringstream ph;
+  ph << "frame,phase,cycles,ms\n";
+  nlohmann::ordered_json frames = nlohmann::ordered_json::array();
+  for (const FrameReport& f : r.frames) {
+    const kernel::FrameMetrics& m = f.metrics;
+    csv << f.frame << "," << f.kernel_cycles << "," << g(f.kernel_ms) << "," << g(f.host_seen_ms) << ","
+        << g(f.frame_ms) << "," << g(f.wall_ms);
+    nlohmann::ordered_json stretch = nlohmann::ordered_json::object();
+    for (int k = 0; k < kernel::kFamilies; ++k) {
+      const kernel::StretchStats& s = m.stretch[static_cast<std::size_t>(k)];
+      csv << "," << g(s.mean) << "," << g(s.p99) << "," << g(s.max);
+      stretch[kFamilyNames[k]] = {{"mean", number(s.mean)}, {"p99", number(s.p99)}, {"max", number(s.max)}};
+    }
+    csv << "," << g(m.penetration) << "," << g(m.energy.kinetic) << "," << g(m.energy.potential) << ","
+        << g(m.energy.total) << "," << m.non_finite << "\n";
+    nlohmann::ordered_json phases = nlohmann::ordered_json::array();
+    for (const auto& [name, cycles] : f.phases) {
+      const double ms = static_cast<double>(cycles) * r.clock_ns * 1e-6;
+      ph << f.frame << "," << name << "," << cycles << "," << g(ms) << "\n";
+      phases.push_back({{"name", name}, {"cycles", cycles}, {"ms", ms}});
+    }
+    frames.push_back({{"frame", f.frame},
+                      {"kernel_cycles", f.kernel_cycles},
+                      {"kernel_ms", f.kernel_ms},
+                      {"host_seen_ms", f.host_seen_ms},
+                      {"frame_ms", f.frame_ms},
+                      {"wall_ms", f.wall_ms},
+                      {"stretch", stretch},
+                      {"penetration", number(m.penetration)},
+                      {"energy",
+                       {{"kinetic", number(m.energy.kinetic)},
+                        {"potential", number(m.energy.potential)},
+                        {"total", number(m.energy.total)}}},
+                      {"non_finite", m.non_finite},
+                      {"phases", phases}});
+  }
+  nlohmann::ordered_json j = {
+      {"tool", r.tool},         {"mode", r.mode},  {"scene", r.scene},           {"kernel", r.kernel},
+      {"variant", r.variant},   {"n", r.n},        {"iterations", r.iterations}, {"substeps", r.substeps},
+      {"clock_ns", r.clock_ns}, {"frames", frames}};
+  write_file_atomically(path, csv.str());
+  write_file_atomically(phases_path(path), ph.str());
+  write_file_atomically(json_path(path), j.dump(1) + "\n");
+}
+
+} // namespace clothsoc::tb

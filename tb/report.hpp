@@ -1,0 +1,49 @@
+// The per-frame report of a run (clothsim run --report PATH): one row per frame
+// with the modelled cycles and simulated times (SoC runs), the wall time, and
+// the error metrics of the frame (kernel/metrics.hpp); one row per frame and
+// phase; and the same numbers as JSON. Written through PendingFile: PATH (CSV),
+// PATH with "-phases" before the extension, and PATH with the extension .json.
+#pragma once
+
+#include "kernel/metrics.hpp"
+
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace clothsoc::tb {
+
+struct FrameReport {
+  int frame = 0;
+  // Modelled (SoC runs; 0 in a native run).
+  std::uint64_t kernel_cycles = 0; // ap_start taken to ap_done
+  double kernel_ms = 0.0;          // kernel_cycles at the accelerator's clock
+  double host_seen_ms = 0.0;       // the host's ap_start write to its interrupt (or poll)
+  double frame_ms = 0.0;           // the host's whole frame, transfers included
+  std::vector<std::pair<std::string, std::uint64_t>> phases;
+  // Wall time on this machine: the native kernel's frame, or simulating the
+  // frame through the SoC (which computes the physics natively too).
+  double wall_ms = 0.0;
+  kernel::FrameMetrics metrics; // of the frame's result
+};
+
+struct RunReport {
+  std::string tool;                   // "clothsim 0.1.0 (SystemC ...)"
+  std::string mode;                   // "native" or "soc"
+  std::string scene, kernel, variant; // variant: SoC runs only
+  int n = 0, iterations = 0, substeps = 0;
+  double clock_ns = 0.0; // SoC runs only
+  std::vector<FrameReport> frames;
+};
+
+// The JSON path beside a CSV path: PATH with its extension replaced by .json
+// (added when there is none).
+std::string json_path(const std::string& csv_path);
+// PATH with "-phases" before its extension.
+std::string phases_path(const std::string& path);
+
+// Writes the three files; throws std::runtime_error naming a file it cannot write.
+void write_run_report(const std::string& path, const RunReport& report);
+
+} // namespace clothsoc::tb
