@@ -7,14 +7,19 @@
 #include "model/variants.hpp"
 #include "tb/dump.hpp"
 #include "tb/native_run.hpp"
+#include "tb/output.hpp"
+#include "tb/report.hpp"
 #include "tb/soc_run.hpp"
 #include "tb/sweep.hpp"
 
 #include <CLI/CLI.hpp>
+#include <sys/wait.h>
 #include <systemc>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -23,6 +28,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace {
@@ -57,46 +63,74 @@ struct RunArgs {
   std::string vcd_level = "bus";
   std::string vcd_window;
   double vcd_limit_mb = 100.0;
+  std::string report;
 };
 
 int usage_error(const CLI::App& app, const std::string& message);
+
+std::string tool_version() {
+  return std::string("clothsim ") + CLOTHSOC_VERSION + " (SystemC " + sc_core::sc_release() + ")";
+}
+
+// Refuses, before simulating, a report whose files (CSV, -phases CSV, JSON)
+// cannot be written. Throws std::runtime_error naming the path.
+void check_report_paths(const std::string& csv) {
+  for (const std::string& path : {csv, clothsoc::tb::phases_path(csv), clothsoc::tb::json_path(csv)}) {
+    clothsoc::tb::check_writable(path);
+  }
+}
 
 struct SweepArgs {
   std::string variants; // comma-separated; empty: all
   std::string meshes = "32:1024";
   int iterations = 1;
-  std::string report;
+  std::string extra;  // MESH@ITERATIONS,...
+  std::string report; // CSV (+ -phases, -native, .json)
+  std::string out;    // DIR: DIR/sweep.csv ... and DIR/latency.png
+  std::string plot;   // PNG
+  std::string traces; // DIR for the VCDs of the points at --trace-mesh
+  std::uint32_t trace_mesh = 32;
+  std::string vcd_level = "bus";
+  bool no_native = false;
   std::vector<std::string> ops;
   bool quiet = false;
   double clock_ns = 10.0;
 };
 
-// The paper's published Vitis HLS latencies (ms at 100 MHz) for one iteration,
-// and 42.004 ms for 32x32 at 96 iterations (labelled "36x36" in the paper).
-double published_ms(std::uint32_t mesh, std::uint32_t iterations) {
-  if (iterations == 96 && mesh == 32) {
-    return 42.004;
+std::string scripts_dir() {
+  if (const char* env = std::getenv("CLOTHSOC_SCRIPTS_DIR")) {
+    return env;
   }
-  if (iterations != 1) {
-    return 0.0;
-  }
-  switch (mesh) {
-  case 32:
-    return 0.499;
-  case 64:
-    return 1.998;
-  case 128:
-    return 8.006;
-  case 256:
-    return 32.065;
-  case 512:
-    return 128.0;
-  case 1024:
-    return 514.0;
-  default:
-    return 0.0;
-  }
+  return CLOTHSOC_SCRIPTS_DIR;
 }
+
+// Runs argv (no shell); its exit status, or -1 if it could not be started.
+int run_program(const std::vector<std::string>& argv, bool quiet_stdout) {
+  std::fflush(nullptr);
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    return -1;
+  }
+  if (pid == 0) {
+    if (quiet_stdout) {
+      std::freopen("/dev/null", "w", stdout);
+    }
+    std::vector<char*> args;
+    for (const std::string& s : argv) {
+      args.push_back(const_cast<char*>(s.c_str()));
+    }
+    args.push_back(nullptr);
+    ::execv(args[0], args.data());
+    ::_exit(127);
+  }
+  int status = 0;
+  if (::waitpid(pid, &status, 0) < 0) {
+    return -1;
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+constexpr const char* kPython = "/usr/bin/python3";
 
 std::vector<std::string> split_list(const std::string& text) {
   std::vector<std::string> out;
@@ -109,7 +143,53 @@ std::vector<std::string> split_list(const std::string& text) {
   return out;
 }
 
+void print_sweep_table(const std::vector<clothsoc::tb::SweepPoint>& points,
+                       const std::vector<clothsoc::tb::NativeTiming>& native) {
+  std::printf("%-12s %6s %5s %13s %12s %12s %8s %5s %8s %5s %5s %8s %10s\n", "variant", "mesh", "iters",
+              "kernel_cycles", "kernel_ms", "published_ms", "diff", "fits", "bram18k", "uram", "dsp", "wall_s",
+              "vs_ref_max");
+  for (const auto& p : points) {
+    const double ms = p.kernel_ms();
+    const double pub =
+        p.variant == "paper" && p.clock_ns == 10.0 ? clothsoc::tb::published_hls_ms(p.mesh, p.iterations) : 0.0;
+    char diff[32] = "-";
+    char pubs[32] = "-";
+    if (pub > 0.0) {
+      std::snprintf(diff, sizeof diff, "%+.2f%%", 100.0 * (ms - pub) / pub);
+      std::snprintf(pubs, sizeof pubs, "%.3f", pub);
+    }
+    std::printf("%-12s %6u %5u %13llu %12.4f %12s %8s %5s %8llu %5llu %5u %8.3f %10.3g\n", p.variant.c_str(), p.mesh,
+                p.iterations, static_cast<unsigned long long>(p.kernel_cycles), ms, pubs, diff, p.fits ? "yes" : "no",
+                static_cast<unsigned long long>(p.bram18k), static_cast<unsigned long long>(p.uram), p.dsp, p.wall_s,
+                p.ref_max_distance);
+  }
+  for (const auto& p : points) {
+    if (!p.fits) {
+      std::printf("%s at %ux%u does not fit: %s\n", p.variant.c_str(), p.mesh, p.mesh, p.shortfall.c_str());
+    }
+  }
+  if (!native.empty()) {
+    std::printf("\nthe reference kernel on this CPU (median frame):\n%-10s %6s %5s %7s %12s %12s\n", "kernel", "mesh",
+                "iters", "threads", "ms_per_frame", "published_c++");
+    for (const auto& t : native) {
+      double cpp = 0.0;
+      for (const auto& f : clothsoc::tb::published_figures()) {
+        if (f.mesh == t.mesh && f.iterations == t.iterations) {
+          cpp = f.cpp_ms;
+        }
+      }
+      char cpps[32] = "-";
+      if (cpp > 0.0) {
+        std::snprintf(cpps, sizeof cpps, "%.3f", cpp);
+      }
+      std::printf("%-10s %6u %5u %7d %12.4f %12s\n", t.kernel.c_str(), t.mesh, t.iterations, t.threads, t.ms_per_frame,
+                  cpps);
+    }
+  }
+}
+
 int sweep(const CLI::App& app, const SweepArgs& a) {
+  const auto t_start = std::chrono::steady_clock::now();
   clothsoc::tb::SweepOptions opt;
   try {
     if (a.variants.empty()) {
@@ -127,59 +207,119 @@ int sweep(const CLI::App& app, const SweepArgs& a) {
       throw std::invalid_argument("--iterations must be >= 0, got " + std::to_string(a.iterations));
     }
     opt.iterations = static_cast<std::uint32_t>(a.iterations);
+    if (!a.extra.empty()) {
+      opt.extra = clothsoc::tb::parse_extra_points(a.extra);
+    }
     auto ops = clothsoc::model::OperatorTable::vitis_ultrascale_plus();
     for (const std::string& o : a.ops) {
       ops.apply_override(o);
     }
     opt.op_overrides = a.ops;
     opt.clock_ns = a.clock_ns;
+    opt.trace.level = clothsoc::tb::parse_trace_level(a.vcd_level);
+    if (opt.trace.level == clothsoc::tb::TraceLevel::Cycle) {
+      throw std::invalid_argument("--vcd-level cycle needs the cycle-stepped mode, which the sweep does not use: "
+                                  "trace one point with clothsim run --cycle-accurate --vcd-level cycle");
+    }
+    opt.trace_mesh = a.trace_mesh;
+    opt.progress = !a.quiet;
   } catch (const std::invalid_argument& e) {
     return usage_error(app, e.what());
   }
-  if (!a.report.empty()) {
-    // Refuse an unwritable report before simulating.
-    for (const std::string& path : {a.report, clothsoc::tb::phases_path(a.report)}) {
-      const std::string probe = path + ".tmp.probe";
-      std::FILE* f = std::fopen(probe.c_str(), "w");
-      if (f == nullptr) {
-        std::cerr << "clothsim: error: cannot write the report '" << path << "': " << std::strerror(errno) << "\n";
-        return 1;
+  std::string report = a.report;
+  std::string plot = a.plot;
+  // Everything the sweep will write is checked before it simulates.
+  try {
+    if (!a.out.empty()) {
+      std::filesystem::create_directories(a.out);
+      if (report.empty()) {
+        report = a.out + "/sweep.csv";
       }
-      std::fclose(f);
-      std::remove(probe.c_str());
+      if (plot.empty()) {
+        plot = a.out + "/latency.png";
+      }
     }
+    if (!report.empty()) {
+      for (const std::string& path : clothsoc::tb::sweep_report_paths(report)) {
+        clothsoc::tb::check_writable(path);
+      }
+    }
+    if (!plot.empty()) {
+      if (report.empty()) {
+        throw std::runtime_error("--plot draws the JSON report: give --report or --out too");
+      }
+      clothsoc::tb::check_writable(plot, "plot");
+      const std::string script = scripts_dir() + "/plot_sweep.py";
+      if (!std::filesystem::exists(script)) {
+        throw std::runtime_error("the plot script " + script + " is missing (set CLOTHSOC_SCRIPTS_DIR)");
+      }
+      if (run_program({kPython, "-c", "import matplotlib"}, true) != 0) {
+        throw std::runtime_error(std::string("cannot plot: ") + kPython +
+                                 " with matplotlib is needed (apt-get install python3-matplotlib; "
+                                 "scripts/bootstrap.sh installs it)");
+      }
+    }
+    if (!a.traces.empty()) {
+      std::filesystem::create_directories(a.traces);
+      opt.traces_dir = a.traces;
+      for (const std::string& v : opt.variants) {
+        if (std::find(opt.meshes.begin(), opt.meshes.end(), opt.trace_mesh) != opt.meshes.end()) {
+          clothsoc::tb::check_trace_path(clothsoc::tb::trace_path(opt, v, opt.trace_mesh));
+        }
+      }
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "clothsim: error: " << e.what() << "\n";
+    return 1;
   }
   try {
     const auto points = clothsoc::tb::run_sweep(opt);
-    if (!a.quiet) {
-      std::printf("%-12s %6s %5s %13s %12s %12s %8s %5s %8s %5s %5s %8s %10s\n", "variant", "mesh", "iters",
-                  "kernel_cycles", "kernel_ms", "published_ms", "diff", "fits", "bram18k", "uram", "dsp", "wall_s",
-                  "vs_ref_max");
-      for (const auto& p : points) {
-        const double ms = static_cast<double>(p.kernel_cycles) * p.clock_ns * 1e-6;
-        const double pub = p.variant == "paper" && p.clock_ns == 10.0 ? published_ms(p.mesh, p.iterations) : 0.0;
-        char diff[32] = "-";
-        char pubs[32] = "-";
-        if (pub > 0.0) {
-          std::snprintf(diff, sizeof diff, "%+.2f%%", 100.0 * (ms - pub) / pub);
-          std::snprintf(pubs, sizeof pubs, "%.3f", pub);
-        }
-        std::printf("%-12s %6u %5u %13llu %12.4f %12s %8s %5s %8llu %5llu %5u %8.3f %10.3g\n", p.variant.c_str(),
-                    p.mesh, p.iterations, static_cast<unsigned long long>(p.kernel_cycles), ms, pubs, diff,
-                    p.fits ? "yes" : "no", static_cast<unsigned long long>(p.bram18k),
-                    static_cast<unsigned long long>(p.uram), p.dsp, p.wall_s, p.ref_max_distance);
+    std::vector<clothsoc::tb::NativeTiming> native;
+    if (!a.no_native) {
+      std::vector<int> threads = {1};
+      const int hw = static_cast<int>(std::thread::hardware_concurrency());
+      if (hw > 1) {
+        threads.push_back(hw);
       }
-      for (const auto& p : points) {
-        if (!p.fits) {
-          std::printf("%s at %ux%u does not fit: %s\n", p.variant.c_str(), p.mesh, p.mesh, p.shortfall.c_str());
+      native = clothsoc::tb::time_native(opt, threads);
+    }
+    if (!a.quiet) {
+      print_sweep_table(points, native);
+    }
+    if (!report.empty()) {
+      clothsoc::tb::write_sweep_report(report, points, native, tool_version());
+      if (!a.quiet) {
+        std::printf("\nreport:");
+        for (const std::string& path : clothsoc::tb::sweep_report_paths(report)) {
+          std::printf(" %s", path.c_str());
         }
+        std::printf("\n");
       }
     }
-    if (!a.report.empty()) {
-      clothsoc::tb::write_sweep_csv(a.report, points);
-      if (!a.quiet) {
-        std::printf("report: %s and %s\n", a.report.c_str(), clothsoc::tb::phases_path(a.report).c_str());
+    if (!plot.empty()) {
+      const int rc =
+          run_program({kPython, scripts_dir() + "/plot_sweep.py", clothsoc::tb::json_path(report), plot}, false);
+      if (rc != 0) {
+        throw std::runtime_error("the plot failed (" + scripts_dir() + "/plot_sweep.py exited with " +
+                                 std::to_string(rc) + "); the reports are written");
       }
+      if (!a.quiet) {
+        std::printf("plot: %s\n", plot.c_str());
+      }
+    }
+    if (!a.quiet) {
+      std::vector<std::string> traces;
+      for (const auto& p : points) {
+        if (!p.trace.empty()) {
+          traces.push_back(p.trace);
+        }
+      }
+      if (!traces.empty()) {
+        std::printf("traces (%zu, each with a GTKWave save file beside it): gtkwave %s\n", traces.size(),
+                    (traces.front().substr(0, traces.front().size() - 4) + ".gtkw").c_str());
+      }
+      std::printf("%zu points in %.1f s\n", points.size(),
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count());
     }
   } catch (const std::exception& e) {
     std::cerr << "clothsim: error: " << e.what() << "\n";
@@ -304,6 +444,20 @@ int run(const CLI::App& app, const RunArgs& a) {
   } catch (const std::invalid_argument& e) {
     return usage_error(app, e.what());
   }
+  if (!a.report.empty()) {
+    try {
+      check_report_paths(a.report);
+    } catch (const std::exception& e) {
+      std::cerr << "clothsim: error: " << e.what() << "\n";
+      return 1;
+    }
+  }
+  clothsoc::tb::RunReport report;
+  report.tool = tool_version();
+  report.scene = scene.name;
+  report.n = scene.n;
+  report.iterations = scene.iterations;
+  report.substeps = scene.substeps;
   try {
     if (a.native) {
       clothsoc::tb::NativeRunOptions opt;
@@ -314,10 +468,15 @@ int run(const CLI::App& app, const RunArgs& a) {
       opt.dump_path = dump_path;
       opt.dump_frames = dump_frames;
       opt.quiet = a.quiet;
-      const clothsoc::tb::NativeRunResult r = clothsoc::tb::run_native(opt);
+      opt.per_frame = !a.report.empty();
+      opt.progress = !a.quiet;
+      clothsoc::tb::NativeRunResult r = clothsoc::tb::run_native(opt);
       if (!a.quiet) {
         print_summary(scene, r);
       }
+      report.mode = "native";
+      report.kernel = r.kernel;
+      report.frames = std::move(r.per_frame);
     } else {
       clothsoc::tb::SocRunOptions opt;
       opt.scene = scene;
@@ -342,13 +501,27 @@ int run(const CLI::App& app, const RunArgs& a) {
       opt.soc.host.use_interrupt = !a.poll;
       opt.soc.host.use_dmi = !a.no_dmi;
       opt.soc.host.quantum = sc_core::sc_time(a.quantum_ns, sc_core::SC_NS);
-      const clothsoc::tb::SocRunResult r = clothsoc::tb::run_soc(opt);
+      opt.per_frame = !a.report.empty();
+      opt.progress = !a.quiet;
+      clothsoc::tb::SocRunResult r = clothsoc::tb::run_soc(opt);
       if (!a.quiet) {
         print_soc_summary(scene, opt.variant, r, opt.soc);
       }
+      report.mode = "soc";
+      report.kernel = opt.soc.accelerator.kernel;
+      report.variant = opt.variant;
+      report.clock_ns = a.clock_ns;
+      report.frames = std::move(r.per_frame);
     }
     if (dump_path && !a.quiet) {
       std::printf("dump: %zu frame(s) written to %s\n", dump_frames.size(), dump_path->c_str());
+    }
+    if (!a.report.empty()) {
+      clothsoc::tb::write_run_report(a.report, report);
+      if (!a.quiet) {
+        std::printf("report: %s, %s and %s (per frame: cycles, times, metrics; per phase)\n", a.report.c_str(),
+                    clothsoc::tb::phases_path(a.report).c_str(), clothsoc::tb::json_path(a.report).c_str());
+      }
     }
   } catch (const std::invalid_argument& e) {
     return usage_error(app, e.what());
@@ -363,8 +536,7 @@ int run(const CLI::App& app, const RunArgs& a) {
 
 int sc_main(int argc, char* argv[]) {
   CLI::App app{"clothsim: SystemC TLM-2.0 model of a PBD cloth accelerator SoC"};
-  app.set_version_flag("--version",
-                       std::string("clothsim ") + CLOTHSOC_VERSION + " (SystemC " + sc_core::sc_release() + ")");
+  app.set_version_flag("--version", tool_version());
   bool list_scenes = false;
   bool list_kernels = false;
   app.add_flag("--list-scenes", list_scenes, "list the scenes in the scenes folder and exit");
@@ -387,7 +559,10 @@ int sc_main(int argc, char* argv[]) {
       ->capture_default_str();
   run_cmd->add_option("--dump", a.dump, "write the listed frames as CSV (frame,index,x,y,z,vx,vy,vz) to PATH");
   run_cmd->add_option("--dump-frames", a.dump_frames, "comma-separated frames to dump; 0 is the initial state");
-  run_cmd->add_flag("--quiet,-q", a.quiet, "print nothing but errors");
+  run_cmd->add_flag("--quiet,-q", a.quiet, "print nothing but errors (and no status line)");
+  run_cmd->add_option("--report", a.report,
+                      "write per-frame figures (cycles, simulated and wall times, error metrics) to PATH as CSV, "
+                      "PATH-phases (per phase) and PATH.json");
   run_cmd->add_flag("--poll", a.poll, "SoC: the host polls ap_done instead of waiting for the interrupt");
   run_cmd->add_flag("--no-dmi", a.no_dmi, "SoC: the host moves bulk data in bursts, not through DMI");
   run_cmd->add_flag("--at", a.at, "SoC: approximately timed bus transactions instead of loosely timed");
@@ -420,17 +595,34 @@ int sc_main(int argc, char* argv[]) {
                     "SoC: step the pipelines cycle by cycle (slow; same totals as the default closed form)");
 
   SweepArgs sw;
-  CLI::App* sweep_cmd = app.add_subcommand("sweep", "kernel latency of every variant at every mesh size (SoC model)");
-  sweep_cmd->add_option("--variants", sw.variants, "comma-separated variants (default: all)");
+  CLI::App* sweep_cmd = app.add_subcommand(
+      "sweep", "kernel latency of every variant at every mesh size (SoC model), the reference kernel timed natively, "
+               "reports, plot and traces");
+  sweep_cmd->add_option("--variants,--variant", sw.variants, "comma-separated variants (default: all)");
   sweep_cmd->add_option("--mesh", sw.meshes, "mesh sizes: LO:HI (powers of two) or a comma list")
       ->capture_default_str();
   sweep_cmd->add_option("--iterations", sw.iterations, "validation iterations per frame")->capture_default_str();
-  sweep_cmd->add_option("--report", sw.report, "write the CSV report to PATH (and PATH-phases)");
+  sweep_cmd->add_option("--extra", sw.extra,
+                        "more points for every variant, MESH@ITERATIONS,... (e.g. 32@96, the paper's 96 iterations)");
+  sweep_cmd->add_option("--report", sw.report,
+                        "write the report to PATH (CSV) and PATH-phases, PATH-native, PATH.json");
+  sweep_cmd->add_option("--out", sw.out, "write the report (DIR/sweep.csv ...) and the plot (DIR/latency.png) to DIR");
+  sweep_cmd->add_option("--plot", sw.plot, "draw the latency plot (PNG) from the JSON report");
+  sweep_cmd->add_option("--traces", sw.traces, "write a VCD trace of every variant at --trace-mesh to DIR");
+  sweep_cmd->add_option("--trace-mesh", sw.trace_mesh, "the mesh size traced with --traces")
+      ->check(CLI::Range(2, 46340))
+      ->capture_default_str();
+  sweep_cmd->add_option("--vcd-level", sw.vcd_level, "what the traces show: phase or bus")->capture_default_str();
+  sweep_cmd->add_flag("--no-native", sw.no_native, "do not time the reference kernel on this CPU");
   sweep_cmd->add_option("--op", sw.ops, "an operator latency, e.g. --op fdiv=12 (repeatable)");
-  sweep_cmd->add_flag("--quiet,-q", sw.quiet, "print nothing but errors");
+  sweep_cmd->add_flag("--quiet,-q", sw.quiet, "print nothing but errors (and no status line)");
   sweep_cmd->add_option("--clock", sw.clock_ns, "the accelerator's clock period in ns (the paper's 10 = 100 MHz)")
       ->check(CLI::Range(0.1, 1000.0))
       ->capture_default_str();
+  app.footer("With no subcommand, clothsim runs the paper's sweep: every variant from 32x32 to 1024x1024 at one "
+             "iteration and at the paper's 96 iterations at 32x32, with the reference kernel timed natively, the "
+             "reports and the plot in out/ and a trace of every variant at 32x32 in traces/ (the same as: "
+             "clothsim sweep --extra 32@96 --out out --traces traces).");
   app.require_subcommand(0, 1);
 
   // Ctrl-C (or SIGTERM, SIGHUP) leaves no half-written dump, trace or report.
@@ -483,6 +675,10 @@ int sc_main(int argc, char* argv[]) {
   if (sweep_cmd->parsed()) {
     return sweep(app, sw);
   }
-  std::cout << app.help();
-  return 0;
+  // No subcommand: the paper's sweep, the project's main job.
+  SweepArgs paper;
+  paper.extra = "32@96";
+  paper.out = "out";
+  paper.traces = "traces";
+  return sweep(app, paper);
 }

@@ -6,14 +6,22 @@
 #include "kernel/variants.hpp"
 #include "model/variants.hpp"
 #include "tb/output.hpp"
+#include "tb/progress.hpp"
+#include "tb/report.hpp"
 #include "tb/soc_run.hpp"
 
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
 #include <cerrno>
+#include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -22,14 +30,15 @@ namespace clothsoc::tb {
 namespace {
 
 // The child's side: simulate one point and print its figures, one per line.
-[[noreturn]] void run_point_child(const SweepOptions& opt, const std::string& variant, std::uint32_t mesh, int fd) {
+[[noreturn]] void run_point_child(const SweepOptions& opt, const std::string& variant, std::uint32_t mesh,
+                                  std::uint32_t iterations, int fd) {
   std::ostringstream out;
   int status = 0;
   try {
     SocRunOptions run;
     run.scene.name = "paper";
     run.scene.n = static_cast<int>(mesh);
-    run.scene.iterations = static_cast<int>(opt.iterations);
+    run.scene.iterations = static_cast<int>(iterations);
     run.scene.sphere = kernel::SphereCollider{};
     kernel::validate_scene(run.scene);
     run.frames = 1;
@@ -39,6 +48,11 @@ namespace {
     run.soc.accelerator.clock = sc_core::sc_time(opt.clock_ns, sc_core::SC_NS);
     run.soc.accelerator.refuse_unfit = false; // reported as not fitting, still timed
     run.soc.accelerator.kernel = model::make_variant(variant)->functional_kernel();
+    if (opt.traces_dir && mesh == opt.trace_mesh && iterations == opt.iterations) {
+      run.vcd_path = trace_path(opt, variant, mesh);
+      run.trace = opt.trace;
+      out << "trace " << *run.vcd_path << "\n";
+    }
     const SocRunResult r = run_soc(run);
     out << "kernel_cycles " << r.frames.back().kernel_cycles << "\n";
     out << "frame_cycles "
@@ -70,19 +84,26 @@ namespace {
   ::_exit(status);
 }
 
-SweepPoint run_point(const SweepOptions& opt, const std::string& variant, std::uint32_t mesh) {
+SweepPoint run_point(const SweepOptions& opt, const std::string& variant, std::uint32_t mesh,
+                     std::uint32_t iterations) {
   int fds[2];
   if (::pipe(fds) != 0) {
     throw std::runtime_error(std::string("sweep: pipe failed: ") + std::strerror(errno));
   }
   std::fflush(nullptr);
+  const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
   if (pid < 0) {
     throw std::runtime_error(std::string("sweep: fork failed: ") + std::strerror(errno));
   }
   if (pid == 0) {
+    // The point dies with the sweep (SIGTERM: its handler removes its half-written trace).
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (::getppid() != parent) {
+      ::raise(SIGTERM); // the sweep ended before the prctl took effect
+    }
     ::close(fds[0]);
-    run_point_child(opt, variant, mesh, fds[1]);
+    run_point_child(opt, variant, mesh, iterations, fds[1]);
   }
   ::close(fds[1]);
   std::string text;
@@ -97,7 +118,7 @@ SweepPoint run_point(const SweepOptions& opt, const std::string& variant, std::u
   SweepPoint p;
   p.variant = variant;
   p.mesh = mesh;
-  p.iterations = opt.iterations;
+  p.iterations = iterations;
   p.clock_ns = opt.clock_ns;
   std::istringstream in(text);
   std::string key;
@@ -116,6 +137,8 @@ SweepPoint run_point(const SweepOptions& opt, const std::string& variant, std::u
       std::uint64_t cycles = 0;
       in >> name >> cycles;
       p.phases.emplace_back(name, cycles);
+    } else if (key == "trace") {
+      in >> p.trace;
     } else if (key == "error") {
       std::getline(in, error);
     }
@@ -176,39 +199,187 @@ std::vector<std::uint32_t> parse_mesh_list(const std::string& text) {
   return out;
 }
 
-std::vector<SweepPoint> run_sweep(const SweepOptions& opt) {
-  std::vector<SweepPoint> points;
-  for (const std::string& v : opt.variants) {
-    for (std::uint32_t n : opt.meshes) {
-      points.push_back(run_point(opt, v, n));
+std::vector<std::pair<std::uint32_t, std::uint32_t>> parse_extra_points(const std::string& text) {
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> out;
+  std::istringstream in(text);
+  for (std::string item; std::getline(in, item, ',');) {
+    const auto at = item.find('@');
+    const auto bad = [&] {
+      return std::invalid_argument("bad point '" + item + "' in '" + text +
+                                   "' (expected MESH@ITERATIONS, e.g. 32@96, mesh 2 to 46340, iterations 0 to 100000)");
+    };
+    if (at == std::string::npos) {
+      throw bad();
+    }
+    std::uint32_t mesh = 0;
+    try {
+      mesh = parse_mesh_list(item.substr(0, at)).at(0);
+    } catch (const std::exception&) {
+      throw bad();
+    }
+    const std::string it = item.substr(at + 1);
+    std::size_t used = 0;
+    unsigned long iterations = 0;
+    try {
+      iterations = std::stoul(it, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (it.empty() || used != it.size() || iterations > 100000 ||
+        item.substr(0, at).find_first_of(",:") != std::string::npos) {
+      throw bad();
+    }
+    out.emplace_back(mesh, static_cast<std::uint32_t>(iterations));
+  }
+  if (out.empty()) {
+    throw std::invalid_argument("empty list of extra points");
+  }
+  return out;
+}
+
+std::string trace_path(const SweepOptions& opt, const std::string& variant, std::uint32_t mesh) {
+  std::string name = variant;
+  std::replace(name.begin(), name.end(), ':', '-');
+  return opt.traces_dir.value_or(".") + "/" + name + "-" + std::to_string(mesh) + "x" + std::to_string(mesh) + ".vcd";
+}
+
+const std::vector<PublishedFigure>& published_figures() {
+  // shared/spec/hls-timing.md (the paper's Table 2 and its sweep); 42.004 ms is
+  // the paper's "36x36" at 96 iterations, which is the 32x32 mesh.
+  static const std::vector<PublishedFigure> figures = {
+      {32, 1, 0.499, 0.946},  {64, 1, 1.998, 3.546},      {128, 1, 8.006, 15.3},   {256, 1, 32.065, 65.5},
+      {512, 1, 128.0, 264.5}, {1024, 1, 514.0, 1196.083}, {32, 96, 42.004, 129.2},
+  };
+  return figures;
+}
+
+double published_hls_ms(std::uint32_t mesh, std::uint32_t iterations) {
+  for (const PublishedFigure& f : published_figures()) {
+    if (f.mesh == mesh && f.iterations == iterations) {
+      return f.hls_ms;
     }
   }
+  return 0.0;
+}
+
+std::vector<SweepPoint> run_sweep(const SweepOptions& opt) {
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> grid;
+  for (std::uint32_t n : opt.meshes) {
+    grid.emplace_back(n, opt.iterations);
+  }
+  for (const auto& e : opt.extra) {
+    if (std::find(grid.begin(), grid.end(), e) == grid.end()) {
+      grid.push_back(e);
+    }
+  }
+  Progress progress("sweep", opt.variants.size() * grid.size(), opt.progress);
+  std::vector<SweepPoint> points;
+  for (const std::string& v : opt.variants) {
+    for (const auto& [n, it] : grid) {
+      progress.update(points.size(), v + " " + std::to_string(n) + "x" + std::to_string(n) + " x" + std::to_string(it));
+      points.push_back(run_point(opt, v, n, it));
+    }
+  }
+  progress.finish();
   return points;
 }
 
-std::string phases_path(const std::string& path) {
-  const auto slash = path.find_last_of('/');
-  const auto dot = path.find_last_of('.');
-  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) {
-    return path + "-phases";
+std::vector<NativeTiming> time_native(const SweepOptions& opt, const std::vector<int>& thread_counts) {
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> grid;
+  for (std::uint32_t n : opt.meshes) {
+    grid.emplace_back(n, opt.iterations);
   }
-  return path.substr(0, dot) + "-phases" + path.substr(dot);
+  for (const auto& e : opt.extra) {
+    if (std::find(grid.begin(), grid.end(), e) == grid.end()) {
+      grid.push_back(e);
+    }
+  }
+  Progress progress("native timing", grid.size() * thread_counts.size(), opt.progress);
+  std::vector<NativeTiming> out;
+  for (const auto& [n, it] : grid) {
+    for (int threads : thread_counts) {
+      progress.update(out.size(),
+                      std::to_string(n) + "x" + std::to_string(n) + ", " + std::to_string(threads) + " thread(s)");
+      kernel::Scene scene;
+      scene.name = "paper";
+      scene.n = static_cast<int>(n);
+      scene.iterations = static_cast<int>(it);
+      scene.sphere = kernel::SphereCollider{};
+      kernel::validate_scene(scene);
+      kernel::State state = kernel::make_grid(scene);
+      const auto k = kernel::make_kernel("reference", scene, state, threads);
+      k->frame(state); // warm-up: caches, pages, thread start
+      std::vector<double> ms;
+      double total = 0.0;
+      while (ms.size() < 3 || (total < 0.2 && ms.size() < 50)) {
+        const auto t0 = std::chrono::steady_clock::now();
+        k->frame(state);
+        const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        ms.push_back(s * 1e3);
+        total += s;
+      }
+      std::sort(ms.begin(), ms.end());
+      NativeTiming t;
+      t.mesh = n;
+      t.iterations = it;
+      t.threads = threads;
+      t.ms_per_frame = ms[ms.size() / 2];
+      t.frames = static_cast<int>(ms.size());
+      out.push_back(t);
+    }
+  }
+  progress.finish();
+  return out;
 }
 
-void write_sweep_csv(const std::string& path, const std::vector<SweepPoint>& points) {
+std::vector<std::string> sweep_report_paths(const std::string& path) {
+  const std::string dot_less = json_path(path).substr(0, json_path(path).size() - 5);
+  const std::string ext = path.substr(dot_less.size());
+  return {path, phases_path(path), dot_less + "-native" + ext, json_path(path)};
+}
+
+void write_sweep_report(const std::string& path, const std::vector<SweepPoint>& points,
+                        const std::vector<NativeTiming>& native, const std::string& tool) {
   std::ostringstream s;
-  s << "variant,mesh,iterations,kernel_cycles,kernel_ms,frame_cycles,frame_ms,fits,bram18k,uram,dsp,wall_s,"
-       "ref_max_distance,ref_rms_distance\n";
+  s << "variant,mesh,iterations,kernel_cycles,kernel_ms,published_ms,frame_cycles,frame_ms,fits,bram18k,uram,dsp,"
+       "wall_s,ref_max_distance,ref_rms_distance\n";
+  nlohmann::ordered_json jp = nlohmann::ordered_json::array();
   char line[512];
   for (const SweepPoint& p : points) {
-    std::snprintf(line, sizeof line, "%s,%u,%u,%llu,%.6f,%llu,%.6f,%s,%llu,%llu,%u,%.6f,%.9g,%.9g\n", p.variant.c_str(),
-                  p.mesh, p.iterations, static_cast<unsigned long long>(p.kernel_cycles),
-                  static_cast<double>(p.kernel_cycles) * p.clock_ns * 1e-6,
-                  static_cast<unsigned long long>(p.frame_cycles),
+    const double pub = p.clock_ns == 10.0 && p.variant == "paper" ? published_hls_ms(p.mesh, p.iterations) : 0.0;
+    char pubs[32] = "";
+    if (pub > 0.0) {
+      std::snprintf(pubs, sizeof pubs, "%.9g", pub);
+    }
+    std::snprintf(line, sizeof line, "%s,%u,%u,%llu,%.9g,%s,%llu,%.9g,%s,%llu,%llu,%u,%.9g,%.9g,%.9g\n",
+                  p.variant.c_str(), p.mesh, p.iterations, static_cast<unsigned long long>(p.kernel_cycles),
+                  p.kernel_ms(), pubs, static_cast<unsigned long long>(p.frame_cycles),
                   static_cast<double>(p.frame_cycles) * p.clock_ns * 1e-6, p.fits ? "yes" : "no",
                   static_cast<unsigned long long>(p.bram18k), static_cast<unsigned long long>(p.uram), p.dsp, p.wall_s,
                   p.ref_max_distance, p.ref_rms_distance);
     s << line;
+    nlohmann::ordered_json phases = nlohmann::ordered_json::array();
+    for (const auto& [name, cycles] : p.phases) {
+      phases.push_back({{"name", name}, {"cycles", cycles}});
+    }
+    jp.push_back({{"variant", p.variant},
+                  {"mesh", p.mesh},
+                  {"iterations", p.iterations},
+                  {"kernel_cycles", p.kernel_cycles},
+                  {"kernel_ms", p.kernel_ms()},
+                  {"published_ms", pub > 0.0 ? nlohmann::ordered_json(pub) : nlohmann::ordered_json(nullptr)},
+                  {"frame_cycles", p.frame_cycles},
+                  {"frame_ms", static_cast<double>(p.frame_cycles) * p.clock_ns * 1e-6},
+                  {"fits", p.fits},
+                  {"shortfall", p.shortfall},
+                  {"bram18k", p.bram18k},
+                  {"uram", p.uram},
+                  {"dsp", p.dsp},
+                  {"wall_s", p.wall_s},
+                  {"ref_max_distance", p.ref_max_distance},
+                  {"ref_rms_distance", p.ref_rms_distance},
+                  {"trace", p.trace.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(p.trace)},
+                  {"phases", phases}});
   }
   std::ostringstream ph;
   ph << "variant,mesh,iterations,phase,cycles\n";
@@ -217,8 +388,34 @@ void write_sweep_csv(const std::string& path, const std::vector<SweepPoint>& poi
       ph << p.variant << "," << p.mesh << "," << p.iterations << "," << name << "," << cycles << "\n";
     }
   }
-  write_file_atomically(path, s.str());
-  write_file_atomically(phases_path(path), ph.str());
+  std::ostringstream nat;
+  nat << "kernel,mesh,iterations,threads,ms_per_frame,frames\n";
+  nlohmann::ordered_json jn = nlohmann::ordered_json::array();
+  for (const NativeTiming& t : native) {
+    std::snprintf(line, sizeof line, "%s,%u,%u,%d,%.9g,%d\n", t.kernel.c_str(), t.mesh, t.iterations, t.threads,
+                  t.ms_per_frame, t.frames);
+    nat << line;
+    jn.push_back({{"kernel", t.kernel},
+                  {"mesh", t.mesh},
+                  {"iterations", t.iterations},
+                  {"threads", t.threads},
+                  {"ms_per_frame", t.ms_per_frame},
+                  {"frames", t.frames}});
+  }
+  nlohmann::ordered_json jpub = nlohmann::ordered_json::array();
+  for (const PublishedFigure& f : published_figures()) {
+    jpub.push_back({{"mesh", f.mesh}, {"iterations", f.iterations}, {"hls_ms", f.hls_ms}, {"cpp_ms", f.cpp_ms}});
+  }
+  const nlohmann::ordered_json j = {{"tool", tool},
+                                    {"clock_ns", points.empty() ? 10.0 : points.front().clock_ns},
+                                    {"points", jp},
+                                    {"native", jn},
+                                    {"published", jpub}};
+  const auto paths = sweep_report_paths(path);
+  write_file_atomically(paths[0], s.str());
+  write_file_atomically(paths[1], ph.str());
+  write_file_atomically(paths[2], nat.str());
+  write_file_atomically(paths[3], j.dump(1) + "\n");
 }
 
 } // namespace clothsoc::tb

@@ -1,10 +1,16 @@
 // The latency sweep: every variant at every mesh size through the SoC model,
 // one frame each, each point in a process of its own (SystemC elaborates once
-// per process), with the CSV reports of the cycle-model issue.
+// per process); the reference kernel timed natively on this machine beside it;
+// the paper's published figures; reports as CSV and JSON.
 #pragma once
 
+#include "tb/trace.hpp"
+
 #include <cstdint>
+#include <functional>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace clothsoc::tb {
@@ -25,27 +31,69 @@ struct SweepPoint {
   // The variant's functional result after the frame against the reference
   // kernel's (0 for the variants that implement the reference's order).
   double ref_max_distance = 0.0, ref_rms_distance = 0.0;
+  std::string trace; // the VCD of the point, when traced
+  double kernel_ms() const { return static_cast<double>(kernel_cycles) * clock_ns * 1e-6; }
 };
+
+// The reference kernel on this CPU, for the same mesh and iterations.
+struct NativeTiming {
+  std::string kernel = "reference";
+  std::uint32_t mesh = 0, iterations = 0;
+  int threads = 1;
+  double ms_per_frame = 0.0; // the median frame
+  int frames = 0;            // timed
+};
+
+// The paper's published figures (ms per frame at 100 MHz; the C++ on an
+// i7-9750H, an unoptimised build).
+struct PublishedFigure {
+  std::uint32_t mesh, iterations;
+  double hls_ms, cpp_ms;
+};
+const std::vector<PublishedFigure>& published_figures();
+// The published HLS latency of (mesh, iterations), or 0.
+double published_hls_ms(std::uint32_t mesh, std::uint32_t iterations);
 
 struct SweepOptions {
   std::vector<std::string> variants;
   std::vector<std::uint32_t> meshes;
   std::uint32_t iterations = 1;
+  // Further (mesh, iterations) points for every variant (the paper's 96
+  // iterations at 32x32).
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> extra;
   std::vector<std::string> op_overrides;
   double clock_ns = 10.0; // the accelerator's clock period (the paper's 100 MHz)
+  // A VCD of every point at trace_mesh with `iterations` into this folder, as
+  // VARIANT-NxN.vcd (':' in a variant's name becomes '-').
+  std::optional<std::string> traces_dir;
+  std::uint32_t trace_mesh = 32;
+  TraceOptions trace;
+  bool progress = false; // a status line on a terminal
 };
 
 // "32:1024" (powers of two from 32 to 1024) or "32,64,100". Throws std::invalid_argument.
 std::vector<std::uint32_t> parse_mesh_list(const std::string& text);
+// "32@96,64@8" (mesh@iterations). Throws std::invalid_argument.
+std::vector<std::pair<std::uint32_t, std::uint32_t>> parse_extra_points(const std::string& text);
+
+// The trace path of a point (in opt.traces_dir).
+std::string trace_path(const SweepOptions& opt, const std::string& variant, std::uint32_t mesh);
 
 // Throws std::runtime_error when a point fails (with the point's message).
 std::vector<SweepPoint> run_sweep(const SweepOptions& opt);
 
-// Writes PATH (variant,mesh,iterations,kernel_cycles,kernel_ms,frame_cycles,frame_ms,fits,bram18k,uram,dsp,wall_s,
-// ref_max_distance,ref_rms_distance)
-// and PATH with "-phases" before the extension (variant,mesh,iterations,phase,cycles),
-// each through a temporary file renamed into place. Throws std::runtime_error.
-void write_sweep_csv(const std::string& path, const std::vector<SweepPoint>& points);
-std::string phases_path(const std::string& path);
+// Times the reference kernel natively at every (mesh, iterations) of the
+// sweep, with each thread count: a warm-up frame, then frames until 0.2 s or
+// 50 frames (at least 3), the median kept.
+std::vector<NativeTiming> time_native(const SweepOptions& opt, const std::vector<int>& thread_counts);
+
+// Writes PATH (variant,mesh,iterations,kernel_cycles,kernel_ms,published_ms,frame_cycles,frame_ms,fits,bram18k,
+// uram,dsp,wall_s,ref_max_distance,ref_rms_distance), PATH-phases (variant,mesh,iterations,phase,cycles),
+// PATH-native (kernel,mesh,iterations,threads,ms_per_frame,frames) and PATH.json with all of it and the
+// published figures, each through a temporary file renamed into place. Throws std::runtime_error.
+void write_sweep_report(const std::string& path, const std::vector<SweepPoint>& points,
+                        const std::vector<NativeTiming>& native, const std::string& tool);
+// The files write_sweep_report writes for PATH.
+std::vector<std::string> sweep_report_paths(const std::string& path);
 
 } // namespace clothsoc::tb

@@ -130,30 +130,107 @@ soc_matches_native)
   pass "SoC dumps identical to native (LT+DMI+interrupt and AT+bursts+polling); textbook scene, oversize mesh and oversize design refused"
   ;;
 sweep_report)
-  # The latency sweep: one row per variant and mesh, the phases file beside it.
-  expect_ok sweep --variants paper,paper-fixed --mesh 32:64 --report sweep.csv
-  [[ $(head -n 1 sweep.csv) == "variant,mesh,iterations,kernel_cycles,kernel_ms,frame_cycles,frame_ms,fits,bram18k,uram,dsp,wall_s,ref_max_distance,ref_rms_distance" ]] ||
+  # The latency sweep: one row per variant and point, the phases and the native
+  # timings beside it, the same numbers in the JSON.
+  expect_ok sweep --variants paper,paper-fixed --mesh 32:64 --extra 32@96 --report sweep.csv
+  [[ $(head -n 1 sweep.csv) == "variant,mesh,iterations,kernel_cycles,kernel_ms,published_ms,frame_cycles,frame_ms,fits,bram18k,uram,dsp,wall_s,ref_max_distance,ref_rms_distance" ]] ||
     fail "sweep.csv header: $(head -n 1 sweep.csv)"
-  (($(wc -l <sweep.csv) == 5)) || fail "sweep.csv has $(($(wc -l <sweep.csv) - 1)) rows, expected 4"
-  grep -q "^paper,32,1,49833," sweep.csv || fail "paper at 32x32 is not 49833 kernel cycles: $(grep '^paper,32' sweep.csv)"
+  (($(wc -l <sweep.csv) == 7)) || fail "sweep.csv has $(($(wc -l <sweep.csv) - 1)) rows, expected 6"
+  grep -q "^paper,32,1,49833,0.49833,0.499," sweep.csv || fail "paper at 32x32: $(grep '^paper,32' sweep.csv)"
+  grep -q "^paper,32,96,4198008,41.98008,42.004," sweep.csv || fail "paper at 32x32 x 96: $(grep '^paper,32,96' sweep.csv)"
   [[ $(head -n 1 sweep-phases.csv) == "variant,mesh,iterations,phase,cycles" ]] || fail "sweep-phases.csv header"
   for ph in copy_in,1026 update,1042 validate,45715 copy_out,2050; do
     grep -q "^paper,32,1,$ph\$" sweep-phases.csv || fail "no phase row paper,32,1,$ph"
   done
+  [[ $(head -n 1 sweep-native.csv) == "kernel,mesh,iterations,threads,ms_per_frame,frames" ]] || fail "sweep-native.csv header"
+  grep -q "^reference,64,1,1," sweep-native.csv || fail "no native timing of the reference at 64x64"
+  /usr/bin/python3 "$here/report_check.py" sweep sweep.csv || fail "the sweep's CSV and JSON disagree"
   # The clock is a parameter: the same cycles, half the time at 5 ns.
-  expect_ok sweep --variants paper --mesh 32 --clock 5 --report clock.csv
-  grep -q "^paper,32,1,49833,0.249165," clock.csv || fail "paper at 32x32 and 5 ns: $(grep '^paper' clock.csv)"
+  expect_ok sweep --variants paper --mesh 32 --clock 5 --no-native --report clock.csv
+  grep -q "^paper,32,1,49833,0.249165,," clock.csv || fail "paper at 32x32 and 5 ns: $(grep '^paper' clock.csv)"
+  (($(wc -l <clock-native.csv) == 1)) || fail "--no-native still timed the kernel"
   cs sweep --mesh 32 --report /nonexistent-dir/sweep.csv
   ((rc == 1)) || fail "an unwritable report exited with $rc, expected 1"
   grep -q "/nonexistent-dir/sweep.csv" <<<"$out" || fail "the refusal does not name the path: $out"
+  cs sweep --mesh 32 --plot p.png
+  ((rc == 1)) && grep -q "give --report or --out" <<<"$out" || fail "--plot without a report: rc $rc: $out"
+  for bad in "--variants warp" "--mesh 64:32" "--extra 32" "--extra 32@x" "--extra 32:64@2" "--vcd-level cycle" \
+    "--vcd-level gate" "--trace-mesh 1"; do
+    # shellcheck disable=SC2086
+    cs sweep $bad
+    ((rc == 2)) || fail "sweep $bad exited with $rc, expected 2"
+    grep -q "Usage:" <<<"$out" || fail "sweep $bad: no usage"
+  done
   cs sweep --variants warp
-  ((rc == 2)) || fail "an unknown variant exited with $rc, expected 2"
   grep -q "unknown variant 'warp'" <<<"$out" || fail "no clear message for an unknown variant: $out"
-  cs sweep --mesh 64:32
-  ((rc == 2)) || fail "a backwards mesh range exited with $rc, expected 2"
   expect_ok --list-variants
   grep -q "^paper-fixed" <<<"$out" || fail "--list-variants does not list paper-fixed"
-  pass "sweep rows and phases as published at 32x32; bad report path, variant and range refused"
+  pass "sweep rows, phases and native timings, CSV = JSON; bad report path, variant, range and points refused"
+  ;;
+default_job)
+  # clothsim with no arguments: the paper's sweep into out/ and traces/.
+  expect_ok
+  for f in out/sweep.csv out/sweep-phases.csv out/sweep-native.csv out/sweep.json out/latency.png; do
+    [[ -s $f ]] || fail "the default run did not write $f"
+  done
+  [[ $(head -c 8 out/latency.png | od -An -tx1 | tr -d ' \n') == 89504e470d0a1a0a ]] || fail "out/latency.png is not a PNG"
+  /usr/bin/python3 "$here/report_check.py" sweep out/sweep.csv || fail "the default run's CSV and JSON disagree"
+  expect_ok --list-variants
+  for v in $(awk '{print $1}' <<<"$out"); do
+    n=${v//:/-}
+    [[ -s traces/$n-32x32.vcd && -s traces/$n-32x32.gtkw ]] || fail "no trace of $v at 32x32 in traces/"
+    grep -q "^$v,1024,1," out/sweep.csv || fail "no $v at 1024x1024 in the report"
+    grep -q "^$v,32,96," out/sweep.csv || fail "no $v at 32x32 x 96 in the report"
+  done
+  ! compgen -G "out/*.tmp.*" >/dev/null && ! compgen -G "traces/*.tmp.*" >/dev/null || fail "temporary files left"
+  pass "the default run wrote the reports, the plot and a trace per variant"
+  ;;
+run_report)
+  # Per-frame reports of SoC and native runs: CSV = JSON; refused before simulating when unwritable.
+  expect_ok run --scene paper --iterations 2 --frames 3 --report soc.csv
+  (($(wc -l <soc.csv) == 4)) || fail "soc.csv has $(($(wc -l <soc.csv) - 1)) frames, expected 3"
+  cycles=$(sed -n 's/^kernel latency (ap_start to ap_done): \([0-9]*\) cycles.*/\1/p' <<<"$out")
+  [[ $(awk -F, 'NR > 1 {print $2}' soc.csv | sort -u) == "$cycles" ]] || fail "the frames' kernel cycles are not $cycles"
+  grep -q "^3,copy_out,2050," soc-phases.csv || fail "no copy_out phase of frame 3: $(tail -3 soc-phases.csv)"
+  /usr/bin/python3 "$here/report_check.py" run soc.csv || fail "the SoC run's CSV and JSON disagree"
+  expect_ok run --native --scene drape --frames 4 --report native.csv
+  (($(wc -l <native.csv) == 5)) || fail "native.csv has $(($(wc -l <native.csv) - 1)) frames, expected 4"
+  /usr/bin/python3 "$here/report_check.py" run native.csv || fail "the native run's CSV and JSON disagree"
+  # The metrics of the SoC run's last frame are the native reference's.
+  expect_ok run --native --scene paper --iterations 2 --frames 3 --report ref.csv
+  [[ $(tail -1 soc.csv | cut -d, -f7-) == $(tail -1 ref.csv | cut -d, -f7-) ]] ||
+    fail "the SoC run's metrics differ from the native run's: $(tail -1 soc.csv) / $(tail -1 ref.csv)"
+  cs run --scene paper --frames 2 --report /nonexistent-dir/r.csv
+  ((rc == 1)) || fail "an unwritable report exited with $rc, expected 1"
+  grep -q "/nonexistent-dir/r.csv" <<<"$out" || fail "the refusal does not name the path: $out"
+  ! grep -q "kernel latency" <<<"$out" || fail "simulated before refusing the report"
+  pass "per-frame reports of SoC and native runs agree between CSV and JSON; the SoC's metrics are the reference's"
+  ;;
+progress)
+  # A status line on a terminal only.
+  command -v script >/dev/null || fail "script(1) is needed to fake a terminal"
+  script -qec "$clothsim sweep --variants paper --mesh 32:128 --no-native" tty.log >/dev/null
+  grep -q $'\r''sweep \[' tty.log || fail "no status line on a terminal: $(head -c 300 tty.log)"
+  expect_ok sweep --variants paper --mesh 32:128 --no-native
+  ! grep -q $'\r' <<<"$out" || fail "a status line was printed without a terminal"
+  script -qec "$clothsim sweep --variants paper --mesh 32:128 --no-native --quiet" quiet.log >/dev/null
+  ! grep -q $'\r''sweep \[\|^paper ' quiet.log || fail "--quiet printed: $(head -c 300 quiet.log)"
+  pass "status line on a terminal, none in a pipe or with --quiet"
+  ;;
+sigint_report)
+  # Ctrl-C in the middle of a sweep: no report, no trace, no temporary file.
+  mkdir -p rep tr
+  timeout 300 "$clothsim" sweep --mesh 32:1024 --report rep/s.csv --traces tr >/dev/null 2>&1 &
+  pid=$!
+  sleep 3
+  kill -INT "$pid"
+  wait "$pid"
+  st=$?
+  ((st == 130)) || fail "the interrupted sweep exited with $st, expected 130"
+  sleep 1 # the point being simulated ends with the sweep
+  [[ -z $(ls rep) ]] || fail "an interrupted sweep left: $(ls rep)"
+  ! compgen -G "tr/*.tmp.*" >/dev/null || fail "an interrupted sweep left temporaries: $(ls tr)"
+  pass "no report or temporary after Ctrl-C"
   ;;
 vcd_trace)
   # For every variant at 32x32 (bus level, the default): the trace's
