@@ -27,6 +27,7 @@ def main():
         if name == "BM_ReferenceFused1T" and params.get("iters") == "1":
             ms = b["real_time"] if b["time_unit"] == "ms" else b["real_time"] / 1e6
             native[int(params["n"])] = ms
+    rows = [r for r in rows if r["iterations"] == "1"]  # the native figures are for one iteration
     paper = {int(r["mesh"]): float(r["kernel_ms"]) for r in rows if r["variant"] == "paper"}
     print("| variant | mesh | kernel cycles | ms at 100 MHz | fits | BRAM_18K | URAM | DSP | x paper | x native (1 thread) |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
