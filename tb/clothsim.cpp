@@ -64,6 +64,7 @@ struct RunArgs {
   std::string vcd_window;
   double vcd_limit_mb = 100.0;
   std::string report;
+  std::string out; // DIR: the report as DIR/run.csv (+ -phases, .json)
 };
 
 int usage_error(const CLI::App& app, const std::string& message);
@@ -444,9 +445,16 @@ int run(const CLI::App& app, const RunArgs& a) {
   } catch (const std::invalid_argument& e) {
     return usage_error(app, e.what());
   }
-  if (!a.report.empty()) {
+  std::string report_path = a.report;
+  if (!a.out.empty() && report_path.empty()) {
+    report_path = a.out + "/run.csv";
+  }
+  if (!report_path.empty()) {
     try {
-      check_report_paths(a.report);
+      if (!a.out.empty()) {
+        std::filesystem::create_directories(a.out);
+      }
+      check_report_paths(report_path);
     } catch (const std::exception& e) {
       std::cerr << "clothsim: error: " << e.what() << "\n";
       return 1;
@@ -468,7 +476,7 @@ int run(const CLI::App& app, const RunArgs& a) {
       opt.dump_path = dump_path;
       opt.dump_frames = dump_frames;
       opt.quiet = a.quiet;
-      opt.per_frame = !a.report.empty();
+      opt.per_frame = !report_path.empty();
       opt.progress = !a.quiet;
       clothsoc::tb::NativeRunResult r = clothsoc::tb::run_native(opt);
       if (!a.quiet) {
@@ -501,7 +509,7 @@ int run(const CLI::App& app, const RunArgs& a) {
       opt.soc.host.use_interrupt = !a.poll;
       opt.soc.host.use_dmi = !a.no_dmi;
       opt.soc.host.quantum = sc_core::sc_time(a.quantum_ns, sc_core::SC_NS);
-      opt.per_frame = !a.report.empty();
+      opt.per_frame = !report_path.empty();
       opt.progress = !a.quiet;
       clothsoc::tb::SocRunResult r = clothsoc::tb::run_soc(opt);
       if (!a.quiet) {
@@ -516,11 +524,11 @@ int run(const CLI::App& app, const RunArgs& a) {
     if (dump_path && !a.quiet) {
       std::printf("dump: %zu frame(s) written to %s\n", dump_frames.size(), dump_path->c_str());
     }
-    if (!a.report.empty()) {
-      clothsoc::tb::write_run_report(a.report, report);
+    if (!report_path.empty()) {
+      clothsoc::tb::write_run_report(report_path, report);
       if (!a.quiet) {
-        std::printf("report: %s, %s and %s (per frame: cycles, times, metrics; per phase)\n", a.report.c_str(),
-                    clothsoc::tb::phases_path(a.report).c_str(), clothsoc::tb::json_path(a.report).c_str());
+        std::printf("report: %s, %s and %s (per frame: cycles, times, metrics; per phase)\n", report_path.c_str(),
+                    clothsoc::tb::phases_path(report_path).c_str(), clothsoc::tb::json_path(report_path).c_str());
       }
     }
   } catch (const std::invalid_argument& e) {
@@ -563,6 +571,7 @@ int sc_main(int argc, char* argv[]) {
   run_cmd->add_option("--report", a.report,
                       "write per-frame figures (cycles, simulated and wall times, error metrics) to PATH as CSV, "
                       "PATH-phases (per phase) and PATH.json");
+  run_cmd->add_option("--out", a.out, "write the report to DIR/run.csv (and DIR/run-phases.csv, DIR/run.json)");
   run_cmd->add_flag("--poll", a.poll, "SoC: the host polls ap_done instead of waiting for the interrupt");
   run_cmd->add_flag("--no-dmi", a.no_dmi, "SoC: the host moves bulk data in bursts, not through DMI");
   run_cmd->add_flag("--at", a.at, "SoC: approximately timed bus transactions instead of loosely timed");

@@ -200,6 +200,8 @@ run_report)
   expect_ok run --native --scene paper --iterations 2 --frames 3 --report ref.csv
   [[ $(tail -1 soc.csv | cut -d, -f7-) == $(tail -1 ref.csv | cut -d, -f7-) ]] ||
     fail "the SoC run's metrics differ from the native run's: $(tail -1 soc.csv) / $(tail -1 ref.csv)"
+  expect_ok run --scene paper --iterations 1 --frames 2 --out res
+  [[ -s res/run.csv && -s res/run-phases.csv && -s res/run.json ]] || fail "--out res did not write res/run.*"
   cs run --scene paper --frames 2 --report /nonexistent-dir/r.csv
   ((rc == 1)) || fail "an unwritable report exited with $rc, expected 1"
   grep -q "/nonexistent-dir/r.csv" <<<"$out" || fail "the refusal does not name the path: $out"
