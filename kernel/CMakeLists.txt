@@ -8,6 +8,7 @@ add_library(clothsoc_kernel
   reference.cpp
   variants.cpp
   scene.cpp
+  skip.cpp
   state.cpp
 )
 target_include_directories(clothsoc_kernel PUBLIC ${PROJECT_SOURCE_DIR})

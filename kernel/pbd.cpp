@@ -1,5 +1,7 @@
 #include "kernel/pbd.hpp"
 
+#include "kernel/skip.hpp"
+
 #include "kernel/grid.hpp"
 #include "kernel/rsqrt.hpp"
 
@@ -81,6 +83,8 @@ void PbdKernel::frame(State& s) {
     throw std::invalid_argument("PbdKernel: state is " + std::to_string(s.n) + "x" + std::to_string(s.n) +
                                 ", kernel built for " + std::to_string(scene_.n));
   }
+  stats_.iterations.clear();
+  stats_.collided.clear();
   if (scene_.model == Model::Reference) {
     reference_frame(s);
     return;
@@ -89,6 +93,21 @@ void PbdKernel::frame(State& s) {
   for (int k = 0; k < scene_.substeps; ++k) {
     textbook_step(s, h);
   }
+}
+
+float PbdKernel::largest_change(const Array& x, const Array& y, const Array& z) const {
+  float m = 0.0f;
+  for (Eigen::Index i = 0; i < x.size(); ++i) {
+    m = std::max({m, std::abs(x[i] - savex_[i]), std::abs(y[i] - savey_[i]), std::abs(z[i] - savez_[i])});
+  }
+  return m; // a NaN change never ends the solve: max keeps m
+}
+
+bool PbdKernel::collision_needed() const {
+  if (!scene_.cull_collision) {
+    return true;
+  }
+  return textbook_collision_needed(scene_, px_.data(), py_.data(), pz_.data(), inv_mass_.data(), px_.size());
 }
 
 // The paper's frame with the constraints relaxed in place in this kernel's order
@@ -104,7 +123,15 @@ void PbdKernel::reference_frame(State& s) {
     s.z[i] = s.z[i] + dt * s.vz[i];
   }
   const float bias = scene_.relaxation;
+  const bool early_exit = scene_.tolerance > 0.0f;
+  int run = 0;
   for (int it = 0; it < scene_.iterations; ++it) {
+    ++run;
+    if (early_exit) {
+      savex_ = s.x;
+      savey_ = s.y;
+      savez_ = s.z;
+    }
     // Jacobi sums every correction against the iteration-start state, as the
     // reference does; the in-place orders read the positions as they change.
     const bool jacobi = solver_ == Solver::Jacobi;
@@ -129,7 +156,16 @@ void PbdKernel::reference_frame(State& s) {
       s.y[c.b] = s.y[c.b] + ddy * f;
       s.z[c.b] = s.z[c.b] + ddz * f;
     }
-    if (scene_.sphere) {
+    // The unit-sphere projection; culled, it runs only when some vertex would
+    // move (its own predicate, so the result is the same).
+    bool needed = scene_.sphere.has_value();
+    if (needed && scene_.cull_collision) {
+      needed = false;
+      for (Eigen::Index i = 0; i < s.x.size() && !needed; ++i) {
+        needed = !(rsqrt(scene_.rsqrt, (s.x[i] * s.x[i] + s.y[i] * s.y[i]) + s.z[i] * s.z[i]) < 1.0f);
+      }
+    }
+    if (needed) {
       for (Eigen::Index i = 0; i < s.x.size(); ++i) {
         const float sc = rsqrt(scene_.rsqrt, (s.x[i] * s.x[i] + s.y[i] * s.y[i]) + s.z[i] * s.z[i]);
         if (!(sc < 1.0f)) {
@@ -139,7 +175,12 @@ void PbdKernel::reference_frame(State& s) {
         }
       }
     }
+    stats_.collided.push_back(needed ? 1 : 0);
+    if (early_exit && largest_change(s.x, s.y, s.z) < scene_.tolerance) {
+      break;
+    }
   }
+  stats_.iterations.push_back(run);
 }
 
 void PbdKernel::textbook_step(State& s, float h) {
@@ -159,14 +200,31 @@ void PbdKernel::textbook_step(State& s, float h) {
     py_[i] = s.y[i] + h * s.vy[i];
     pz_[i] = s.z[i] + h * s.vz[i];
   }
+  const bool early_exit = scene_.tolerance > 0.0f;
+  const bool colliders = scene_.sphere.has_value() || scene_.plane.has_value();
+  int run = 0;
   for (int it = 0; it < scene_.iterations; ++it) {
+    ++run;
+    if (early_exit) {
+      savex_ = px_;
+      savey_ = py_;
+      savez_ = pz_;
+    }
     if (solver_ == Solver::Jacobi) {
       project_jacobi(scene_.relaxation);
     } else {
       project_in_place(scene_.relaxation);
     }
-    collide();
+    const bool needed = colliders && collision_needed();
+    if (needed) {
+      collide();
+    }
+    stats_.collided.push_back(needed ? 1 : 0);
+    if (early_exit && largest_change(px_, py_, pz_) < scene_.tolerance) {
+      break;
+    }
   }
+  stats_.iterations.push_back(run);
   const float inv_h = 1.0f / h;
   for (Eigen::Index i = 0; i < s.x.size(); ++i) {
     s.vx[i] = (px_[i] - s.x[i]) * inv_h;

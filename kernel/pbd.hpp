@@ -8,6 +8,7 @@
 #include "kernel/scene.hpp"
 #include "kernel/state.hpp"
 #include "kernel/topology.hpp"
+#include "kernel/variants.hpp"
 
 #include <cstdint>
 #include <vector>
@@ -38,6 +39,8 @@ public:
   PbdKernel(const Scene& scene, const RestLengths& rest, Solver solver);
 
   void frame(State& s);
+  // What the last frame ran (kernel/variants.hpp).
+  const FrameStats& last_stats() const { return stats_; }
 
   Solver solver() const { return solver_; }
   int colors() const { return colors_; }
@@ -49,6 +52,10 @@ private:
   void project_jacobi(float omega);
   void project_in_place(float stiffness);
   void collide();
+  // With scene.cull_collision: whether a collision stage would move any vertex.
+  bool collision_needed() const;
+  // The largest coordinate change since positions were saved into save*_ (early exit).
+  float largest_change(const Array& x, const Array& y, const Array& z) const;
 
   Scene scene_;
   Solver solver_;
@@ -58,6 +65,8 @@ private:
   Array px_, py_, pz_;          // predicted positions p
   Array dx_, dy_, dz_;          // Jacobi accumulators
   std::vector<int> count_;      // Jacobi: constraints that touched each vertex
+  Array savex_, savey_, savez_; // positions at an iteration's start (early exit)
+  FrameStats stats_;
 };
 
 } // namespace clothsoc::kernel

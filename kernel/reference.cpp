@@ -1,5 +1,7 @@
 #include "kernel/reference.hpp"
 
+#include "kernel/skip.hpp"
+
 #include "kernel/rsqrt.hpp"
 
 #include <algorithm>
@@ -144,13 +146,16 @@ float apply_generic(const Ring& ring, float v, int n, int r, int c, int comp) {
   return v;
 }
 
-void finish_vertex_generic(const Ring& ring, const Positions& p, const Outputs& out, int n, int r, int c,
-                           bool collide) {
+void finish_vertex_generic(const Ring& ring, const Positions& p, const Outputs& out, int n, int r, int c, bool collide,
+                           std::uint8_t* hit) {
   const std::ptrdiff_t i = static_cast<std::ptrdiff_t>(r) * n + c;
   float x = apply_generic(ring, p.x[i], n, r, c, 0);
   float y = apply_generic(ring, p.y[i], n, r, c, 1);
   float z = apply_generic(ring, p.z[i], n, r, c, 2);
   if (collide) {
+    if (hit != nullptr && reference_collision_needed(&x, &y, &z, 1)) {
+      *hit = 1;
+    }
     collide_vertex(x, y, z);
   }
   out.x[i] = x;
@@ -202,9 +207,11 @@ void collide_row(float* __restrict x, float* __restrict y, float* __restrict z, 
   }
 }
 
-// One validation iteration for vertex rows [r0, r1): B = P plus corrections, then collision.
-void iterate_rows(Ring& ring, const Positions& p, const Outputs& out, int n, int r0, int r1,
-                  const ReferenceParams& rp) {
+// One validation iteration for vertex rows [r0, r1): B = P plus corrections, then
+// collision. With rp.cull, rows that all lie outside the sphere skip it (the
+// same result: no vertex of theirs would move) and *hit says whether any did not.
+void iterate_rows(Ring& ring, const Positions& p, const Outputs& out, int n, int r0, int r1, const ReferenceParams& rp,
+                  std::uint8_t* hit) {
   ring.reset();
   const float lens[6] = {rp.rest.edge, rp.rest.edge, rp.rest.bend, rp.rest.bend, rp.rest.diagonal, rp.rest.diagonal};
   for (int r = r0; r < r1; ++r) {
@@ -227,14 +234,21 @@ void iterate_rows(Ring& ring, const Positions& p, const Outputs& out, int n, int
       apply_interior_component(ring, p.y + ro, out.y + ro, r, c0, c1, 1);
       apply_interior_component(ring, p.z + ro, out.z + ro, r, c0, c1, 2);
       if (rp.collide) {
-        collide_row(out.x + ro, out.y + ro, out.z + ro, c0, c1);
+        const bool needed =
+            !rp.cull || reference_collision_needed(out.x + ro + c0, out.y + ro + c0, out.z + ro + c0, c1 - c0);
+        if (needed) {
+          collide_row(out.x + ro, out.y + ro, out.z + ro, c0, c1);
+          if (rp.cull) {
+            *hit = 1;
+          }
+        }
       }
       for (int c : {0, 1, n - 2, n - 1}) {
-        finish_vertex_generic(ring, p, out, n, r, c, rp.collide);
+        finish_vertex_generic(ring, p, out, n, r, c, rp.collide, rp.cull ? hit : nullptr);
       }
     } else {
       for (int c = 0; c < n; ++c) {
-        finish_vertex_generic(ring, p, out, n, r, c, rp.collide);
+        finish_vertex_generic(ring, p, out, n, r, c, rp.collide, rp.cull ? hit : nullptr);
       }
     }
   }
@@ -326,6 +340,8 @@ void ReferenceKernel::frame(State& s, const ReferenceParams& p) {
   const std::size_t ring_floats = static_cast<std::size_t>(6 * Ring::kSlots * 3) * static_cast<std::size_t>(n);
   rings_.resize(ring_floats * static_cast<std::size_t>(workers));
 
+  const auto iters = static_cast<std::size_t>(std::max(p.iterations, 0));
+  hits_.assign(iters * static_cast<std::size_t>(workers), 0);
   std::barrier sync(workers);
   const auto work = [&](int w) {
     const int r0 = static_cast<int>(static_cast<long long>(n) * w / workers);
@@ -340,7 +356,8 @@ void ReferenceKernel::frame(State& s, const ReferenceParams& p) {
       if (workers > 1) {
         sync.arrive_and_wait(); // every row of P is final before any thread reads its neighbours
       }
-      iterate_rows(ring, src, dst, n, r0, r1, p);
+      iterate_rows(ring, src, dst, n, r0, r1, p,
+                   &hits_[static_cast<std::size_t>(w) * iters + static_cast<std::size_t>(it)]);
       std::swap(src, other);
       std::swap(dst, back);
     }
@@ -354,6 +371,14 @@ void ReferenceKernel::frame(State& s, const ReferenceParams& p) {
       pool.emplace_back(work, w);
     }
     work(0);
+  }
+  collided_.assign(iters, p.collide && !p.cull ? 1 : 0);
+  if (p.collide && p.cull) {
+    for (std::size_t w = 0; w < static_cast<std::size_t>(workers); ++w) {
+      for (std::size_t it = 0; it < iters; ++it) {
+        collided_[it] = static_cast<std::uint8_t>(collided_[it] | hits_[w * iters + it]);
+      }
+    }
   }
   // After an odd number of iterations the result sits in B: swap it into the state.
   if (p.iterations % 2 == 1) {

@@ -15,6 +15,7 @@
 #include "kernel/state.hpp"
 #include "kernel/topology.hpp"
 
+#include <cstdint>
 #include <vector>
 
 namespace clothsoc::kernel {
@@ -25,6 +26,9 @@ struct ReferenceParams {
   float bias = 0.17f;  // BIAS
   RestLengths rest{};  // C2, 2*C2, CD
   bool collide = true; // the unit-sphere collision stage (always on in the paper)
+  // Skip the collision of vertex rows that all lie outside the sphere, and
+  // report per iteration whether any vertex needed it (kernel/skip.hpp).
+  bool cull = false;
 };
 
 // The spec's loops, transcribed: slow, obviously right.
@@ -37,11 +41,16 @@ public:
 
   void frame(State& s, const ReferenceParams& p);
   int threads() const { return threads_; }
+  // Per iteration of the last frame: 1 if its collision stage had a vertex to
+  // project (always 1 without p.cull when p.collide; 0 without p.collide).
+  const std::vector<std::uint8_t>& collided() const { return collided_; }
 
 private:
   int threads_;
   Array bx_, by_, bz_;       // the second buffer B
   std::vector<float> rings_; // per thread: correction rows, see reference.cpp
+  std::vector<std::uint8_t> collided_;
+  std::vector<std::uint8_t> hits_; // per thread and iteration
 };
 
 } // namespace clothsoc::kernel

@@ -273,9 +273,9 @@ private:
 };
 
 const std::vector<std::string_view> kSceneKeys{
-    "name",       "model",  "n",      "dt",      "iterations", "substeps",          "frames",
-    "relaxation", "rsqrt",  "solver", "gravity", "damping",    "zero_length_guard", "size",
-    "height",     "pinned", "sphere", "plane",
+    "name",       "model",  "n",      "dt",      "iterations",     "substeps",          "frames",
+    "relaxation", "rsqrt",  "solver", "gravity", "damping",        "zero_length_guard", "size",
+    "height",     "pinned", "sphere", "plane",   "cull_collision", "tolerance",
 };
 const std::vector<std::string_view> kSphereKeys{"center", "radius"};
 const std::vector<std::string_view> kPlaneKeys{"normal", "offset"};
@@ -465,6 +465,9 @@ void validate(const Scene& s, const std::string& origin) {
   }
   positive(s.size, "size");
   finite(s.height, "height");
+  if (!(std::isfinite(s.tolerance) && s.tolerance >= 0.0f)) {
+    bad("field 'tolerance' must be a finite number >= 0 (0: no early exit), got " + format_float(s.tolerance));
+  }
 
   for (std::size_t k = 0; k < s.pinned.size(); ++k) {
     if (!pin_inside(s.pinned[k], s.n)) {
@@ -565,6 +568,12 @@ Scene parse_scene(const std::string& json_text, const std::string& origin) {
   }
   if (has("size")) {
     s.size = reader.read_float(root["size"], "size");
+  }
+  if (has("cull_collision")) {
+    s.cull_collision = reader.read_bool(root["cull_collision"], "cull_collision");
+  }
+  if (has("tolerance")) {
+    s.tolerance = reader.read_float(root["tolerance"], "tolerance");
   }
   if (has("height")) {
     s.height = reader.read_float(root["height"], "height");
@@ -702,6 +711,8 @@ std::string scene_to_json(const Scene& s) {
       {"pinned", pinned},
       {"sphere", sphere},
       {"plane", plane},
+      {"cull_collision", s.cull_collision},
+      {"tolerance", float_json(s.tolerance)},
   };
   std::string out = "{\n";
   for (std::size_t k = 0; k < fields.size(); ++k) {

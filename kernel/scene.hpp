@@ -58,6 +58,16 @@ struct Scene {
   std::vector<std::array<int, 2>> pinned; // (row, column) of vertices that never move
   std::optional<SphereCollider> sphere;
   std::optional<PlaneCollider> plane;
+  // Skipping work the scene does not need (both leave the result bit-identical
+  // where the skipped work had no effect; both off in `paper`, which times the
+  // published design):
+  // - cull_collision: an iteration whose positions all lie outside every
+  //   collider skips its collision stage (kernel/skip.hpp says how that is decided);
+  // - tolerance > 0: the solve of a step ends after the first iteration whose
+  //   largest position change is below it (an early exit; changes the result
+  //   by at most about that much per remaining iteration).
+  bool cull_collision = false;
+  float tolerance = 0.0f;
 };
 
 // A scene file or an override that is wrong: the message names the field.

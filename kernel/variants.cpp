@@ -18,14 +18,21 @@ public:
     params_.bias = scene.relaxation;
     params_.rest = rest;
     params_.collide = scene.sphere.has_value();
+    params_.cull = scene.cull_collision;
   }
   const std::string& name() const override { return name_; }
-  void frame(State& s) override { kernel_.frame(s, params_); }
+  void frame(State& s) override {
+    kernel_.frame(s, params_);
+    stats_.iterations = {params_.iterations};
+    stats_.collided = kernel_.collided();
+  }
+  const FrameStats& last_stats() const override { return stats_; }
 
 private:
   std::string name_ = "reference";
   ReferenceKernel kernel_;
   ReferenceParams params_;
+  FrameStats stats_;
 };
 
 class PbdVariant final : public ClothKernel {
@@ -34,6 +41,7 @@ public:
       : name_(std::move(name)), kernel_(scene, rest, solver) {}
   const std::string& name() const override { return name_; }
   void frame(State& s) override { kernel_.frame(s); }
+  const FrameStats& last_stats() const override { return kernel_.last_stats(); }
 
 private:
   std::string name_;
@@ -48,6 +56,14 @@ bool is_paper_frame(const Scene& s) {
 }
 
 } // namespace
+
+std::uint64_t FrameStats::collisions_skipped() const {
+  std::uint64_t k = 0;
+  for (std::uint8_t c : collided) {
+    k += c == 0 ? 1 : 0;
+  }
+  return k;
+}
 
 const std::vector<KernelInfo>& kernel_list() {
   static const std::vector<KernelInfo> list{
@@ -71,7 +87,9 @@ std::unique_ptr<ClothKernel> make_kernel(const std::string& name, const Scene& s
 std::unique_ptr<ClothKernel> make_kernel(const std::string& name, const Scene& scene, const RestLengths& rest,
                                          int threads) {
   if (name == "reference") {
-    if (is_paper_frame(scene)) {
+    // The fused kernel runs every iteration; an early exit takes the same
+    // Jacobi arithmetic one iteration at a time (bit-identical, tested).
+    if (is_paper_frame(scene) && scene.tolerance == 0.0f) {
       return std::make_unique<ReferenceVariant>(scene, rest, threads);
     }
     return std::make_unique<PbdVariant>(name, scene, rest, Solver::Jacobi);

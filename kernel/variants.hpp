@@ -6,11 +6,22 @@
 #include "kernel/state.hpp"
 #include "kernel/topology.hpp"
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
 
 namespace clothsoc::kernel {
+
+// What the last frame computed, for the timing model (the hardware does what
+// the kernel did): the steps, the solver iterations each ran (an early exit
+// stops short of the scene's count) and, per iteration run, whether its
+// collision stage ran (a scene without colliders, or a culled iteration, skips it).
+struct FrameStats {
+  std::vector<int> iterations;        // per step
+  std::vector<std::uint8_t> collided; // per iteration run, all steps in order
+  std::uint64_t collisions_skipped() const;
+};
 
 class ClothKernel {
 public:
@@ -18,6 +29,7 @@ public:
   virtual const std::string& name() const = 0;
   // Advances the state by one frame of the scene the kernel was made for.
   virtual void frame(State& s) = 0;
+  virtual const FrameStats& last_stats() const = 0;
 };
 
 struct KernelInfo {

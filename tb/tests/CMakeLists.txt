@@ -29,6 +29,8 @@ clothsoc_test(kernel_pbd_test NO_SYSTEMC SOURCES kernel_pbd_test.cpp LIBS cloths
 target_compile_definitions(kernel_pbd_test PRIVATE CLOTHSOC_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
 clothsoc_test(kernel_scene_test NO_SYSTEMC SOURCES kernel_scene_test.cpp LIBS clothsoc_kernel)
 target_compile_definitions(kernel_scene_test PRIVATE CLOTHSOC_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+clothsoc_test(kernel_skip_test NO_SYSTEMC SOURCES kernel_skip_test.cpp LIBS clothsoc_kernel)
+target_compile_definitions(kernel_skip_test PRIVATE CLOTHSOC_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
 
 # The bootstrap script's failure paths, each with its own deps folder so the real
 # one is never touched.
