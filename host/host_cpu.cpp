@@ -185,6 +185,10 @@ void HostCpu::run() {
   write_reg(kConstraintTwo, f2u(job_.constraint_two));
   write_reg(kConstraintDia, f2u(job_.constraint_dia));
   write_reg(kRange, job_.range_override != 0 ? job_.range_override : job_.resolution * job_.resolution);
+  if (job_.flags != 0 || job_.tolerance != 0.0f) { // the paper's kernel has neither register
+    write_reg(kFlags, job_.flags);
+    write_reg(kTolerance, f2u(job_.tolerance));
+  }
   if (cfg_.use_interrupt) {
     write_reg(kGie, 1);
     write_reg(kIer, kIrqDone);

@@ -38,7 +38,9 @@ struct HostConfig {
   sc_core::sc_time poll_interval = sc_core::sc_time(1, sc_core::SC_US);
   bool use_dmi = true;
   sc_core::sc_time quantum = sc_core::sc_time(1, sc_core::SC_US);
-  sc_core::sc_time watchdog = sc_core::sc_time(10, sc_core::SC_SEC); // per frame, simulated
+  // Per frame, simulated: far above any frame the variants model (the published
+  // design at 1024x1024 with 96 iterations takes 49 s).
+  sc_core::sc_time watchdog = sc_core::sc_time(3600, sc_core::SC_SEC);
   model::TimingStyle style = model::TimingStyle::LooselyTimed;
 };
 
@@ -55,6 +57,8 @@ struct HostJob {
   // Test hooks: override what is written to the registers.
   std::uint64_t vertices_in_override = ~0ull, vertices_out_override = ~0ull;
   std::uint32_t range_override = 0;
+  std::uint32_t flags = 0; // the FLAGS register (model/control_regs.hpp), written when non-zero
+  float tolerance = 0.0f;  // the TOLERANCE register, written with FLAGS
 };
 
 struct FrameRecord {

@@ -119,6 +119,9 @@ std::uint32_t Accelerator::check(const KernelArgs& a) const {
       !finite_positive(a.constraint_dia)) {
     err |= kErrBadArgument;
   }
+  if ((a.flags & ~(reg::kFlagNoCollider | reg::kFlagCull)) != 0 || !std::isfinite(a.tolerance) || a.tolerance < 0.0f) {
+    err |= kErrBadArgument;
+  }
   if (a.resolution > cfg_.max_resolution) {
     err |= kErrTooLarge;
   }
@@ -133,7 +136,9 @@ std::uint32_t Accelerator::check(const KernelArgs& a) const {
 clothsoc::kernel::ClothKernel& Accelerator::kernel_for(const KernelArgs& a) {
   const bool same = kernel_ && a.resolution == kernel_args_.resolution && a.iterations == kernel_args_.iterations &&
                     a.time_step == kernel_args_.time_step && a.bias == kernel_args_.bias &&
-                    a.constraint_two == kernel_args_.constraint_two && a.constraint_dia == kernel_args_.constraint_dia;
+                    a.constraint_two == kernel_args_.constraint_two &&
+                    a.constraint_dia == kernel_args_.constraint_dia && a.flags == kernel_args_.flags &&
+                    a.tolerance == kernel_args_.tolerance;
   if (!same) {
     // The accelerator implements the paper's frame: the reference model with the
     // parameters the host wrote, the unit sphere, the Quake rsqrt.
@@ -143,7 +148,11 @@ clothsoc::kernel::ClothKernel& Accelerator::kernel_for(const KernelArgs& a) {
     scene.dt = a.time_step;
     scene.iterations = static_cast<int>(a.iterations);
     scene.relaxation = a.bias;
-    scene.sphere = clothsoc::kernel::SphereCollider{};
+    if ((a.flags & reg::kFlagNoCollider) == 0) {
+      scene.sphere = clothsoc::kernel::SphereCollider{};
+    }
+    scene.cull_collision = (a.flags & reg::kFlagCull) != 0;
+    scene.tolerance = a.tolerance;
     const clothsoc::kernel::RestLengths rest{a.constraint_two, 2.0f * a.constraint_two, a.constraint_dia};
     kernel_ = clothsoc::kernel::make_kernel(cfg_.kernel, scene, rest);
     kernel_args_ = a;
@@ -224,18 +233,59 @@ void Accelerator::run() {
         }
         return r.ok();
       };
+      // What the frame runs: everything, unless the kernel skipped work (the
+      // hardware then skips the same, FrameWork).
+      FrameWork work{args.iterations, {}, (args.flags & reg::kFlagCull) != 0, (args.flags & reg::kFlagNoCollider) != 0};
+      const bool data_dependent = work.cull || args.tolerance > 0.0f;
+      if (cfg_.timing_only && data_dependent) {
+        SC_REPORT_ERROR(kMsgType, "timing-only: this frame's latency depends on its data (collision culling or "
+                                  "an early-exit tolerance): it needs the physics computed");
+      }
       // The functional result: the frame the variant computes, on the loaded image.
       const auto compute_frame = [&] {
+        if (cfg_.timing_only) {
+          return; // the latency does not depend on the data (checked above)
+        }
         auto* v = reinterpret_cast<const clothsoc::kernel::PackedVertex*>(image_.data());
         clothsoc::kernel::State s = clothsoc::kernel::unpack(static_cast<int>(n), v, n * n);
-        kernel_for(args).frame(s);
+        clothsoc::kernel::ClothKernel& k = kernel_for(args);
+        k.frame(s);
         const auto out = clothsoc::kernel::pack(s);
         std::memcpy(image_.data(), out.data(), bytes);
+        if (data_dependent) {
+          const clothsoc::kernel::FrameStats& st = k.last_stats();
+          work.iterations = 0;
+          for (int i : st.iterations) {
+            work.iterations += static_cast<std::uint32_t>(i);
+          }
+          work.collided = st.collided;
+        }
+      };
+      // The cycles each skip saved against the design that skips nothing (the
+      // culling test can cost more than it saves: then the saving is negative).
+      const auto record_savings = [&](std::uint64_t spent) {
+        last_savings_.clear();
+        if (!data_dependent && !work.no_collider) {
+          return;
+        }
+        const auto total = [&](const FrameWork& w) {
+          std::uint64_t c = 0;
+          for (const PhaseStep& st : schedule_->compute_steps(args.resolution, w)) {
+            c += st.cycles;
+          }
+          return static_cast<std::int64_t>(c);
+        };
+        const std::int64_t all = total(FrameWork{args.iterations, {}, false, false});
+        const std::int64_t run = total(FrameWork{work.iterations, {}, false, false});
+        last_savings_.push_back({"early_exit", all - run});
+        last_savings_.push_back({"collision", run - static_cast<std::int64_t>(spent)});
       };
       if (schedule_->streams()) {
         // Every pass streams the mesh in and out while its loop runs: the data of
         // the first read and of the last write are real, the others timing only.
-        const auto steps = schedule_->plan(args.resolution, args.iterations);
+        // The data arrive with the first pass; a skip decided by the kernel is
+        // known once the first pass has computed the frame.
+        std::vector<PlannedStep> steps = schedule_->plan(args.resolution, args.iterations);
         std::uint64_t total = 0;
         for (std::size_t k = 0; k < steps.size() && err == 0; ++k) {
           const PlannedStep& step = steps[k];
@@ -247,6 +297,9 @@ void Accelerator::run() {
           const AxiTransferResult r = m_axi.read(args.vertices_in, k == 0 ? image_.data() : nullptr, bytes, rd);
           if (r.ok() && k == 0) {
             compute_frame();
+            if (data_dependent) {
+              steps = schedule_->plan(args.resolution, work);
+            }
           }
           const AxiTransferResult w =
               r.ok() ? m_axi.write(args.vertices_out, k + 1 == steps.size() ? image_.data() : nullptr, bytes, wr) : r;
@@ -271,6 +324,7 @@ void Accelerator::run() {
           fine["stream.pass"] += c;
         }
         show_ports({});
+        record_savings(total);
         last_phases_.push_back({"copy_in", 0});
         last_phases_.push_back({"update", 0});
         last_phases_.push_back({"validate", total});
@@ -295,14 +349,14 @@ void Accelerator::run() {
           }
         };
         if (cfg_.cycle_accurate) {
-          for (const PlannedStep& step : schedule_->plan(args.resolution, args.iterations)) {
+          for (const PlannedStep& step : schedule_->plan(args.resolution, work)) {
             enter(step.phase, step.iteration);
             const std::uint64_t c = step.is_loop ? stepper_.run(step.loop, schedule_->operator_table())
                                                  : (stepper_.idle(step.fixed_cycles), step.fixed_cycles);
             account(step.phase, step.name, c);
           }
         } else {
-          for (const PhaseStep& step : schedule_->compute_steps(args.resolution, args.iterations)) {
+          for (const PhaseStep& step : schedule_->compute_steps(args.resolution, work)) {
             enter(step.phase, step.iteration);
             show_ports(step.ports_busy);
             wait(clock_.to_time(step.cycles));
@@ -310,6 +364,7 @@ void Accelerator::run() {
           }
         }
         show_ports({});
+        record_savings(update + validate);
         last_phases_.push_back({"update", update});
         last_phases_.push_back({"validate", validate});
         enter(Phase::Store);

@@ -53,6 +53,10 @@ struct AcceleratorConfig {
   // running loop's steady-state rate (accesses x copies / II per buffer), or in
   // the cycle-stepped mode the ports taken in each cycle. Off: not driven.
   bool trace_ports = false;
+  // Time frames without computing their physics (the output image is the input,
+  // unchanged): for sweeps whose latency does not depend on the data. A frame
+  // whose latency does (culling or an early exit asked for) is an SC_REPORT_ERROR.
+  bool timing_only = false;
 };
 
 struct PhaseRecord {
@@ -94,6 +98,10 @@ public:
   // (validate.memcpy, validate.relax, validate.collision, validate.overhead).
   const std::vector<PhaseRecord>& last_phases() const { return last_phases_; }
   std::uint64_t last_cycles() const { return last_cycles_; }
+  // The cycles the last run's skips saved against the design that skips nothing
+  // ("early_exit", "collision"; negative when the culling test cost more than it
+  // saved); empty when the run asked for no skip.
+  const std::vector<std::pair<std::string, std::int64_t>>& last_savings() const { return last_savings_; }
   // The arguments the last run was started with.
   const KernelArgs& last_args() const { return last_args_; }
   std::uint64_t runs() const { return runs_; }
@@ -123,6 +131,7 @@ private:
   KernelArgs last_args_{};
   std::vector<std::uint8_t> image_; // the on-chip copy of the vertex buffer
   std::vector<PhaseRecord> last_phases_;
+  std::vector<std::pair<std::string, std::int64_t>> last_savings_;
   std::uint64_t last_cycles_ = 0;
   std::uint64_t runs_ = 0;
 };

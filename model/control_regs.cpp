@@ -24,6 +24,8 @@ bool is_arg_word(std::uint64_t offset) {
   case reg::kConstraintTwo:
   case reg::kConstraintDia:
   case reg::kRange:
+  case reg::kFlags:
+  case reg::kTolerance:
     return true;
   default:
     return false;
@@ -84,6 +86,8 @@ KernelArgs ControlRegs::take_start() {
   a.constraint_two = std::bit_cast<float>(word(reg::kConstraintTwo));
   a.constraint_dia = std::bit_cast<float>(word(reg::kConstraintDia));
   a.range = word(reg::kRange);
+  a.flags = word(reg::kFlags);
+  a.tolerance = std::bit_cast<float>(word(reg::kTolerance));
   return a;
 }
 

@@ -17,10 +17,15 @@
 //               sticky until the next accepted start; register-access errors are
 //               added as they happen
 //   0x64/0x68   CYCLES project extension, RO: kernel cycles of the last run (low/high)
+//   0x6C FLAGS  project extension, an argument: bit0 no collider (skip the
+//               collision stage), bit1 cull (skip an iteration's collision when
+//               no vertex is inside); 0 is the paper's kernel
+//   0x70 TOLERANCE project extension, an argument (float bits): end the solve
+//               after an iteration whose largest position change is below it; 0: off
 //
 // Access rules (TLM responses): a length or streaming width other than 4 ->
 // TLM_BURST_ERROR_RESPONSE; byte enables -> TLM_BYTE_ENABLE_ERROR_RESPONSE; an
-// unaligned address or one past 0x68 -> TLM_ADDRESS_ERROR_RESPONSE; a write to a
+// unaligned address or one past 0x70 -> TLM_ADDRESS_ERROR_RESPONSE; a write to a
 // read-only or reserved word, or ap_start written while the kernel is busy ->
 // TLM_COMMAND_ERROR_RESPONSE. Each of these also sets kErrRegisterAccess (or
 // kErrStartWhileBusy) in ERROR. Every access is annotated with the AXI4-Lite
@@ -67,7 +72,9 @@ inline constexpr std::uint32_t kVerticesOutLo = 0x1C, kVerticesOutHi = 0x20;
 inline constexpr std::uint32_t kResolution = 0x28, kTimeStep = 0x30, kIterations = 0x38, kBias = 0x40;
 inline constexpr std::uint32_t kConstraintTwo = 0x48, kConstraintDia = 0x50, kRange = 0x58;
 inline constexpr std::uint32_t kError = 0x60, kCyclesLo = 0x64, kCyclesHi = 0x68;
-inline constexpr std::uint32_t kSize = 0x6C;
+inline constexpr std::uint32_t kFlags = 0x6C, kTolerance = 0x70;
+inline constexpr std::uint32_t kSize = 0x74;
+inline constexpr std::uint32_t kFlagNoCollider = 1u << 0, kFlagCull = 1u << 1;
 
 inline constexpr std::uint32_t kApStart = 1u << 0, kApDone = 1u << 1, kApIdle = 1u << 2, kApReady = 1u << 3;
 inline constexpr std::uint32_t kAutoRestart = 1u << 7;
@@ -93,6 +100,8 @@ struct KernelArgs {
   float constraint_two = 0.0f;
   float constraint_dia = 0.0f;
   std::uint32_t range = 0;
+  std::uint32_t flags = 0; // reg::kFlag*
+  float tolerance = 0.0f;  // early exit; 0: off
 };
 
 class ControlRegs : public sc_core::sc_module {

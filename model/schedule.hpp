@@ -40,13 +40,29 @@ struct PlannedStep {
   std::uint64_t fixed_cycles = 0; // when not
 };
 
+// What one frame's data let the kernel skip, as the kernel reports it
+// (kernel::FrameStats): the hardware runs what the kernel ran.
+struct FrameWork {
+  std::uint32_t iterations = 0;       // solver iterations run (an early exit stops short of the argument)
+  std::vector<std::uint8_t> collided; // per iteration run: 1 if its collision stage ran; empty: every one
+  bool cull = false;                  // the design tests the cloth against the collider before each collision
+  bool no_collider = false;           // the scene has no collider: no collision stage at all
+  bool collision_ran(std::uint32_t it) const {
+    return !no_collider && (collided.empty() || (it < collided.size() && collided[it] != 0));
+  }
+};
+
 class Schedule {
 public:
   virtual ~Schedule() = default;
   virtual const std::string& name() const = 0;
-  // The compute steps of one frame for an n x n mesh and the given iterations,
-  // in execution order (between the load and the store DMA).
-  virtual std::vector<PhaseStep> compute_steps(std::uint32_t n, std::uint32_t iterations) const = 0;
+  // The compute steps of one frame for an n x n mesh and the given work, in
+  // execution order (between the load and the store DMA).
+  virtual std::vector<PhaseStep> compute_steps(std::uint32_t n, const FrameWork& work) const = 0;
+  // Every iteration with its collision: the published design's frame.
+  std::vector<PhaseStep> compute_steps(std::uint32_t n, std::uint32_t iterations) const {
+    return compute_steps(n, FrameWork{iterations, {}, false, false});
+  }
   // The on-chip buffers the design needs for meshes up to max_n x max_n.
   virtual std::vector<BufferSpec> buffers(std::uint32_t max_n) const = 0;
   // The loops that copy the vertices from the memory interface into the
@@ -56,7 +72,10 @@ public:
   virtual std::uint64_t copy_out_cycles(std::uint32_t /*n*/) const { return 0; }
   // The same frame as loops, for the cycle-stepped mode: the compute steps (their
   // timed cycles are compute_steps()'), the copy loops and the operator table.
-  virtual std::vector<PlannedStep> plan(std::uint32_t n, std::uint32_t iterations) const = 0;
+  virtual std::vector<PlannedStep> plan(std::uint32_t n, const FrameWork& work) const = 0;
+  std::vector<PlannedStep> plan(std::uint32_t n, std::uint32_t iterations) const {
+    return plan(n, FrameWork{iterations, {}, false, false});
+  }
   virtual LoopSpec copy_in_loop(std::uint32_t n) const = 0;
   virtual LoopSpec copy_out_loop(std::uint32_t n) const = 0;
   virtual const OperatorTable& operator_table() const = 0;

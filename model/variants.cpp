@@ -535,8 +535,13 @@ public:
     return b;
   }
 
-  std::vector<PlannedStep> plan(std::uint32_t n, std::uint32_t iterations) const override {
+  using TimedVariant::plan;
+  // The collision is a stage of the pipeline: skipping it saves no cycle. An
+  // early exit saves the passes after the one it falls in (a pass runs its D
+  // fused iterations to the end).
+  std::vector<PlannedStep> plan(std::uint32_t n, const FrameWork& work) const override {
     std::vector<PlannedStep> steps;
+    const std::uint32_t iterations = work.iterations;
     const std::uint32_t passes = iterations == 0 ? 1 : (iterations + depth_ - 1) / depth_;
     for (std::uint32_t p = 0; p < passes; ++p) {
       const std::uint32_t stages = iterations == 0 ? 0 : std::min(depth_, iterations - p * depth_);
@@ -651,30 +656,62 @@ std::uint64_t TimedVariant::copy_out_cycles(std::uint32_t n) const {
   return time_loop(copy_out(n), ops_).cycles;
 }
 
-std::vector<PlannedStep> TimedVariant::plan(std::uint32_t n, std::uint32_t iterations) const {
+LoopSpec TimedVariant::bounds_loop(std::uint32_t n) const {
+  LoopSpec l;
+  l.name = "validate.bounds";
+  l.trips = std::uint64_t{n} * n;
+  const auto p = l.body.lanes("load", 3);
+  std::vector<int> sq;
+  for (int k = 0; k < 3; ++k) {
+    sq.push_back(l.body.add("fmul", {p[static_cast<std::size_t>(k)]}));
+  }
+  const int inside = l.body.add("fcmp", {l.body.add("fadd", {l.body.add("fadd", {sq[0], sq[1]}), sq[2]})});
+  l.body.add("select", {inside});
+  // Only "is any vertex inside" is needed: a one-bit OR carried from trip to trip.
+  Dataflow flag;
+  flag.add("select");
+  l.recurrences.push_back({"the any-vertex-inside flag", flag, 1});
+  l.arrays = {{"vertices.<field> (read)", 1, 2, {"vertices.px", "vertices.py", "vertices.pz"}}};
+  return l;
+}
+
+std::vector<PlannedStep> TimedVariant::plan(std::uint32_t n, const FrameWork& work) const {
   std::vector<PlannedStep> steps;
   steps.push_back({Phase::Update, "update", -1, true, update(n), 0});
   for (const LoopSpec& l : validate_prologue(n)) {
     steps.push_back({Phase::Validate, l.name, -1, true, l, 0});
   }
   const std::vector<LoopSpec> loops = iteration(n);
-  for (std::uint32_t it = 0; it < iterations; ++it) {
+  for (std::uint32_t it = 0; it < work.iterations; ++it) {
     const int i = static_cast<int>(it);
     for (const LoopSpec& l : loops) {
-      const bool relax = l.name.rfind("validate.relax", 0) == 0;
-      steps.push_back({relax ? Phase::Validate : Phase::Collision, l.name, i, true, l, 0});
+      if (l.name != "validate.collision") {
+        steps.push_back({Phase::Validate, l.name, i, true, l, 0});
+        continue;
+      }
+      // A collision loop of its own: left out without a collider; with culling,
+      // preceded by the test and run only when the kernel's collision ran.
+      if (work.no_collider) {
+        continue;
+      }
+      if (work.cull) {
+        steps.push_back({Phase::Collision, "validate.bounds", i, true, bounds_loop(n), 0});
+      }
+      if (!work.cull || work.collision_ran(it)) {
+        steps.push_back({Phase::Collision, l.name, i, true, l, 0});
+      }
     }
     steps.push_back({Phase::Validate, "validate.overhead", i, false, {}, iteration_overhead()});
   }
   return steps;
 }
 
-std::vector<PhaseStep> TimedVariant::compute_steps(std::uint32_t n, std::uint32_t iterations) const {
+std::vector<PhaseStep> TimedVariant::compute_steps(std::uint32_t n, const FrameWork& work) const {
   // The timed form of plan(): each loop's cycles from time_loop (computed once
   // per distinct loop: the iterations repeat the same loops).
   std::map<std::string, std::pair<std::uint64_t, std::vector<std::pair<std::string, double>>>> timed;
   std::vector<PhaseStep> steps;
-  for (const PlannedStep& p : plan(n, iterations)) {
+  for (const PlannedStep& p : plan(n, work)) {
     if (!p.is_loop) {
       steps.push_back({p.phase, p.name, p.fixed_cycles, p.iteration});
       continue;

@@ -31,8 +31,10 @@ public:
   const std::string& functional_kernel() const { return functional_; }
   const OperatorTable& operators() const { return ops_; }
 
-  std::vector<PhaseStep> compute_steps(std::uint32_t n, std::uint32_t iterations) const override;
-  std::vector<PlannedStep> plan(std::uint32_t n, std::uint32_t iterations) const override;
+  using Schedule::compute_steps;
+  using Schedule::plan;
+  std::vector<PhaseStep> compute_steps(std::uint32_t n, const FrameWork& work) const override;
+  std::vector<PlannedStep> plan(std::uint32_t n, const FrameWork& work) const override;
   LoopSpec copy_in_loop(std::uint32_t n) const override { return copy_in(n); }
   LoopSpec copy_out_loop(std::uint32_t n) const override { return copy_out(n); }
   const OperatorTable& operator_table() const override { return ops_; }
@@ -43,6 +45,10 @@ public:
   // reports and docs; `iterations` only scales nothing here (loops per iteration).
   std::vector<LoopTiming> loop_timings(std::uint32_t n) const;
   Resources resources(std::uint32_t n, const Device& d = vu9p()) const;
+  // With culling: the loop that tests the cloth against the collider before an
+  // iteration's collision loop (one vertex a cycle: any |p|^2 < 1), for the
+  // designs whose collision is a loop of its own.
+  LoopSpec bounds_loop(std::uint32_t n) const;
 
 protected:
   TimedVariant(std::string name, std::string summary, std::string functional, OperatorTable ops);

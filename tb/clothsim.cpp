@@ -20,6 +20,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -65,6 +66,7 @@ struct RunArgs {
   double vcd_limit_mb = 100.0;
   std::string report;
   std::string out; // DIR: the report as DIR/run.csv (+ -phases, .json)
+  bool timing_only = false;
 };
 
 int usage_error(const CLI::App& app, const std::string& message);
@@ -93,6 +95,7 @@ struct SweepArgs {
   std::uint32_t trace_mesh = 32;
   std::string vcd_level = "bus";
   bool no_native = false;
+  bool timing_only = false;
   std::vector<std::string> ops;
   bool quiet = false;
   double clock_ns = 10.0;
@@ -159,10 +162,14 @@ void print_sweep_table(const std::vector<clothsoc::tb::SweepPoint>& points,
       std::snprintf(diff, sizeof diff, "%+.2f%%", 100.0 * (ms - pub) / pub);
       std::snprintf(pubs, sizeof pubs, "%.3f", pub);
     }
-    std::printf("%-12s %6u %5u %13llu %12.4f %12s %8s %5s %8llu %5llu %5u %8.3f %10.3g\n", p.variant.c_str(), p.mesh,
+    char ref[32] = "-";
+    if (std::isfinite(p.ref_max_distance)) {
+      std::snprintf(ref, sizeof ref, "%.3g", p.ref_max_distance);
+    }
+    std::printf("%-12s %6u %5u %13llu %12.4f %12s %8s %5s %8llu %5llu %5u %8.3f %10s\n", p.variant.c_str(), p.mesh,
                 p.iterations, static_cast<unsigned long long>(p.kernel_cycles), ms, pubs, diff, p.fits ? "yes" : "no",
                 static_cast<unsigned long long>(p.bram18k), static_cast<unsigned long long>(p.uram), p.dsp, p.wall_s,
-                p.ref_max_distance);
+                ref);
   }
   for (const auto& p : points) {
     if (!p.fits) {
@@ -224,6 +231,7 @@ int sweep(const CLI::App& app, const SweepArgs& a) {
     }
     opt.trace_mesh = a.trace_mesh;
     opt.progress = !a.quiet;
+    opt.timing_only = a.timing_only;
   } catch (const std::invalid_argument& e) {
     return usage_error(app, e.what());
   }
@@ -380,8 +388,19 @@ void print_soc_summary(const clothsoc::kernel::Scene& scene, const std::string& 
   std::printf("\n%zu frame(s) simulated in %.3f s wall; DDR read %llu bytes, written %llu bytes\n", r.frames.size(),
               r.wall_seconds, static_cast<unsigned long long>(r.ddr_bytes_read),
               static_cast<unsigned long long>(r.ddr_bytes_written));
-  std::printf("last frame: penetration %.6g, energy %.6g, non-finite vertices %zu\n", r.last.penetration,
-              r.last.energy.total, r.last.non_finite);
+  if (!soc.accelerator.timing_only) {
+    std::printf("last frame: penetration %.6g, energy %.6g, non-finite vertices %zu\n", r.last.penetration,
+                r.last.energy.total, r.last.non_finite);
+  } else {
+    std::printf("timing only: no physics computed (the latency of this scene does not depend on the data)\n");
+  }
+  if (!r.savings.empty()) {
+    std::printf("cycles the skips saved in the last frame:");
+    for (const auto& [name, cycles] : r.savings) {
+      std::printf(" %s %lld", name.c_str(), static_cast<long long>(cycles));
+    }
+    std::printf("\n");
+  }
 }
 
 int run(const CLI::App& app, const RunArgs& a) {
@@ -426,6 +445,12 @@ int run(const CLI::App& app, const RunArgs& a) {
   }
   if (a.native && !a.vcd.empty()) {
     return usage_error(app, "--vcd traces the SoC model: it does not go with --native");
+  }
+  if (a.timing_only && a.native) {
+    return usage_error(app, "--timing-only times the SoC model without the physics: it does not go with --native");
+  }
+  if (a.timing_only && dump_path) {
+    return usage_error(app, "--timing-only computes no physics: there is nothing to --dump");
   }
   clothsoc::tb::TraceOptions trace;
   try {
@@ -497,6 +522,7 @@ int run(const CLI::App& app, const RunArgs& a) {
           a.kernel.empty() ? clothsoc::model::make_variant(a.variant)->functional_kernel() : a.kernel;
       opt.soc.accelerator.max_resolution = static_cast<std::uint32_t>(a.max_mesh);
       opt.soc.accelerator.cycle_accurate = a.cycle_accurate;
+      opt.soc.accelerator.timing_only = a.timing_only;
       opt.soc.accelerator.clock = sc_core::sc_time(a.clock_ns, sc_core::SC_NS);
       if (!a.vcd.empty()) {
         opt.vcd_path = a.vcd;
@@ -600,6 +626,9 @@ int sc_main(int argc, char* argv[]) {
                    "SoC: stop the bus detail (with a warning) when the trace reaches this many MB; 0: no limit")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  run_cmd->add_flag("--timing-only", a.timing_only,
+                    "SoC: time the frames without computing the physics (refused for a scene whose latency "
+                    "depends on the data: cull_collision, tolerance)");
   run_cmd->add_flag("--cycle-accurate", a.cycle_accurate,
                     "SoC: step the pipelines cycle by cycle (slow; same totals as the default closed form)");
 
@@ -623,6 +652,9 @@ int sc_main(int argc, char* argv[]) {
       ->capture_default_str();
   sweep_cmd->add_option("--vcd-level", sw.vcd_level, "what the traces show: phase or bus")->capture_default_str();
   sweep_cmd->add_flag("--no-native", sw.no_native, "do not time the reference kernel on this CPU");
+  sweep_cmd->add_flag("--timing-only", sw.timing_only,
+                      "time the points without computing the physics (the paper scene's latency does not depend on "
+                      "its data); no distance to the reference then");
   sweep_cmd->add_option("--op", sw.ops, "an operator latency, e.g. --op fdiv=12 (repeatable)");
   sweep_cmd->add_flag("--quiet,-q", sw.quiet, "print nothing but errors (and no status line)");
   sweep_cmd->add_option("--clock", sw.clock_ns, "the accelerator's clock period in ns (the paper's 10 = 100 MHz)")

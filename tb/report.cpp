@@ -51,7 +51,7 @@ void write_run_report(const std::string& path, const RunReport& r) {
   for (const char* f : kFamilyNames) {
     csv << "," << f << "_mean," << f << "_p99," << f << "_max";
   }
-  csv << ",penetration,kinetic,potential,energy,non_finite\n";
+  csv << ",penetration,kinetic,potential,energy,non_finite,saved_early_exit_cycles,saved_collision_cycles\n";
   std::ostringstream ph;
   ph << "frame,phase,cycles,ms\n";
   nlohmann::ordered_json frames = nlohmann::ordered_json::array();
@@ -59,34 +59,46 @@ void write_run_report(const std::string& path, const RunReport& r) {
     const kernel::FrameMetrics& m = f.metrics;
     csv << f.frame << "," << f.kernel_cycles << "," << g(f.kernel_ms) << "," << g(f.host_seen_ms) << ","
         << g(f.frame_ms) << "," << g(f.wall_ms);
+    // A timing-only frame has no metrics: empty CSV fields, null in the JSON.
+    const auto metric = [&](double v) { return f.has_metrics ? g(v) : std::string(); };
+    const auto jmetric = [&](double v) { return f.has_metrics ? number(v) : nlohmann::ordered_json(nullptr); };
     nlohmann::ordered_json stretch = nlohmann::ordered_json::object();
     for (int k = 0; k < kernel::kFamilies; ++k) {
       const kernel::StretchStats& s = m.stretch[static_cast<std::size_t>(k)];
-      csv << "," << g(s.mean) << "," << g(s.p99) << "," << g(s.max);
-      stretch[kFamilyNames[k]] = {{"mean", number(s.mean)}, {"p99", number(s.p99)}, {"max", number(s.max)}};
+      csv << "," << metric(s.mean) << "," << metric(s.p99) << "," << metric(s.max);
+      stretch[kFamilyNames[k]] = {{"mean", jmetric(s.mean)}, {"p99", jmetric(s.p99)}, {"max", jmetric(s.max)}};
     }
-    csv << "," << g(m.penetration) << "," << g(m.energy.kinetic) << "," << g(m.energy.potential) << ","
-        << g(m.energy.total) << "," << m.non_finite << "\n";
+    std::string saved_early, saved_collision;
+    nlohmann::ordered_json savings = nlohmann::ordered_json::object();
+    for (const auto& [name, cycles] : f.savings) {
+      (name == "early_exit" ? saved_early : saved_collision) = std::to_string(cycles);
+      savings[name] = cycles;
+    }
+    csv << "," << metric(m.penetration) << "," << metric(m.energy.kinetic) << "," << metric(m.energy.potential) << ","
+        << metric(m.energy.total) << "," << (f.has_metrics ? std::to_string(m.non_finite) : std::string()) << ","
+        << saved_early << "," << saved_collision << "\n";
     nlohmann::ordered_json phases = nlohmann::ordered_json::array();
     for (const auto& [name, cycles] : f.phases) {
       const double ms = static_cast<double>(cycles) * r.clock_ns * 1e-6;
       ph << f.frame << "," << name << "," << cycles << "," << g(ms) << "\n";
       phases.push_back({{"name", name}, {"cycles", cycles}, {"ms", ms}});
     }
-    frames.push_back({{"frame", f.frame},
-                      {"kernel_cycles", f.kernel_cycles},
-                      {"kernel_ms", f.kernel_ms},
-                      {"host_seen_ms", f.host_seen_ms},
-                      {"frame_ms", f.frame_ms},
-                      {"wall_ms", f.wall_ms},
-                      {"stretch", stretch},
-                      {"penetration", number(m.penetration)},
-                      {"energy",
-                       {{"kinetic", number(m.energy.kinetic)},
-                        {"potential", number(m.energy.potential)},
-                        {"total", number(m.energy.total)}}},
-                      {"non_finite", m.non_finite},
-                      {"phases", phases}});
+    frames.push_back(
+        {{"frame", f.frame},
+         {"kernel_cycles", f.kernel_cycles},
+         {"kernel_ms", f.kernel_ms},
+         {"host_seen_ms", f.host_seen_ms},
+         {"frame_ms", f.frame_ms},
+         {"wall_ms", f.wall_ms},
+         {"stretch", stretch},
+         {"penetration", jmetric(m.penetration)},
+         {"energy",
+          {{"kinetic", jmetric(m.energy.kinetic)},
+           {"potential", jmetric(m.energy.potential)},
+           {"total", jmetric(m.energy.total)}}},
+         {"non_finite", f.has_metrics ? nlohmann::ordered_json(m.non_finite) : nlohmann::ordered_json(nullptr)},
+         {"saved_cycles", savings},
+         {"phases", phases}});
   }
   nlohmann::ordered_json j = {
       {"tool", r.tool},         {"mode", r.mode},  {"scene", r.scene},           {"kernel", r.kernel},

@@ -26,6 +26,10 @@ struct FrameReport {
   // frame through the SoC (which computes the physics natively too).
   double wall_ms = 0.0;
   kernel::FrameMetrics metrics; // of the frame's result
+  bool has_metrics = true;      // false in a timing-only run (no physics computed)
+  // Cycles the frame's skips saved (model::Accelerator::last_savings); empty
+  // when the scene asks for none.
+  std::vector<std::pair<std::string, std::int64_t>> savings;
 };
 
 struct RunReport {

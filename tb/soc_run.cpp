@@ -44,7 +44,9 @@ private:
     }
     f.wall_ms = std::chrono::duration<double, std::milli>(now - last_).count();
     last_ = now;
-    if (metrics_) {
+    f.savings = a.last_savings();
+    f.has_metrics = metrics_ && !a.config().timing_only;
+    if (f.has_metrics) {
       const std::uint64_t out = a.last_args().vertices_out - kDdrBase;
       const std::uint64_t count = std::uint64_t{a.last_args().resolution} * a.last_args().resolution;
       if (a.last_args().resolution == static_cast<std::uint32_t>(scene_.n) &&
@@ -70,10 +72,18 @@ private:
 
 SocRunResult run_soc(const SocRunOptions& opt) {
   const kernel::Scene& scene = opt.scene;
-  if (scene.model != kernel::Model::Reference || scene.rsqrt != kernel::Rsqrt::Quake1 || !scene.sphere) {
+  const bool unit_sphere =
+      !scene.sphere || (scene.sphere->radius == 1.0f && scene.sphere->center == std::array<float, 3>{0.0f, 0.0f, 0.0f});
+  if (scene.model != kernel::Model::Reference || scene.rsqrt != kernel::Rsqrt::Quake1 || !unit_sphere || scene.plane ||
+      !scene.pinned.empty()) {
     throw std::invalid_argument("scene '" + scene.name +
                                 "': the accelerator implements the paper's kernel (the reference model with the "
-                                "Quake rsqrt and the unit sphere); run this scene with --native");
+                                "Quake rsqrt, and the unit sphere or no collider); run this scene with --native");
+  }
+  if (opt.soc.accelerator.timing_only && (scene.cull_collision || scene.tolerance > 0.0f)) {
+    throw std::invalid_argument("--timing-only: scene '" + scene.name +
+                                "' culls collisions or exits early, so its latency depends on the data; run it "
+                                "without --timing-only");
   }
   check_dump_frames(opt.dump_frames, opt.frames);
   std::unique_ptr<DumpWriter> dump;
@@ -96,6 +106,8 @@ SocRunResult run_soc(const SocRunOptions& opt) {
   job.constraint_two = rest.edge;
   job.constraint_dia = rest.diagonal;
   job.frames = opt.frames;
+  job.flags = (scene.sphere ? 0u : model::reg::kFlagNoCollider) | (scene.cull_collision ? model::reg::kFlagCull : 0u);
+  job.tolerance = scene.tolerance;
   job.read_back = opt.dump_frames;
   job.read_back.insert(opt.frames); // the last frame, for the metrics
   SocRunResult res;
@@ -147,6 +159,7 @@ SocRunResult run_soc(const SocRunOptions& opt) {
   res.ddr_bytes_read = soc.ddr.bytes_read();
   res.ddr_bytes_written = soc.ddr.bytes_written();
   res.allocation = soc.accelerator.allocation();
+  res.savings = soc.accelerator.last_savings();
   if (opt.per_frame) {
     res.per_frame = std::move(watch->frames);
     for (std::size_t k = 0; k < res.per_frame.size() && k < res.frames.size(); ++k) {

@@ -38,10 +38,11 @@ struct SocRunResult {
   std::vector<model::PhaseRecord> phases; // of the last frame
   double wall_seconds = 0.0;
   std::uint64_t ddr_bytes_read = 0, ddr_bytes_written = 0;
-  kernel::FrameMetrics last;          // of the last read-back frame
-  kernel::State last_state;           // the last frame as the host read it back
-  model::Allocation allocation;       // the variant's buffers on the device
-  std::vector<FrameReport> per_frame; // with SocRunOptions::per_frame
+  kernel::FrameMetrics last;                                 // of the last read-back frame
+  kernel::State last_state;                                  // the last frame as the host read it back
+  model::Allocation allocation;                              // the variant's buffers on the device
+  std::vector<FrameReport> per_frame;                        // with SocRunOptions::per_frame
+  std::vector<std::pair<std::string, std::int64_t>> savings; // of the last frame (Accelerator::last_savings)
 };
 
 // Elaborates the SoC and simulates it (SystemC elaborates once per process:

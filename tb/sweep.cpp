@@ -15,10 +15,12 @@
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <sys/prctl.h>
@@ -48,6 +50,7 @@ namespace {
     run.soc.accelerator.clock = sc_core::sc_time(opt.clock_ns, sc_core::SC_NS);
     run.soc.accelerator.refuse_unfit = false; // reported as not fitting, still timed
     run.soc.accelerator.kernel = model::make_variant(variant)->functional_kernel();
+    run.soc.accelerator.timing_only = opt.timing_only;
     if (opt.traces_dir && mesh == opt.trace_mesh && iterations == opt.iterations) {
       run.vcd_path = trace_path(opt, variant, mesh);
       run.trace = opt.trace;
@@ -59,10 +62,12 @@ namespace {
         << static_cast<std::uint64_t>(r.frames.back().frame_time.to_seconds() * 1e9 / opt.clock_ns + 0.5) << "\n";
     out << "wall_s " << r.wall_seconds << "\n";
     // Distance from the reference kernel's frame (the paper's Jacobi order).
-    kernel::State ref = kernel::make_grid(run.scene);
-    kernel::make_kernel("reference", run.scene, ref)->frame(ref);
-    const kernel::Distance d = kernel::distance(ref, r.last_state);
-    out << "ref_distance " << d.max << " " << d.rms << "\n";
+    if (!opt.timing_only) {
+      kernel::State ref = kernel::make_grid(run.scene);
+      kernel::make_kernel("reference", run.scene, ref)->frame(ref);
+      const kernel::Distance d = kernel::distance(ref, r.last_state);
+      out << "ref_distance " << d.max << " " << d.rms << "\n";
+    }
     for (const auto& p : r.phases) {
       out << "phase " << p.name << " " << p.cycles << "\n";
     }
@@ -119,6 +124,9 @@ SweepPoint run_point(const SweepOptions& opt, const std::string& variant, std::u
   p.variant = variant;
   p.mesh = mesh;
   p.iterations = iterations;
+  if (opt.timing_only) {
+    p.ref_max_distance = p.ref_rms_distance = std::numeric_limits<double>::quiet_NaN();
+  }
   p.clock_ns = opt.clock_ns;
   std::istringstream in(text);
   std::string key;
@@ -332,6 +340,12 @@ std::vector<NativeTiming> time_native(const SweepOptions& opt, const std::vector
   return out;
 }
 
+namespace {
+nlohmann::ordered_json finite_or_null(double v) {
+  return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
+}
+} // namespace
+
 std::vector<std::string> sweep_report_paths(const std::string& path) {
   const std::string dot_less = json_path(path).substr(0, json_path(path).size() - 5);
   const std::string ext = path.substr(dot_less.size());
@@ -351,12 +365,16 @@ void write_sweep_report(const std::string& path, const std::vector<SweepPoint>& 
     if (pub > 0.0) {
       std::snprintf(pubs, sizeof pubs, "%.9g", pub);
     }
-    std::snprintf(line, sizeof line, "%s,%u,%u,%llu,%.9g,%s,%llu,%.9g,%s,%llu,%llu,%u,%.9g,%.9g,%.9g\n",
-                  p.variant.c_str(), p.mesh, p.iterations, static_cast<unsigned long long>(p.kernel_cycles),
-                  p.kernel_ms(), pubs, static_cast<unsigned long long>(p.frame_cycles),
+    char refs[64] = ",";
+    if (std::isfinite(p.ref_max_distance)) {
+      std::snprintf(refs, sizeof refs, "%.9g,%.9g", p.ref_max_distance, p.ref_rms_distance);
+    }
+    std::snprintf(line, sizeof line, "%s,%u,%u,%llu,%.9g,%s,%llu,%.9g,%s,%llu,%llu,%u,%.9g,%s\n", p.variant.c_str(),
+                  p.mesh, p.iterations, static_cast<unsigned long long>(p.kernel_cycles), p.kernel_ms(), pubs,
+                  static_cast<unsigned long long>(p.frame_cycles),
                   static_cast<double>(p.frame_cycles) * p.clock_ns * 1e-6, p.fits ? "yes" : "no",
                   static_cast<unsigned long long>(p.bram18k), static_cast<unsigned long long>(p.uram), p.dsp, p.wall_s,
-                  p.ref_max_distance, p.ref_rms_distance);
+                  refs);
     s << line;
     nlohmann::ordered_json phases = nlohmann::ordered_json::array();
     for (const auto& [name, cycles] : p.phases) {
@@ -376,8 +394,8 @@ void write_sweep_report(const std::string& path, const std::vector<SweepPoint>& 
                   {"uram", p.uram},
                   {"dsp", p.dsp},
                   {"wall_s", p.wall_s},
-                  {"ref_max_distance", p.ref_max_distance},
-                  {"ref_rms_distance", p.ref_rms_distance},
+                  {"ref_max_distance", finite_or_null(p.ref_max_distance)},
+                  {"ref_rms_distance", finite_or_null(p.ref_rms_distance)},
                   {"trace", p.trace.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(p.trace)},
                   {"phases", phases}});
   }

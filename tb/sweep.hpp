@@ -69,6 +69,10 @@ struct SweepOptions {
   std::uint32_t trace_mesh = 32;
   TraceOptions trace;
   bool progress = false; // a status line on a terminal
+  // Time the points without computing the physics (the paper's scene: its
+  // latency does not depend on the data); the distance to the reference is then
+  // not known (NaN, empty in the CSV, null in the JSON).
+  bool timing_only = false;
 };
 
 // "32:1024" (powers of two from 32 to 1024) or "32,64,100". Throws std::invalid_argument.

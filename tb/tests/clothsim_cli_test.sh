@@ -323,6 +323,82 @@ PY
   [[ -z $leftovers ]] || fail "an interrupted run left: $leftovers"
   pass "phase and cycle levels, size limit, window, bad values, no trace after Ctrl-C"
   ;;
+skip_latency)
+  # Collision culling through the SoC: the dump is the unculled run's bit for
+  # bit; a culled frame's kernel latency drops by its collision loops and pays
+  # for its test loops; after contact only the test is paid. No collider: no
+  # collision loop at all.
+  /usr/bin/python3 - "$scripts/../scenes/paper.json" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+s.update(name="paper-culled", cull_collision=True, iterations=2)
+json.dump(s, open("culled.json", "w"))
+s.update(name="paper-plain", cull_collision=False)
+json.dump(s, open("plain.json", "w"))
+s.update(name="paper-free")
+del s["sphere"]
+json.dump(s, open("free.json", "w"))
+PY
+  expect_ok run --scene ./culled.json --frames 70 --report c.csv --dump c-dump.csv --dump-frames 30,60,70
+  expect_ok run --scene ./plain.json --frames 70 --report p.csv --dump p-dump.csv --dump-frames 30,60,70
+  cmp -s c-dump.csv p-dump.csv || fail "culling changed the result"
+  /usr/bin/python3 - c.csv c-phases.csv p.csv p-phases.csv <<'PY' || fail "culled latencies are not the plain ones minus the skipped loops"
+import csv, sys
+rows = lambda f: list(csv.DictReader(open(f)))
+c, cph, p, pph = (rows(f) for f in sys.argv[1:])
+def phase(ph, frame, name):
+    return sum(int(r["cycles"]) for r in ph if int(r["frame"]) == frame and r["phase"] == name)
+culled = contact = 0
+for fc, fp in zip(c, p):
+    f = int(fc["frame"])
+    collision_plain = phase(pph, f, "validate.collision")
+    collision_culled = phase(cph, f, "validate.collision")
+    bounds = phase(cph, f, "validate.bounds")
+    assert bounds > 0, f
+    expect = int(fp["kernel_cycles"]) - collision_plain + collision_culled + bounds
+    assert int(fc["kernel_cycles"]) == expect, (f, fc["kernel_cycles"], expect)
+    assert int(fc["saved_collision_cycles"]) == int(fp["kernel_cycles"]) - int(fc["kernel_cycles"]), f
+    culled += collision_culled == 0
+    contact += collision_culled == collision_plain
+assert culled > 40 and contact > 5, (culled, contact)
+print(f"skip_latency: {culled} frames culled, {contact} in contact, latencies as the loops say")
+PY
+  expect_ok run --scene ./free.json --frames 3 --report f.csv
+  ! grep -q "validate.collision" f-phases.csv || fail "a scene without a collider still runs the collision loop"
+  grep -q "collision" <<<"$out" || fail "no saving reported for the missing collider: $out"
+  pass "culling and no collider: identical results, latency minus the skipped loops"
+  ;;
+timing_only)
+  # --timing-only gives the same cycles as a full run for every variant, and
+  # refuses what it cannot time.
+  expect_ok --list-variants
+  for v in $(awk '{print $1}' <<<"$out"); do
+    expect_ok run --scene paper --iterations 2 --frames 2 --variant "$v" --report full.csv
+    expect_ok run --scene paper --iterations 2 --frames 2 --variant "$v" --timing-only --report t.csv
+    grep -q "timing only" <<<"$out" || fail "$v: the timing-only run does not say so"
+    [[ $(cut -d, -f1-5 full.csv) == $(cut -d, -f1-5 t.csv) ]] || fail "$v: timing-only cycles differ: $(cat full.csv t.csv)"
+    cmp -s full-phases.csv t-phases.csv || fail "$v: timing-only phases differ"
+  done
+  /usr/bin/python3 "$here/report_check.py" run t.csv || fail "the timing-only report's CSV and JSON disagree"
+  expect_ok sweep --variants paper,streaming:4 --mesh 32:64 --no-native --report s1.csv
+  expect_ok sweep --variants paper,streaming:4 --mesh 32:64 --no-native --timing-only --report s2.csv
+  [[ $(cut -d, -f1-12 s1.csv) == $(cut -d, -f1-12 s2.csv) ]] || fail "the timing-only sweep's cycles differ"
+  /usr/bin/python3 "$here/report_check.py" sweep s2.csv || fail "the timing-only sweep's CSV and JSON disagree"
+  /usr/bin/python3 - "$scripts/../scenes/paper.json" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+s.update(name="paper-early", tolerance=1e-5)
+json.dump(s, open("early.json", "w"))
+PY
+  cs run --scene ./early.json --frames 1 --timing-only
+  ((rc == 2)) && grep -q "depends on the data" <<<"$out" || fail "timing-only accepted a data-dependent scene: $rc $out"
+  for bad in "--native" "--dump d.csv"; do
+    # shellcheck disable=SC2086
+    cs run --scene paper --frames 1 --timing-only $bad
+    ((rc == 2)) || fail "--timing-only $bad exited with $rc, expected 2"
+  done
+  pass "timing-only cycles = full cycles for every variant; data-dependent scenes refused"
+  ;;
 threads_identical)
   for t in 1 2; do
     expect_ok run --native --scene paper --frames 80 --threads $t --dump t$t.csv --dump-frames 0,1,10,50,80

@@ -414,7 +414,7 @@ TEST(ModelRegs, CyclesRegisterHoldsTheLastRun) {
 TEST(ModelRegs, OutOfRangeWriteIsAnAddressError) {
   Bench b("b");
   run(b, [](Bench& h) {
-    EXPECT_EQ(h.write(reg::kSize, 1), tlm::TLM_ADDRESS_ERROR_RESPONSE); // 0x6C, one past CYCLES_HI
+    EXPECT_EQ(h.write(reg::kSize, 1), tlm::TLM_ADDRESS_ERROR_RESPONSE); // 0x74, one past TOLERANCE
     EXPECT_EQ(h.read(reg::kError), kErrRegisterAccess);
   });
 }

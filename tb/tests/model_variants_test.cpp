@@ -264,3 +264,45 @@ TEST(ModelVariants, BusyPortsNameDeclaredBuffersWithinTheirPorts) {
     }
   }
 }
+
+// What the kernel skipped, the hardware skips: the modelled latency drops by
+// exactly the skipped loops' cycles (and the culling test costs its own loop).
+TEST(ModelVariants, SkippedStagesCostNothingAndTheTestCostsItsLoop) {
+  const auto paper = make_variant("paper");
+  const auto total = [&](const FrameWork& w) {
+    std::uint64_t c = 0;
+    for (const PhaseStep& s : paper->compute_steps(32, w)) {
+      c += s.cycles;
+    }
+    return c;
+  };
+  const std::uint64_t full = total(FrameWork{4, {}, false, false});
+  std::uint64_t collision = 0;
+  for (const LoopTiming& t : paper->loop_timings(32)) {
+    if (t.name == "validate.collision") {
+      collision = t.cycles;
+    }
+  }
+  ASSERT_GT(collision, 0u);
+  const std::uint64_t bounds = time_loop(paper->bounds_loop(32), paper->operators()).cycles;
+  // II=1 (the OR carried from trip to trip is one select), IL = load 2 + fmul 2 +
+  // fadd 3 + fadd 3 + fcmp 1 + select 1 = 12: 1023 + 11, + 2 for the instance.
+  EXPECT_EQ(bounds, 1023u + 11u + 2u);
+  EXPECT_EQ(total(FrameWork{4, {}, false, true}), full - 4 * collision);                        // no collider
+  EXPECT_EQ(total(FrameWork{4, {0, 0, 0, 0}, true, false}), full - 4 * collision + 4 * bounds); // all culled
+  EXPECT_EQ(total(FrameWork{4, {1, 1, 1, 1}, true, false}), full + 4 * bounds);                 // none culled
+  EXPECT_EQ(total(FrameWork{4, {0, 1, 0, 1}, true, false}), full - 2 * collision + 4 * bounds);
+  EXPECT_EQ(total(FrameWork{2, {}, false, false}), phases(*paper, 32, 2).update + phases(*paper, 32, 2).validate);
+  // The fused designs project the collision inside the relax pipeline: nothing to skip.
+  for (const char* name : {"pipelined", "multi-pe:4", "streaming:4"}) {
+    const auto v = make_variant(name);
+    std::uint64_t a = 0, b = 0;
+    for (const PhaseStep& s : v->compute_steps(32, FrameWork{3, {}, false, false})) {
+      a += s.cycles;
+    }
+    for (const PhaseStep& s : v->compute_steps(32, FrameWork{3, {0, 0, 0}, true, true})) {
+      b += s.cycles;
+    }
+    EXPECT_EQ(a, b) << name;
+  }
+}
