@@ -61,6 +61,11 @@ target_compile_definitions(soc_test PRIVATE CLOTHSOC_SCENES_DIR="${PROJECT_SOURC
 # The cycle model and the kernel variants.
 clothsoc_test(model_variants_test SOURCES model_variants_test.cpp LIBS clothsoc_model)
 
+# The model-fidelity study's script (bench/fidelity.py, docs/fidelity.md) on a tiny matrix.
+add_test(NAME fidelity.smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/fidelity_smoke.sh $<TARGET_FILE:clothsim>
+                                     ${PROJECT_SOURCE_DIR}/bench/fidelity.py ${CMAKE_CURRENT_BINARY_DIR}/fidelity_smoke)
+set_tests_properties(fidelity.smoke PROPERTIES TIMEOUT 120)
+
 # The sweep plot (scripts/plot_sweep.py) on generated reports: good and bad input.
 add_test(NAME plot_sweep.smoke COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/plot_sweep_test.py ${PROJECT_SOURCE_DIR}/scripts/plot_sweep.py ${CMAKE_CURRENT_BINARY_DIR}/plot_sweep_work)
 set_tests_properties(plot_sweep.smoke PROPERTIES TIMEOUT 120)
