@@ -360,7 +360,7 @@ void print_summary(const clothsoc::kernel::Scene& scene, const clothsoc::tb::Nat
               m.penetration, m.energy.total, m.energy.kinetic, m.energy.potential, m.non_finite);
   if (r.run.non_finite_total() > 0) {
     std::printf("warning: non-finite values first appeared in frame %lld at vertex %lld\n",
-                static_cast<long long>(r.run.first_non_finite_frame()),
+                static_cast<long long>(r.run.first_non_finite_frame() + 1), // RunMetrics counts from 0
                 static_cast<long long>(r.run.first_non_finite_vertex()));
   }
 }
@@ -393,6 +393,10 @@ void print_soc_summary(const clothsoc::kernel::Scene& scene, const std::string& 
                 r.last.energy.total, r.last.non_finite);
   } else {
     std::printf("timing only: no physics computed (the latency of this scene does not depend on the data)\n");
+  }
+  if (r.first_non_finite_frame >= 0) {
+    std::printf("warning: non-finite values first appeared in frame %lld at vertex %lld\n",
+                static_cast<long long>(r.first_non_finite_frame), static_cast<long long>(r.first_non_finite_vertex));
   }
   if (!r.savings.empty()) {
     std::printf("cycles the skips saved in the last frame:");

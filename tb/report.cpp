@@ -20,6 +20,9 @@ nlohmann::ordered_json number(double v) {
 }
 
 std::string g(double v) {
+  if (std::isnan(v)) {
+    return "nan"; // printf may say -nan
+  }
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.9g", v);
   return buf;

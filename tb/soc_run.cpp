@@ -7,6 +7,7 @@
 #include "tb/trace.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <stdexcept>
 
@@ -20,6 +21,7 @@ namespace {
 class FrameWatch : public sc_core::sc_module {
 public:
   std::vector<FrameReport> frames;
+  std::int64_t first_non_finite_frame = -1, first_non_finite_vertex = -1;
 
   FrameWatch(sc_core::sc_module_name name, Soc& soc, const kernel::Scene& scene, bool metrics, Progress* progress)
       : sc_core::sc_module(name), soc_(soc), scene_(scene), metrics_(metrics), progress_(progress),
@@ -46,13 +48,28 @@ private:
     last_ = now;
     f.savings = a.last_savings();
     f.has_metrics = metrics_ && !a.config().timing_only;
-    if (f.has_metrics) {
-      const std::uint64_t out = a.last_args().vertices_out - kDdrBase;
-      const std::uint64_t count = std::uint64_t{a.last_args().resolution} * a.last_args().resolution;
-      if (a.last_args().resolution == static_cast<std::uint32_t>(scene_.n) &&
-          out + count * sizeof(kernel::PackedVertex) <= soc_.ddr.config().capacity_bytes) {
-        const auto* v = reinterpret_cast<const kernel::PackedVertex*>(soc_.ddr.data() + out);
+    const std::uint64_t out = a.last_args().vertices_out - kDdrBase;
+    const std::uint64_t count = std::uint64_t{a.last_args().resolution} * a.last_args().resolution;
+    const bool readable = a.last_args().resolution == static_cast<std::uint32_t>(scene_.n) &&
+                          out + count * sizeof(kernel::PackedVertex) <= soc_.ddr.config().capacity_bytes;
+    if (readable && !a.config().timing_only) {
+      const auto* v = reinterpret_cast<const kernel::PackedVertex*>(soc_.ddr.data() + out);
+      if (f.has_metrics) {
         f.metrics = kernel::compute_metrics(scene_, kernel::unpack(scene_.n, v, count));
+      }
+      // Always: the first non-finite value is reported with its frame and vertex.
+      if (first_non_finite_frame < 0) {
+        for (std::uint64_t i = 0; i < count; ++i) {
+          const kernel::PackedVertex& p = v[i];
+          const bool bad = !std::isfinite(p.position[0]) || !std::isfinite(p.position[1]) ||
+                           !std::isfinite(p.position[2]) || !std::isfinite(p.velocity[0]) ||
+                           !std::isfinite(p.velocity[1]) || !std::isfinite(p.velocity[2]);
+          if (bad) {
+            first_non_finite_frame = f.frame;
+            first_non_finite_vertex = static_cast<std::int64_t>(i);
+            break;
+          }
+        }
       }
     }
     frames.push_back(std::move(f));
@@ -142,8 +159,9 @@ SocRunResult run_soc(const SocRunOptions& opt) {
   Progress progress("simulating " + scene.name + " " + std::to_string(scene.n) + "x" + std::to_string(scene.n),
                     static_cast<std::uint64_t>(opt.frames), opt.progress);
   std::unique_ptr<FrameWatch> watch;
-  if (opt.per_frame || progress.active()) {
-    watch = std::make_unique<FrameWatch>("frame_watch", soc, scene, opt.per_frame, &progress);
+  {
+    watch =
+        std::make_unique<FrameWatch>("frame_watch", soc, scene, opt.per_frame, progress.active() ? &progress : nullptr);
   }
   const auto t0 = std::chrono::steady_clock::now();
   sc_core::sc_start();
@@ -160,6 +178,8 @@ SocRunResult run_soc(const SocRunOptions& opt) {
   res.ddr_bytes_written = soc.ddr.bytes_written();
   res.allocation = soc.accelerator.allocation();
   res.savings = soc.accelerator.last_savings();
+  res.first_non_finite_frame = watch->first_non_finite_frame;
+  res.first_non_finite_vertex = watch->first_non_finite_vertex;
   if (opt.per_frame) {
     res.per_frame = std::move(watch->frames);
     for (std::size_t k = 0; k < res.per_frame.size() && k < res.frames.size(); ++k) {

@@ -43,6 +43,8 @@ struct SocRunResult {
   model::Allocation allocation;                              // the variant's buffers on the device
   std::vector<FrameReport> per_frame;                        // with SocRunOptions::per_frame
   std::vector<std::pair<std::string, std::int64_t>> savings; // of the last frame (Accelerator::last_savings)
+  // The first frame whose result had a NaN or Inf, and its first such vertex; -1: none.
+  std::int64_t first_non_finite_frame = -1, first_non_finite_vertex = -1;
 };
 
 // Elaborates the SoC and simulates it (SystemC elaborates once per process:

@@ -399,6 +399,18 @@ PY
   done
   pass "timing-only cycles = full cycles for every variant; data-dependent scenes refused"
   ;;
+non_finite_report)
+  # The paper's algorithm with one iteration per frame lets the cloth fall
+  # through the sphere's centre, where the projection divides by ~0: both the
+  # native and the SoC run name the frame and vertex where NaN first appears.
+  expect_ok run --native --scene paper --iterations 1 --frames 210
+  grep -q "non-finite values first appeared in frame 201 at vertex 267" <<<"$out" || fail "native: $out"
+  expect_ok run --scene paper --iterations 1 --frames 210 --report r.csv
+  grep -q "non-finite values first appeared in frame 201 at vertex 267" <<<"$out" || fail "SoC: $out"
+  [[ $(awk -F, 'NR > 1 && $20 > 0 {print $1; exit}' r.csv) == 201 ]] || fail "the report's first non-finite frame is not 201"
+  /usr/bin/python3 "$here/report_check.py" run r.csv || fail "NaN metrics: CSV and JSON disagree"
+  pass "NaN reported with its frame and vertex, native and SoC alike"
+  ;;
 threads_identical)
   for t in 1 2; do
     expect_ok run --native --scene paper --frames 80 --threads $t --dump t$t.csv --dump-frames 0,1,10,50,80

@@ -16,6 +16,8 @@ def fail(msg):
 
 
 def same(a, b, what):
+    if a is None and b in ("nan", "inf", "-inf"):
+        return  # JSON has no NaN or Inf: null there, the value in the CSV
     if a is None or b is None or (isinstance(b, str) and b == ""):
         if not (a in (None, "") and b in (None, "")):
             fail(f"{what}: {a!r} against {b!r}")
