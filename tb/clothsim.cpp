@@ -358,6 +358,11 @@ void print_summary(const clothsoc::kernel::Scene& scene, const clothsoc::tb::Nat
               100 * m.of(Family::Diagonal).mean, 100 * m.of(Family::Diagonal).p99, 100 * m.of(Family::Diagonal).max);
   std::printf("last frame: penetration %.6g, energy %.6g (kinetic %.6g + potential %.6g), non-finite vertices %zu\n",
               m.penetration, m.energy.total, m.energy.kinetic, m.energy.potential, m.non_finite);
+  if (scene.cull_collision || scene.tolerance > 0.0f) {
+    std::printf("skipped: %llu of %llu solver iterations run (early exit), collision stage in %llu of them\n",
+                static_cast<unsigned long long>(r.iterations_run), static_cast<unsigned long long>(r.iterations_asked),
+                static_cast<unsigned long long>(r.collisions_run));
+  }
   if (r.run.non_finite_total() > 0) {
     std::printf("warning: non-finite values first appeared in frame %lld at vertex %lld\n",
                 static_cast<long long>(r.run.first_non_finite_frame() + 1), // RunMetrics counts from 0

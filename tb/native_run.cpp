@@ -41,6 +41,12 @@ NativeRunResult run_native(const NativeRunOptions& opt) {
     wall += dt;
     res.last = kernel::compute_metrics(scene, state);
     res.run.add(res.last);
+    const kernel::FrameStats& st = k->last_stats();
+    for (int it : st.iterations) {
+      res.iterations_run += static_cast<std::uint64_t>(it);
+    }
+    res.iterations_asked += static_cast<std::uint64_t>(scene.iterations) * st.iterations.size();
+    res.collisions_run += st.collided.size() - st.collisions_skipped();
     if (opt.per_frame) {
       FrameReport r;
       r.frame = f;
@@ -55,8 +61,8 @@ NativeRunResult run_native(const NativeRunOptions& opt) {
   }
   progress.finish();
   res.wall_seconds = wall;
-  res.projections = static_cast<double>(kernel::constraint_count(scene.n)) * scene.iterations * scene.substeps *
-                    static_cast<double>(opt.frames);
+  // The projections computed: the iterations the kernel ran (an early exit runs fewer).
+  res.projections = static_cast<double>(kernel::constraint_count(scene.n)) * static_cast<double>(res.iterations_run);
   if (dump) {
     dump->commit();
   }

@@ -33,6 +33,9 @@ struct NativeRunResult {
   kernel::FrameMetrics last;          // metrics of the final frame
   kernel::RunMetrics run;             // aggregated over all frames
   std::vector<FrameReport> per_frame; // with NativeRunOptions::per_frame
+  // What the kernel skipped over the run (kernel::FrameStats): iterations run of
+  // those the scene asks for, collision stages run of those iterations.
+  std::uint64_t iterations_run = 0, iterations_asked = 0, collisions_run = 0;
 };
 
 // Throws std::runtime_error (unwritable dump, ...) or std::invalid_argument.
