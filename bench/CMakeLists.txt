@@ -4,3 +4,11 @@ find_package(benchmark CONFIG REQUIRED)
 add_executable(kernel_bench kernel_bench.cpp)
 target_link_libraries(kernel_bench PRIVATE clothsoc_kernel benchmark::benchmark)
 clothsoc_warnings(kernel_bench)
+
+# Run time against error (docs/pareto.md): every variant at every solver budget,
+# modelled cycles, native time and errors against a converged reference.
+add_executable(pareto pareto.cpp)
+target_link_libraries(pareto PRIVATE clothsoc_tb clothsoc_model clothsoc_kernel CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_compile_definitions(pareto PRIVATE CLOTHSOC_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
+                                          CLOTHSOC_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
+clothsoc_warnings(pareto)

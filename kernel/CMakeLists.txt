@@ -28,3 +28,5 @@ endif()
 target_compile_definitions(clothsoc_kernel PUBLIC EIGEN_MAX_ALIGN_BYTES=64 EIGEN_MAX_STATIC_ALIGN_BYTES=64)
 target_compile_options(clothsoc_kernel PRIVATE $<$<CONFIG:Release>:-O3>)
 clothsoc_warnings(clothsoc_kernel)
+# The converged double-precision reference of the run-time-against-error study.
+target_sources(clothsoc_kernel PRIVATE converged.cpp)

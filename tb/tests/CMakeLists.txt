@@ -69,3 +69,14 @@ set_tests_properties(fidelity.smoke PROPERTIES TIMEOUT 120)
 # The sweep plot (scripts/plot_sweep.py) on generated reports: good and bad input.
 add_test(NAME plot_sweep.smoke COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/plot_sweep_test.py ${PROJECT_SOURCE_DIR}/scripts/plot_sweep.py ${CMAKE_CURRENT_BINARY_DIR}/plot_sweep_work)
 set_tests_properties(plot_sweep.smoke PROPERTIES TIMEOUT 120)
+
+# The converged double-precision reference (kernel/converged.hpp).
+clothsoc_test(kernel_converged_test NO_SYSTEMC SOURCES kernel_converged_test.cpp LIBS clothsoc_kernel)
+
+# The run-time-against-error study (bench/pareto, docs/pareto.md) on a quick 16x16 grid;
+# pareto is a bench target, so only with the benchmarks.
+if(CLOTHSOC_BUILD_BENCH)
+  add_test(NAME pareto.smoke COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/pareto_smoke.py $<TARGET_FILE:pareto>
+                                     ${PROJECT_SOURCE_DIR}/scripts/plot_pareto.py ${CMAKE_CURRENT_BINARY_DIR}/pareto_smoke)
+  set_tests_properties(pareto.smoke PROPERTIES TIMEOUT 300)
+endif()

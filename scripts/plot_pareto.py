@@ -1,0 +1,393 @@
+#!/usr/bin/python3
+"""Plot error against run time from a pareto report (bench/pareto), as one PNG.
+
+The report is the JSON that `pareto` writes for one scene:
+    {"tool": "pareto", "scene": "drape", "model": "textbook", "mesh": 32, "frames": 150,
+     "clock_ns": 10.0,
+     "converged": {"substeps", "iterations", "stretch_mean", ...},
+     "paper_design": {"variant": "paper", "substeps": 1, "iterations": 96, "rsqrt": "exact"} or null,
+     "rows": [{"variant", "kernel", "rsqrt", "substeps", "iterations",
+               "modelled_ms" (null for a CPU-only kernel), "native_ms", "stretch_mean", ...}, ...]}
+Only the fields named above are read (and checked); the others are ignored.
+
+Two panels share the error axis (log scale): the modelled accelerator time per
+frame of the hardware variants, and the native time per frame of the functional
+kernels on this CPU (variants that share a kernel share its native curve). In
+each, a variant's (kernel's) Pareto front, the points no faster point beats on
+error, is drawn as a line with its budgets labelled; the dominated points are
+faint. The paper's design is a black star in both panels, the converged
+reference's own error a dashed line. Points whose error is null or 0 (no place
+on a log axis) are left out and counted in the caption.
+
+Examples:
+    plot_pareto.py out/pareto/pareto-drape.json out/pareto/pareto-drape.png
+    plot_pareto.py report.json plot.png --metric stretch_max_avg --dpi 150
+
+Exit status: 0 on success, 1 on a bad report or an unwritable output (the message
+on stderr names the problem), 2 on bad command-line usage. The output is written
+to a temporary file next to it and renamed into place, so a failed run never
+leaves a partial PNG nor touches an existing one.
+
+Uses Debian's python3-matplotlib, no pip packages.
+"""
+
+import argparse
+import json
+import math
+import os
+import sys
+
+PROG = "plot_pareto"
+METRICS = {
+    "stretch_mean": "mean stretch |l - l0| / l0, time-averaged",
+    "stretch_max_avg": "largest stretch of a frame, time-averaged",
+    "stretch_max": "largest stretch over the run",
+    "dist_rms": "RMS distance to the converged run over the horizon",
+    "dist_max": "largest distance to the converged run over the horizon",
+    "dist_before_contact": "largest distance to the converged run just before the first contact",
+}
+STRETCH_METRICS = {"stretch_mean", "stretch_max_avg", "stretch_max"}
+# A run that blew up (the paper's algorithm with few iterations flings the hanging
+# cloth away: stretch 1e17) would squash every other point into a sliver of the
+# axis: errors above this are drawn on it, as open triangles, and counted.
+CAP = {"stretch_mean": 10.0, "stretch_max_avg": 10.0, "stretch_max": 10.0, "dist_rms": 100.0, "dist_max": 100.0,
+       "dist_before_contact": 100.0}
+MARKERS = ["o", "s", "^", "D", "v", "P", "X", "<", ">", "h"]
+
+
+class ReportError(Exception):
+    """A report (or an output path) that cannot be used; the message says why."""
+
+
+def is_number(value):
+    # JSON true/false arrive as bool, a subclass of int: not a number here.
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def load_report(path):
+    if not os.path.exists(path):
+        raise ReportError(f"{path}: no such file")
+    if os.path.isdir(path):
+        raise ReportError(f"{path}: is a directory, not a pareto report")
+    try:
+        with open(path, encoding="utf-8") as f:
+            text = f.read()
+    except OSError as e:
+        raise ReportError(f"{path}: cannot read: {e.strerror}")
+    except UnicodeDecodeError:
+        raise ReportError(f"{path}: not a UTF-8 text file (expected a JSON pareto report)")
+    if not text.strip():
+        raise ReportError(f"{path}: empty file (expected a JSON pareto report)")
+    try:
+        report = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise ReportError(f"{path}: not valid JSON: {e.msg} at line {e.lineno} column {e.colno}")
+    if not isinstance(report, dict):
+        raise ReportError(f"{path}: the top level is a JSON {type(report).__name__}, not an object")
+    return report
+
+
+class EntryChecker:
+    """Reads typed fields of one entry (rows[i], converged, ...), naming it in errors."""
+
+    def __init__(self, path, where, entry):
+        self.path, self.where, self.entry = path, where, entry
+        if not isinstance(entry, dict):
+            self.fail(f"is a JSON {type(entry).__name__}, not an object")
+
+    def fail(self, problem):
+        raise ReportError(f"{self.path}: {self.where}: {problem}")
+
+    def get(self, key):
+        if key not in self.entry:
+            self.fail(f"missing key '{key}'")
+        return self.entry[key]
+
+    def string(self, key):
+        value = self.get(key)
+        if not isinstance(value, str) or not value:
+            self.fail(f"{key} is {json.dumps(value)}, not a non-empty string")
+        return value
+
+    def integer(self, key, minimum):
+        value = self.get(key)
+        whole = is_number(value) and math.isfinite(value) and value == int(value)
+        if not whole:
+            self.fail(f"{key} is {json.dumps(value)}, not a whole number")
+        if value < minimum:
+            self.fail(f"{key} is {json.dumps(value)}, must be >= {minimum}")
+        return int(value)
+
+    def time_ms(self, key, nullable=False):
+        value = self.get(key)
+        if value is None and nullable:
+            return None
+        if not is_number(value) or not math.isfinite(value) or value <= 0:
+            self.fail(f"{key} is {json.dumps(value)}, not a positive time in ms")
+        return float(value)
+
+    def error(self, key):
+        """A non-negative error, or None (null: the run had no finite value)."""
+        value = self.get(key)
+        if value is None:
+            return None
+        if not is_number(value) or not math.isfinite(value) or value < 0:
+            self.fail(f"{key} is {json.dumps(value)}, not a non-negative number or null")
+        return float(value)
+
+
+def read_report(path, metric):
+    report = load_report(path)
+    rows_raw = report.get("rows")
+    if "rows" not in report:
+        raise ReportError(f"{path}: missing key 'rows' (the list of variant x budget points)")
+    if not isinstance(rows_raw, list):
+        raise ReportError(f"{path}: 'rows' is a JSON {type(rows_raw).__name__}, not a list")
+    if not rows_raw:
+        raise ReportError(f"{path}: 'rows' is empty: nothing to plot")
+    rows, seen = [], {}
+    for i, raw in enumerate(rows_raw):
+        c = EntryChecker(path, f"rows[{i}]", raw)
+        row = {
+            "variant": c.string("variant"),
+            "kernel": c.string("kernel"),
+            "rsqrt": c.string("rsqrt"),
+            "substeps": c.integer("substeps", 1),
+            "iterations": c.integer("iterations", 0),
+        }
+        c.where = f"rows[{i}] ({row['variant']}, {row['substeps']}x{row['iterations']}, {row['rsqrt']})"
+        row["modelled_ms"] = c.time_ms("modelled_ms", nullable=True)
+        row["native_ms"] = c.time_ms("native_ms")
+        row["error"] = c.error(metric)
+        key = (row["variant"], row["substeps"], row["iterations"], row["rsqrt"])
+        if key in seen:
+            c.fail(f"the same variant, budget and rsqrt as rows[{seen[key]}]")
+        seen[key] = i
+        rows.append(row)
+
+    meta = {}
+    for key in ("scene", "model", "tool"):
+        if isinstance(report.get(key), str):
+            meta[key] = report[key]
+    for key in ("mesh", "frames"):
+        if is_number(report.get(key)):
+            meta[key] = int(report[key])
+    clock = report.get("clock_ns")
+    if clock is not None and (not is_number(clock) or not math.isfinite(clock) or clock <= 0):
+        raise ReportError(f"{path}: clock_ns is {json.dumps(clock)}, not a positive number of ns")
+    meta["clock_ns"] = clock
+
+    converged = None
+    if report.get("converged") is not None:
+        c = EntryChecker(path, "converged", report["converged"])
+        converged = {"substeps": c.integer("substeps", 1), "iterations": c.integer("iterations", 0)}
+        # The converged run has no distance to itself: only its stretch is drawn.
+        converged["error"] = c.error(metric) if metric in STRETCH_METRICS else None
+
+    paper = None
+    if report.get("paper_design") is not None:
+        c = EntryChecker(path, "paper_design", report["paper_design"])
+        want = (c.string("variant"), c.integer("substeps", 1), c.integer("iterations", 0), c.string("rsqrt"))
+        matches = [r for r in rows if (r["variant"], r["substeps"], r["iterations"], r["rsqrt"]) == want]
+        if not matches:
+            c.fail(f"names {want[0]} at {want[1]}x{want[2]} ({want[3]}), which is not among the rows")
+        paper = matches[0]
+    return {"meta": meta, "rows": rows, "converged": converged, "paper": paper}
+
+
+def pareto_front(points):
+    """The points (time, error, ...) that no faster-or-equal point beats on error, by time."""
+    front, best = [], math.inf
+    for p in sorted(points, key=lambda q: (q[0], q[1])):
+        if p[1] < best:
+            front.append(p)
+            best = p[1]
+    return front
+
+
+def budget_label(row):
+    label = f"{row['substeps']}x{row['iterations']}"
+    return label if row["rsqrt"] == row["scene_rsqrt"] else f"{label} {row['rsqrt']}"
+
+
+def draw_panel(ax, series, colors, markers, time_key, paper, converged, xlabel, ylabel, cap):
+    from matplotlib.ticker import FuncFormatter, LogLocator
+
+    handles = []
+    clipped = 0
+    for name, rows in series:
+        pts = [(r[time_key], r["error"], r) for r in rows if r[time_key] is not None and r["error"]]
+        if not pts:
+            continue
+        color, marker = colors[name], markers[name]
+        front = pareto_front(pts)
+        on_front = {id(p[2]) for p in front}
+        faint = [p for p in pts if id(p[2]) not in on_front and p[1] <= cap]
+        if faint:
+            ax.plot([p[0] for p in faint], [p[1] for p in faint], linestyle="none", marker=marker, markersize=4,
+                    color=color, alpha=0.22, zorder=2)
+        over = [p for p in pts if p[1] > cap]
+        clipped += len(over)
+        if over:
+            ax.plot([p[0] for p in over], [cap] * len(over), linestyle="none", marker="^", markersize=7,
+                    color=color, markerfacecolor="white", zorder=3)
+        line, = ax.plot([p[0] for p in front], [min(p[1], cap) for p in front], color=color, marker=marker,
+                        markersize=6, linewidth=1.6, label=name, zorder=4)
+        handles.append(line)
+        for x, y, r in front:
+            if y <= cap:
+                ax.annotate(budget_label(r), (x, y), textcoords="offset points", xytext=(4, 3), fontsize=6.5,
+                            color=color, zorder=5)
+    if paper is not None and paper[time_key] is not None and paper["error"]:
+        star, = ax.plot([paper[time_key]], [min(paper["error"], cap)], linestyle="none", marker="*", markersize=17,
+                        color="black", markerfacecolor="gold", markeredgewidth=1.2, zorder=7,
+                        label=f"paper's design ({paper['variant']}, {paper['substeps']}x{paper['iterations']})")
+        ax.annotate("paper's design", (paper[time_key], min(paper["error"], cap)), textcoords="offset points",
+                    xytext=(8, -12), fontsize="small", fontweight="bold", zorder=8)
+        handles.append(star)
+    if converged is not None and converged["error"]:
+        ref = ax.axhline(converged["error"], color="0.35", linestyle="--", linewidth=1.0, zorder=1,
+                         label=f"converged reference ({converged['substeps']}x{converged['iterations']}, double)")
+        handles.append(ref)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    plain = FuncFormatter(lambda v, _pos: f"{v:g}")
+    ax.xaxis.set_major_formatter(plain)
+    # Labelled minor ticks at 2 and 5 per decade: a panel may span less than a decade.
+    ax.xaxis.set_minor_locator(LogLocator(base=10.0, subs=(2.0, 5.0)))
+    ax.xaxis.set_minor_formatter(plain)
+    ax.tick_params(axis="x", which="minor", labelsize="x-small")
+    ax.set_xlabel(xlabel)
+    if ylabel:
+        ax.set_ylabel(ylabel)
+    ax.grid(True, which="major", linewidth=0.6, alpha=0.6)
+    ax.grid(True, which="minor", linewidth=0.3, alpha=0.3)
+    # Below the axes: the fronts fill the corners.
+    if clipped:
+        from matplotlib.lines import Line2D
+        handles.append(Line2D([], [], linestyle="none", marker="^", markersize=7, color="0.3",
+                              markerfacecolor="white", label=f"above {cap:g}: drawn on the line ({clipped})"))
+        ax.axhline(cap, color="0.6", linewidth=0.8, linestyle=":", zorder=1)
+    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, fontsize="small",
+              frameon=False)
+
+
+def render(report, out_path, metric, title, dpi):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = report["rows"]
+    paper = report["paper"]
+    scene_rsqrt = paper["rsqrt"] if paper is not None else None
+    if scene_rsqrt is None:
+        # The rsqrt most rows use is the scene's own (the others are the rsqrt sweep).
+        counts = {}
+        for r in rows:
+            counts[r["rsqrt"]] = counts.get(r["rsqrt"], 0) + 1
+        scene_rsqrt = max(counts, key=counts.get)
+    for r in rows:
+        r["scene_rsqrt"] = scene_rsqrt
+
+    hardware = list(dict.fromkeys(r["variant"] for r in rows if r["modelled_ms"] is not None))
+    kernels = list(dict.fromkeys(r["kernel"] for r in rows))
+    # Native curves: one per functional kernel, named after the variants that use it,
+    # from the rows of the first variant that uses it (the others repeat its runs).
+    native_series = []
+    for kern in kernels:
+        users = list(dict.fromkeys(r["variant"] for r in rows if r["kernel"] == kern))
+        first = users[0]
+        name = kern if users == [kern] else f"{kern} ({', '.join(u for u in users if u != kern)})"
+        native_series.append((name, [r for r in rows if r["variant"] == first]))
+    modelled_series = [(v, [r for r in rows if r["variant"] == v]) for v in hardware]
+
+    palette = [f"C{k}" for k in range(10)]
+    colors, markers = {}, {}
+    for k, (name, _) in enumerate(modelled_series):
+        colors[name], markers[name] = palette[k % 10], MARKERS[k % len(MARKERS)]
+    for k, (name, _) in enumerate(native_series):
+        colors[name], markers[name] = palette[(9 - k) % 10], MARKERS[(k + 5) % len(MARKERS)]
+
+    skipped = sum(1 for r in rows if not r["error"])
+    meta = report["meta"]
+    panels = 2 if modelled_series else 1
+    fig, axes = plt.subplots(1, panels, figsize=(7.6 * panels, 7.6), sharey=True, layout="constrained",
+                             squeeze=False)
+    tmp_path = f"{out_path}.tmp.{os.getpid()}.png"
+    try:
+        ylabel = f"{METRICS[metric]} (log scale)"
+        clock = meta.get("clock_ns")
+        mhz = f" at {1e3 / clock:g} MHz" if clock else ""
+        if modelled_series:
+            draw_panel(axes[0][0], modelled_series, colors, markers, "modelled_ms", paper, report["converged"],
+                       f"modelled accelerator time per frame (ms{mhz}, log scale)", ylabel, CAP[metric])
+        draw_panel(axes[0][panels - 1], native_series, colors, markers, "native_ms", paper, report["converged"],
+                   "native time per frame on this CPU (ms, median frame, 1 thread, log scale)",
+                   None if modelled_series else ylabel, CAP[metric])
+        if modelled_series:
+            axes[0][0].set_title("hardware variants (model/variants.hpp)", fontsize="medium")
+            axes[0][1].set_title("functional kernels on this CPU", fontsize="medium")
+        parts = [p for p in (meta.get("scene") and f"scene {meta['scene']}",
+                             meta.get("model") and f"{meta['model']} model",
+                             meta.get("mesh") and f"{meta['mesh']}x{meta['mesh']}",
+                             meta.get("frames") and f"{meta['frames']} frames") if p]
+        heading = title if title else "Error against run time"
+        caption = ("labels: substeps x iterations per step (and the rsqrt where not the scene's); "
+                   "lines: each series' Pareto front, faint: dominated points")
+        if skipped:
+            caption += f"; {skipped} point(s) with a null or zero error left out"
+        fig.suptitle(heading + (": " + ", ".join(parts) if parts else "") + "\n" + caption, fontsize="medium")
+
+        parent = os.path.dirname(os.path.abspath(out_path))
+        os.makedirs(parent, exist_ok=True)
+        fig.savefig(tmp_path, format="png", dpi=dpi)
+        os.replace(tmp_path, out_path)
+    except OSError as e:
+        raise ReportError(f"cannot write {out_path}: {e.strerror or e}")
+    finally:
+        plt.close(fig)
+        if os.path.lexists(tmp_path):
+            try:
+                os.remove(tmp_path)
+            except OSError:
+                pass
+
+
+def main(argv):
+    parser = argparse.ArgumentParser(
+        prog=PROG, description="Plot error against run time from a pareto JSON report, as a PNG.")
+    parser.add_argument("report", help="the pareto JSON report (pareto-SCENE.json)")
+    parser.add_argument("out", help="the PNG to write (replaced atomically)")
+    parser.add_argument("--metric", default="stretch_mean", choices=sorted(METRICS),
+                        help="the error on the y axis (default: stretch_mean)")
+    parser.add_argument("--title", default="", help="figure title (default: 'Error against run time')")
+    parser.add_argument("--dpi", type=int, default=100, help="image resolution, 10 to 1200 (default 100)")
+    parser.add_argument("--verbose", action="store_true", help="print the output path on success")
+    args = parser.parse_args(argv)
+    if not 10 <= args.dpi <= 1200:
+        parser.error(f"--dpi must be between 10 and 1200, got {args.dpi}")
+
+    try:
+        report = read_report(args.report, args.metric)
+    except ReportError as e:
+        print(f"{PROG}: error: {e}", file=sys.stderr)
+        return 1
+    if not any(r["error"] for r in report["rows"]):
+        print(f"{PROG}: error: {args.report}: no row has a positive {args.metric}: nothing to plot",
+              file=sys.stderr)
+        return 1
+    try:
+        render(report, args.out, args.metric, args.title, args.dpi)
+    except ImportError as e:
+        print(f"{PROG}: error: {e} (fix: apt-get install python3-matplotlib)", file=sys.stderr)
+        return 1
+    except ReportError as e:
+        print(f"{PROG}: error: {e}", file=sys.stderr)
+        return 1
+    if args.verbose:
+        print(f"{PROG}: wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
