@@ -422,7 +422,7 @@ TEST(ModelRegs, OutOfRangeWriteIsAnAddressError) {
 TEST(ModelRegs, AddressErrorsOfAllKinds) {
   Bench b("b");
   run(b, [](Bench& h) {
-    EXPECT_EQ(h.transport(tlm::TLM_READ_COMMAND, 0x70, 0).status, tlm::TLM_ADDRESS_ERROR_RESPONSE);
+    EXPECT_EQ(h.transport(tlm::TLM_READ_COMMAND, reg::kSize, 0).status, tlm::TLM_ADDRESS_ERROR_RESPONSE);
     EXPECT_EQ(h.transport(tlm::TLM_READ_COMMAND, 0x1000, 0).status, tlm::TLM_ADDRESS_ERROR_RESPONSE);
     EXPECT_EQ(h.write(0x02, reg::kApStart), tlm::TLM_ADDRESS_ERROR_RESPONSE); // unaligned CTRL: no start
     EXPECT_EQ(h.transport(tlm::TLM_READ_COMMAND, 0x11, 0).status, tlm::TLM_ADDRESS_ERROR_RESPONSE);
@@ -528,9 +528,9 @@ TEST(ModelRegs, DebugTransportHasNoSideEffects) {
     p.set_address(reg::kCtrl);
     p.set_data_ptr(reinterpret_cast<unsigned char*>(&start));
     EXPECT_EQ(h.socket->transport_dbg(p), 0u);
-    // Past the end: only the words inside the map.
+    // Past the end: only the words inside the map (TOLERANCE is the last).
     p.set_command(tlm::TLM_READ_COMMAND);
-    p.set_address(reg::kCyclesHi);
+    p.set_address(reg::kTolerance);
     p.set_data_ptr(reinterpret_cast<unsigned char*>(words));
     p.set_data_length(16);
     EXPECT_EQ(h.socket->transport_dbg(p), 4u);
