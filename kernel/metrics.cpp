@@ -166,6 +166,14 @@ void RunMetrics::add(const FrameMetrics& frame) {
     sum_mean_stretch_[f] += frame.stretch[f].mean;
   }
   max_penetration_ = std::max(max_penetration_, frame.penetration);
+  double weighted = 0.0;
+  std::size_t count = 0;
+  for (const StretchStats& st : frame.stretch) {
+    weighted += st.mean * static_cast<double>(st.count);
+    count += st.count;
+  }
+  sum_pooled_mean_ += count > 0 ? weighted / static_cast<double>(count) : 0.0;
+  sum_frame_max_ += frame.max_stretch();
 
   const double e = frame.energy.total;
   if (frames_ > 0 && std::isfinite(e) && std::isfinite(last_energy_)) {

@@ -73,6 +73,10 @@ public:
   double mean_max_stretch(Family f) const { return avg(sum_max_stretch_[idx(f)]); }   // time average of the max
   double mean_mean_stretch(Family f) const { return avg(sum_mean_stretch_[idx(f)]); } // average of the means
   double max_stretch() const; // the largest max_stretch(f) over the families
+  // Over every constraint of every family: the time average of a frame's mean
+  // stretch, and of a frame's largest stretch.
+  double mean_stretch() const { return avg(sum_pooled_mean_); }
+  double mean_max_stretch() const { return avg(sum_frame_max_); }
   double max_penetration() const { return max_penetration_; }
   // The largest relative growth (E_k - E_{k-1}) / |E_{k-1}| of the total energy
   // between consecutive frames, clamped at 0 (a run whose energy never grows, or
@@ -93,6 +97,7 @@ private:
   std::array<double, kFamilies> max_stretch_{};
   std::array<double, kFamilies> sum_max_stretch_{};
   std::array<double, kFamilies> sum_mean_stretch_{};
+  double sum_pooled_mean_ = 0.0, sum_frame_max_ = 0.0;
   double max_penetration_ = 0.0;
   double max_energy_growth_ = 0.0;
   double last_energy_ = 0.0;

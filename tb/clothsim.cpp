@@ -358,6 +358,12 @@ void print_summary(const clothsoc::kernel::Scene& scene, const clothsoc::tb::Nat
               100 * m.of(Family::Diagonal).mean, 100 * m.of(Family::Diagonal).p99, 100 * m.of(Family::Diagonal).max);
   std::printf("last frame: penetration %.6g, energy %.6g (kinetic %.6g + potential %.6g), non-finite vertices %zu\n",
               m.penetration, m.energy.total, m.energy.kinetic, m.energy.potential, m.non_finite);
+  if (r.frames > 0) {
+    std::printf("over the run (%d frames): stretch mean %.4f%% (time average over every constraint), "
+                "time-averaged max %.4f%%, max %.4f%%; max penetration %.6g; max energy growth %.4g%% a frame\n",
+                r.frames, 100 * r.run.mean_stretch(), 100 * r.run.mean_max_stretch(), 100 * r.run.max_stretch(),
+                r.run.max_penetration(), 100 * r.run.max_energy_growth());
+  }
   if (scene.cull_collision || scene.tolerance > 0.0f) {
     std::printf("skipped: %llu of %llu solver iterations run (early exit), collision stage in %llu of them\n",
                 static_cast<unsigned long long>(r.iterations_run), static_cast<unsigned long long>(r.iterations_asked),

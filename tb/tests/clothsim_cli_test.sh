@@ -411,6 +411,18 @@ non_finite_report)
   /usr/bin/python3 "$here/report_check.py" run r.csv || fail "NaN metrics: CSV and JSON disagree"
   pass "NaN reported with its frame and vertex, native and SoC alike"
   ;;
+drape_targets)
+  # The fast-and-accurate targets: 64x64 drape, 64 substeps of 1 iteration:
+  # mean stretch <= 0.3 %, time-averaged max stretch <= 4 %, as clothsim reports them.
+  expect_ok run --native --scene drape-64x1
+  line=$(grep "^over the run" <<<"$out")
+  [[ -n $line ]] || fail "no run aggregates printed: $out"
+  read -r mean tmax < <(sed -n 's/.*stretch mean \([0-9.]*\)% .*time-averaged max \([0-9.]*\)%.*/\1 \2/p' <<<"$line")
+  awk -v m="$mean" -v t="$tmax" 'BEGIN { exit !(m <= 0.3 && t <= 4.0 && m > 0) }' ||
+    fail "drape-64x1: mean $mean %, time-averaged max $tmax % (targets 0.3 %, 4 %)"
+  grep -q "non-finite vertices 0" <<<"$out" || fail "drape-64x1 went non-finite"
+  pass "drape 64x64, 64 x 1: mean stretch $mean %, time-averaged max $tmax %"
+  ;;
 threads_identical)
   for t in 1 2; do
     expect_ok run --native --scene paper --frames 80 --threads $t --dump t$t.csv --dump-frames 0,1,10,50,80
