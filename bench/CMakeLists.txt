@@ -12,3 +12,10 @@ target_link_libraries(pareto PRIVATE clothsoc_tb clothsoc_model clothsoc_kernel 
 target_compile_definitions(pareto PRIVATE CLOTHSOC_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
                                           CLOTHSOC_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
 clothsoc_warnings(pareto)
+
+# Numerical-stability stress cases (docs/stress.md): long runs and blow-up thresholds
+# of every kernel on every scene. Reports figures; tb/tests/kernel_stress_test.cpp asserts.
+add_executable(stress stress.cpp)
+target_link_libraries(stress PRIVATE clothsoc_kernel CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_compile_definitions(stress PRIVATE CLOTHSOC_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+clothsoc_warnings(stress)

@@ -80,3 +80,7 @@ if(CLOTHSOC_BUILD_BENCH)
                                      ${PROJECT_SOURCE_DIR}/scripts/plot_pareto.py ${CMAKE_CURRENT_BINARY_DIR}/pareto_smoke)
   set_tests_properties(pareto.smoke PROPERTIES TIMEOUT 300)
 endif()
+
+# The numerical-stability stress cases, fast versions (docs/stress.md; the long ones are bench/stress).
+clothsoc_test(kernel_stress_test NO_SYSTEMC SOURCES kernel_stress_test.cpp LIBS clothsoc_kernel)
+target_compile_definitions(kernel_stress_test PRIVATE CLOTHSOC_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
