@@ -16,12 +16,10 @@
 #include "kernel/variants.hpp"
 #include "model/variants.hpp"
 #include "tb/output.hpp"
+#include "tb/process.hpp"
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
-
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -600,29 +598,6 @@ std::string to_csv(const Json& rows) {
   return out.str();
 }
 
-// Runs argv without a shell; its exit status, or -1 if it could not start.
-int run_program(const std::vector<std::string>& argv) {
-  std::fflush(nullptr);
-  const pid_t pid = ::fork();
-  if (pid < 0) {
-    return -1;
-  }
-  if (pid == 0) {
-    std::vector<char*> args;
-    for (const std::string& s : argv) {
-      args.push_back(const_cast<char*>(s.c_str()));
-    }
-    args.push_back(nullptr);
-    ::execv(args[0], args.data());
-    ::_exit(127);
-  }
-  int status = 0;
-  if (::waitpid(pid, &status, 0) < 0) {
-    return -1;
-  }
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
 std::string pct(double v) {
   if (!std::isfinite(v)) {
     return "nan";
@@ -773,7 +748,7 @@ void run_scene_job(const SceneJob& job, const std::vector<Variant>& variants, co
     if (!std::filesystem::exists(script)) {
       throw std::runtime_error("the plot script " + script + " is missing (set CLOTHSOC_SCRIPTS_DIR, or --no-plot)");
     }
-    const int status = run_program({kPython, script, job.json, job.png});
+    const int status = clothsoc::tb::run_program({kPython, script, job.json, job.png});
     if (status != 0) {
       throw std::runtime_error(script + " exited with status " + std::to_string(status) + " drawing " + job.png);
     }

@@ -6,6 +6,7 @@ add_library(clothsoc_tb STATIC
   dump.cpp
   native_run.cpp
   output.cpp
+  process.cpp
   progress.cpp
   report.cpp
   soc.cpp

@@ -8,6 +8,7 @@
 #include "tb/dump.hpp"
 #include "tb/native_run.hpp"
 #include "tb/output.hpp"
+#include "tb/process.hpp"
 #include "tb/report.hpp"
 #include "tb/soc_run.hpp"
 #include "tb/sweep.hpp"
@@ -108,31 +109,7 @@ std::string scripts_dir() {
   return CLOTHSOC_SCRIPTS_DIR;
 }
 
-// Runs argv (no shell); its exit status, or -1 if it could not be started.
-int run_program(const std::vector<std::string>& argv, bool quiet_stdout) {
-  std::fflush(nullptr);
-  const pid_t pid = ::fork();
-  if (pid < 0) {
-    return -1;
-  }
-  if (pid == 0) {
-    if (quiet_stdout) {
-      std::freopen("/dev/null", "w", stdout);
-    }
-    std::vector<char*> args;
-    for (const std::string& s : argv) {
-      args.push_back(const_cast<char*>(s.c_str()));
-    }
-    args.push_back(nullptr);
-    ::execv(args[0], args.data());
-    ::_exit(127);
-  }
-  int status = 0;
-  if (::waitpid(pid, &status, 0) < 0) {
-    return -1;
-  }
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+using clothsoc::tb::run_program;
 
 constexpr const char* kPython = "/usr/bin/python3";
 
