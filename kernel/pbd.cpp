@@ -309,20 +309,17 @@ void PbdKernel::collide() {
     }
     if (scene_.sphere) {
       const auto& sp = *scene_.sphere;
-      const float ex = px_[i] - sp.center[0];
-      const float ey = py_[i] - sp.center[1];
-      const float ez = pz_[i] - sp.center[2];
-      const float d2 = (ex * ex + ey * ey) + ez * ez;
-      if (d2 < sp.radius * sp.radius && d2 > 0.0f) {
-        const float k = sp.radius / std::sqrt(d2);
-        px_[i] = sp.center[0] + ex * k;
-        py_[i] = sp.center[1] + ey * k;
-        pz_[i] = sp.center[2] + ez * k;
+      const SphereContact c = sphere_contact(sp, px_[i], py_[i], pz_[i]);
+      if (c.inside) {
+        const float k = sp.radius / std::sqrt(c.d2);
+        px_[i] = sp.center[0] + c.ex * k;
+        py_[i] = sp.center[1] + c.ey * k;
+        pz_[i] = sp.center[2] + c.ez * k;
       }
     }
     if (scene_.plane) {
       const auto& pl = *scene_.plane;
-      const float depth = pl.offset - ((pl.normal[0] * px_[i] + pl.normal[1] * py_[i]) + pl.normal[2] * pz_[i]);
+      const float depth = plane_depth(pl, px_[i], py_[i], pz_[i]);
       if (depth > 0.0f) {
         px_[i] += depth * pl.normal[0];
         py_[i] += depth * pl.normal[1];

@@ -10,22 +10,11 @@ bool textbook_collision_needed(const Scene& scene, const float* x, const float* 
     if (inv_mass[i] == 0.0f) {
       continue;
     }
-    if (scene.sphere) {
-      const auto& sp = *scene.sphere;
-      const float ex = x[i] - sp.center[0];
-      const float ey = y[i] - sp.center[1];
-      const float ez = z[i] - sp.center[2];
-      const float d2 = (ex * ex + ey * ey) + ez * ez;
-      if (d2 < sp.radius * sp.radius && d2 > 0.0f) {
-        return true;
-      }
+    if (scene.sphere && sphere_contact(*scene.sphere, x[i], y[i], z[i]).inside) {
+      return true;
     }
-    if (scene.plane) {
-      const auto& pl = *scene.plane;
-      const float depth = pl.offset - ((pl.normal[0] * x[i] + pl.normal[1] * y[i]) + pl.normal[2] * z[i]);
-      if (depth > 0.0f) {
-        return true;
-      }
+    if (scene.plane && plane_depth(*scene.plane, x[i], y[i], z[i]) > 0.0f) {
+      return true;
     }
   }
   return false;

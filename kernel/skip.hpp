@@ -36,6 +36,25 @@ inline bool reference_collision_needed(const float* x, const float* y, const flo
   return count > 0 && !(min_norm2(x, y, z, count) >= 1.0f);
 }
 
+// The textbook colliders' contact tests, as PbdKernel::collide projects them:
+// a sphere pushes a point out when 0 < d^2 < r^2, a plane when depth > 0.
+struct SphereContact {
+  float ex, ey, ez, d2; // the point relative to the centre, and its squared distance
+  bool inside;
+};
+inline SphereContact sphere_contact(const SphereCollider& sp, float x, float y, float z) {
+  SphereContact c;
+  c.ex = x - sp.center[0];
+  c.ey = y - sp.center[1];
+  c.ez = z - sp.center[2];
+  c.d2 = (c.ex * c.ex + c.ey * c.ey) + c.ez * c.ez;
+  c.inside = c.d2 < sp.radius * sp.radius && c.d2 > 0.0f;
+  return c;
+}
+inline float plane_depth(const PlaneCollider& pl, float x, float y, float z) {
+  return pl.offset - ((pl.normal[0] * x + pl.normal[1] * y) + pl.normal[2] * z);
+}
+
 // Whether a textbook scene's colliders can move any vertex with inverse mass > 0.
 bool textbook_collision_needed(const Scene& scene, const float* x, const float* y, const float* z,
                                const float* inv_mass, std::ptrdiff_t count);
