@@ -229,6 +229,27 @@ private:
   bool fixed_;
 };
 
+// The coloured pipelines' buffers: x, y and z each in `banks` cyclic banks of
+// simple-dual-port memory (a constraint's two ends in different banks), the
+// velocities in one bank each; BRAM or URAM as the allocator finds them fit.
+std::vector<BufferSpec> coordinate_buffers(std::uint32_t max_n, unsigned banks) {
+  std::vector<BufferSpec> b;
+  const std::uint64_t v = std::uint64_t{max_n} * max_n;
+  for (const char* c : {"x", "y", "z", "vx", "vy", "vz"}) {
+    BufferSpec s;
+    s.name = c;
+    s.depth = v;
+    s.width_bits = 32;
+    s.kind = MemoryKind::Auto;
+    if (c[0] != 'v') {
+      s.partitions = banks;
+      s.one_read_one_write = true;
+    }
+    b.push_back(s);
+  }
+  return b;
+}
+
 // The reference's reciprocal square root in hardware: x2 = n*0.5 beside the
 // integer estimate, then y * (1.5 - (x2*y)*y). Returns the result's id.
 int quake_rsqrt(Dataflow& d, int n) {
@@ -295,29 +316,7 @@ public:
                      "simple-dual-port arrays, collision fused into the relax pipeline",
                      "colored-gs", ops) {}
 
-  std::vector<BufferSpec> buffers(std::uint32_t max_n) const override {
-    std::vector<BufferSpec> b;
-    const std::uint64_t v = std::uint64_t{max_n} * max_n;
-    for (const char* c : {"x", "y", "z"}) {
-      BufferSpec s;
-      s.name = c;
-      s.depth = v;
-      s.width_bits = 32;
-      s.partitions = 5;
-      s.kind = MemoryKind::Auto;
-      s.one_read_one_write = true;
-      b.push_back(s);
-    }
-    for (const char* c : {"vx", "vy", "vz"}) {
-      BufferSpec s;
-      s.name = c;
-      s.depth = v;
-      s.width_bits = 32;
-      s.kind = MemoryKind::Auto;
-      b.push_back(s);
-    }
-    return b;
-  }
+  std::vector<BufferSpec> buffers(std::uint32_t max_n) const override { return coordinate_buffers(max_n, 5); }
 
 protected:
   LoopSpec copy_in(std::uint32_t n) const override {
@@ -409,29 +408,7 @@ public:
                      "colored-gs", ops),
         pes_(pes) {}
 
-  std::vector<BufferSpec> buffers(std::uint32_t max_n) const override {
-    std::vector<BufferSpec> b;
-    const std::uint64_t v = std::uint64_t{max_n} * max_n;
-    for (const char* c : {"x", "y", "z"}) {
-      BufferSpec s;
-      s.name = c;
-      s.depth = v;
-      s.width_bits = 32;
-      s.partitions = 5 * pes_;
-      s.kind = MemoryKind::Auto;
-      s.one_read_one_write = true;
-      b.push_back(s);
-    }
-    for (const char* c : {"vx", "vy", "vz"}) {
-      BufferSpec s;
-      s.name = c;
-      s.depth = v;
-      s.width_bits = 32;
-      s.kind = MemoryKind::Auto;
-      b.push_back(s);
-    }
-    return b;
-  }
+  std::vector<BufferSpec> buffers(std::uint32_t max_n) const override { return coordinate_buffers(max_n, 5 * pes_); }
 
 protected:
   LoopSpec copy_in(std::uint32_t n) const override { return pipelined_.copy_in_loop(n); }
