@@ -34,7 +34,6 @@ Uses Debian's python3-matplotlib, no pip packages.
 import argparse
 import json
 import math
-import os
 import sys
 
 PROG = "plot_pareto"
@@ -55,76 +54,12 @@ CAP = {"stretch_mean": 10.0, "stretch_max_avg": 10.0, "stretch_max": 10.0, "dist
 MARKERS = ["o", "s", "^", "D", "v", "P", "X", "<", ">", "h"]
 
 
-class ReportError(Exception):
-    """A report (or an output path) that cannot be used; the message says why."""
+from report_json import EntryChecker, ReportError, is_number, load_report, save_figure  # noqa: E402
 
 
-def is_number(value):
-    # JSON true/false arrive as bool, a subclass of int: not a number here.
-    return isinstance(value, (int, float)) and not isinstance(value, bool)
-
-
-def load_report(path):
-    if not os.path.exists(path):
-        raise ReportError(f"{path}: no such file")
-    if os.path.isdir(path):
-        raise ReportError(f"{path}: is a directory, not a pareto report")
-    try:
-        with open(path, encoding="utf-8") as f:
-            text = f.read()
-    except OSError as e:
-        raise ReportError(f"{path}: cannot read: {e.strerror}")
-    except UnicodeDecodeError:
-        raise ReportError(f"{path}: not a UTF-8 text file (expected a JSON pareto report)")
-    if not text.strip():
-        raise ReportError(f"{path}: empty file (expected a JSON pareto report)")
-    try:
-        report = json.loads(text)
-    except json.JSONDecodeError as e:
-        raise ReportError(f"{path}: not valid JSON: {e.msg} at line {e.lineno} column {e.colno}")
-    if not isinstance(report, dict):
-        raise ReportError(f"{path}: the top level is a JSON {type(report).__name__}, not an object")
-    return report
-
-
-class EntryChecker:
-    """Reads typed fields of one entry (rows[i], converged, ...), naming it in errors."""
-
-    def __init__(self, path, where, entry):
-        self.path, self.where, self.entry = path, where, entry
-        if not isinstance(entry, dict):
-            self.fail(f"is a JSON {type(entry).__name__}, not an object")
-
-    def fail(self, problem):
-        raise ReportError(f"{self.path}: {self.where}: {problem}")
-
-    def get(self, key):
-        if key not in self.entry:
-            self.fail(f"missing key '{key}'")
-        return self.entry[key]
-
-    def string(self, key):
-        value = self.get(key)
-        if not isinstance(value, str) or not value:
-            self.fail(f"{key} is {json.dumps(value)}, not a non-empty string")
-        return value
-
-    def integer(self, key, minimum):
-        value = self.get(key)
-        whole = is_number(value) and math.isfinite(value) and value == int(value)
-        if not whole:
-            self.fail(f"{key} is {json.dumps(value)}, not a whole number")
-        if value < minimum:
-            self.fail(f"{key} is {json.dumps(value)}, must be >= {minimum}")
-        return int(value)
-
+class ParetoChecker(EntryChecker):
     def time_ms(self, key, nullable=False):
-        value = self.get(key)
-        if value is None and nullable:
-            return None
-        if not is_number(value) or not math.isfinite(value) or value <= 0:
-            self.fail(f"{key} is {json.dumps(value)}, not a positive time in ms")
-        return float(value)
+        return self.positive_ms(key, "time", nullable)
 
     def error(self, key):
         """A non-negative error, or None (null: the run had no finite value)."""
@@ -137,7 +72,7 @@ class EntryChecker:
 
 
 def read_report(path, metric):
-    report = load_report(path)
+    report = load_report(path, "pareto report")
     rows_raw = report.get("rows")
     if "rows" not in report:
         raise ReportError(f"{path}: missing key 'rows' (the list of variant x budget points)")
@@ -147,7 +82,7 @@ def read_report(path, metric):
         raise ReportError(f"{path}: 'rows' is empty: nothing to plot")
     rows, seen = [], {}
     for i, raw in enumerate(rows_raw):
-        c = EntryChecker(path, f"rows[{i}]", raw)
+        c = ParetoChecker(path, f"rows[{i}]", raw)
         row = {
             "variant": c.string("variant"),
             "kernel": c.string("kernel"),
@@ -179,14 +114,14 @@ def read_report(path, metric):
 
     converged = None
     if report.get("converged") is not None:
-        c = EntryChecker(path, "converged", report["converged"])
+        c = ParetoChecker(path, "converged", report["converged"])
         converged = {"substeps": c.integer("substeps", 1), "iterations": c.integer("iterations", 0)}
         # The converged run has no distance to itself: only its stretch is drawn.
         converged["error"] = c.error(metric) if metric in STRETCH_METRICS else None
 
     paper = None
     if report.get("paper_design") is not None:
-        c = EntryChecker(path, "paper_design", report["paper_design"])
+        c = ParetoChecker(path, "paper_design", report["paper_design"])
         want = (c.string("variant"), c.integer("substeps", 1), c.integer("iterations", 0), c.string("rsqrt"))
         matches = [r for r in rows if (r["variant"], r["substeps"], r["iterations"], r["rsqrt"]) == want]
         if not matches:
@@ -313,7 +248,6 @@ def render(report, out_path, metric, title, dpi):
     panels = 2 if modelled_series else 1
     fig, axes = plt.subplots(1, panels, figsize=(7.6 * panels, 7.6), sharey=True, layout="constrained",
                              squeeze=False)
-    tmp_path = f"{out_path}.tmp.{os.getpid()}.png"
     try:
         ylabel = f"{METRICS[metric]} (log scale)"
         clock = meta.get("clock_ns")
@@ -338,19 +272,10 @@ def render(report, out_path, metric, title, dpi):
             caption += f"; {skipped} point(s) with a null or zero error left out"
         fig.suptitle(heading + (": " + ", ".join(parts) if parts else "") + "\n" + caption, fontsize="medium")
 
-        parent = os.path.dirname(os.path.abspath(out_path))
-        os.makedirs(parent, exist_ok=True)
-        fig.savefig(tmp_path, format="png", dpi=dpi)
-        os.replace(tmp_path, out_path)
-    except OSError as e:
-        raise ReportError(f"cannot write {out_path}: {e.strerror or e}")
-    finally:
+    except Exception:
         plt.close(fig)
-        if os.path.lexists(tmp_path):
-            try:
-                os.remove(tmp_path)
-            except OSError:
-                pass
+        raise
+    save_figure(fig, plt, out_path, dpi)
 
 
 def main(argv):

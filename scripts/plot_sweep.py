@@ -31,7 +31,6 @@ Uses Debian's python3-matplotlib, no pip packages.
 import argparse
 import json
 import math
-import os
 import sys
 
 PROG = "plot_sweep"
@@ -42,90 +41,13 @@ HOLLOW_NOTE = "hollow: does not fit the device"
 MARKERS = ["o", "s", "^", "D", "v", "P", "X", "<", ">", "h"]
 
 
-class ReportError(Exception):
-    """A report (or an output path) that cannot be used; the message says why."""
+from report_json import EntryChecker, ReportError, is_number, load_report, save_figure  # noqa: E402
 
 
-# --- reading and checking the report ------------------------------------------------
-
-def is_number(value):
-    # JSON true/false arrive as bool, a subclass of int: not a number here.
-    return isinstance(value, (int, float)) and not isinstance(value, bool)
-
-
-def load_report(path):
-    """The parsed JSON object of the report at `path`."""
-    if not os.path.exists(path):
-        raise ReportError(f"{path}: no such file")
-    if os.path.isdir(path):
-        raise ReportError(f"{path}: is a directory, not a sweep report")
-    try:
-        with open(path, encoding="utf-8") as f:
-            text = f.read()
-    except OSError as e:
-        raise ReportError(f"{path}: cannot read: {e.strerror}")
-    except UnicodeDecodeError:
-        raise ReportError(f"{path}: not a UTF-8 text file (expected a JSON sweep report)")
-    if not text.strip():
-        raise ReportError(f"{path}: empty file (expected a JSON sweep report)")
-    try:
-        report = json.loads(text)
-    except json.JSONDecodeError as e:
-        raise ReportError(f"{path}: not valid JSON: {e.msg} at line {e.lineno} column {e.colno}")
-    if not isinstance(report, dict):
-        raise ReportError(f"{path}: the top level is a JSON {type(report).__name__}, not an object")
-    return report
-
-
-class EntryChecker:
-    """Reads typed fields of one entry (points[i], native[i], ...), naming it in errors."""
-
-    def __init__(self, path, where, entry):
-        self.path, self.where, self.entry = path, where, entry
-        if not isinstance(entry, dict):
-            self.fail(f"is a JSON {type(entry).__name__}, not an object")
-
-    def fail(self, problem):
-        raise ReportError(f"{self.path}: {self.where}: {problem}")
-
-    def get(self, key):
-        if key not in self.entry:
-            self.fail(f"missing key '{key}'")
-        return self.entry[key]
-
-    def string(self, key):
-        value = self.get(key)
-        if not isinstance(value, str) or not value:
-            self.fail(f"{key} is {json.dumps(value)}, not a non-empty string")
-        return value
-
-    def boolean(self, key):
-        value = self.get(key)
-        if not isinstance(value, bool):
-            self.fail(f"{key} is {json.dumps(value)}, not true or false")
-        return value
-
-    def integer(self, key, minimum):
-        value = self.get(key)
-        # 64.0 is accepted as 64; 64.5, NaN and "64" are not.
-        whole = is_number(value) and math.isfinite(value) and value == int(value)
-        if not whole:
-            self.fail(f"{key} is {json.dumps(value)}, not a whole number")
-        if value < minimum:
-            self.fail(f"{key} is {json.dumps(value)}, must be >= {minimum}")
-        return int(value)
-
+class SweepChecker(EntryChecker):
     def latency(self, key, nullable=False):
         """A positive, finite number of milliseconds (or None where null is allowed)."""
-        value = self.get(key)
-        if value is None and nullable:
-            return None
-        if not is_number(value):
-            self.fail(f"{key} is {json.dumps(value)}, not a number (expected a latency in ms)")
-        if not math.isfinite(value) or value <= 0:
-            # json.dumps spells NaN and Infinity as JSON's own readers do.
-            self.fail(f"{key} is {json.dumps(value)}, not a positive latency in ms")
-        return float(value)
+        return self.positive_ms(key, "latency", nullable)
 
 
 def entry_list(path, report, key, required):
@@ -144,14 +66,14 @@ def read_sweep(path):
     """Checks the report and returns it as plain tuples:
     {"meta": {...}, "points": [(variant, mesh, iterations, ms, fits)],
      "native": [(kernel, threads, mesh, iterations, ms)], "published": [(mesh, iterations, hls, cpp)]}."""
-    report = load_report(path)
+    report = load_report(path, "sweep report")
 
     points, seen = [], {}
     raw_points = entry_list(path, report, "points", required=True)
     if not raw_points:
         raise ReportError(f"{path}: 'points' is empty: nothing to plot")
     for i, raw in enumerate(raw_points):
-        c = EntryChecker(path, f"points[{i}]", raw)
+        c = SweepChecker(path, f"points[{i}]", raw)
         variant = c.string("variant")
         mesh = c.integer("mesh", 1)
         iterations = c.integer("iterations", 0)
@@ -170,7 +92,7 @@ def read_sweep(path):
 
     native, seen = [], {}
     for i, raw in enumerate(entry_list(path, report, "native", required=False)):
-        c = EntryChecker(path, f"native[{i}]", raw)
+        c = SweepChecker(path, f"native[{i}]", raw)
         kernel = c.string("kernel")
         threads = c.integer("threads", 1)
         mesh = c.integer("mesh", 1)
@@ -184,7 +106,7 @@ def read_sweep(path):
 
     published, seen = [], {}
     for i, raw in enumerate(entry_list(path, report, "published", required=False)):
-        c = EntryChecker(path, f"published[{i}]", raw)
+        c = SweepChecker(path, f"published[{i}]", raw)
         mesh = c.integer("mesh", 1)
         iterations = c.integer("iterations", 0)
         hls = c.latency("hls_ms", nullable=True)
@@ -386,7 +308,6 @@ def render(sweep, out_path, title, dpi):
     main_height = 5.6
     bar_height = 1.0 + 0.3 * len(bars) + 0.25 * len(groups) if bars else 0.0
     fig = plt.figure(figsize=(11.0, main_height + bar_height + 0.5), layout="constrained")
-    tmp_path = f"{out_path}.tmp.{os.getpid()}.png"
     try:
         if bars:
             # Subfigures rather than one grid: the main panel shares its row with the legend,
@@ -405,20 +326,10 @@ def render(sweep, out_path, title, dpi):
         if caption:
             ax_main.set_title(caption, fontsize="small", color="0.35")
 
-        parent = os.path.dirname(os.path.abspath(out_path))
-        os.makedirs(parent, exist_ok=True)
-        fig.savefig(tmp_path, format="png", dpi=dpi)
-        os.replace(tmp_path, out_path)
-    except OSError as e:
-        raise ReportError(f"cannot write {out_path}: {e.strerror or e}")
-    finally:
+    except Exception:
         plt.close(fig)
-        # Only still there when something failed before the rename.
-        if os.path.lexists(tmp_path):
-            try:
-                os.remove(tmp_path)
-            except OSError:
-                pass
+        raise
+    save_figure(fig, plt, out_path, dpi)
 
 
 def main(argv):
