@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -225,7 +226,8 @@ Outcome simulate(const Scene& scene, const std::string& kernel, int frames, cons
       o.min_clearance = std::min(o.min_clearance, clearance(scene, st));
     }
     for (int i : pins) {
-      if (st.x[i] != start.x[i] || st.y[i] != start.y[i] || st.z[i] != start.z[i]) {
+      const auto bits = [](float v) { return std::bit_cast<std::uint32_t>(v); };
+      if (bits(st.x[i]) != bits(start.x[i]) || bits(st.y[i]) != bits(start.y[i]) || bits(st.z[i]) != bits(start.z[i])) {
         o.pins_intact = false;
       }
     }
@@ -831,7 +833,8 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    const int rc = app.exit(e); // prints the help, or the problem and the usage
+    return rc == 0 ? 0 : 2;
   }
   if (o.quick) {
     if (app.count("--frames") == 0) {
@@ -848,6 +851,15 @@ int main(int argc, char** argv) {
     }
     for (const std::string& sn : o.scenes) {
       (void)load(o, sn);
+    }
+    const std::vector<std::string> known{"coincident", "nan",       "freefall", "substeps", "determinism",
+                                         "inside",     "stiffness", "limits",   "long"};
+    for (const std::string& sec : o.sections) {
+      if (std::find(known.begin(), known.end(), sec) == known.end()) {
+        throw std::invalid_argument("unknown section '" + sec +
+                                    "' (known: coincident, nan, freefall, substeps, determinism, inside, "
+                                    "stiffness, limits, long)");
+      }
     }
   } catch (const std::exception& e) {
     std::cerr << "stress: " << e.what() << "\n";
