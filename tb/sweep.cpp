@@ -270,7 +270,11 @@ double published_hls_ms(std::uint32_t mesh, std::uint32_t iterations) {
   return 0.0;
 }
 
-std::vector<SweepPoint> run_sweep(const SweepOptions& opt) {
+namespace {
+
+// The (mesh, iterations) points of a sweep: every mesh at opt.iterations, then
+// the extra points not already among them.
+std::vector<std::pair<std::uint32_t, std::uint32_t>> sweep_grid(const SweepOptions& opt) {
   std::vector<std::pair<std::uint32_t, std::uint32_t>> grid;
   for (std::uint32_t n : opt.meshes) {
     grid.emplace_back(n, opt.iterations);
@@ -280,6 +284,13 @@ std::vector<SweepPoint> run_sweep(const SweepOptions& opt) {
       grid.push_back(e);
     }
   }
+  return grid;
+}
+
+} // namespace
+
+std::vector<SweepPoint> run_sweep(const SweepOptions& opt) {
+  const auto grid = sweep_grid(opt);
   Progress progress("sweep", opt.variants.size() * grid.size(), opt.progress);
   std::vector<SweepPoint> points;
   for (const std::string& v : opt.variants) {
@@ -293,15 +304,7 @@ std::vector<SweepPoint> run_sweep(const SweepOptions& opt) {
 }
 
 std::vector<NativeTiming> time_native(const SweepOptions& opt, const std::vector<int>& thread_counts) {
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> grid;
-  for (std::uint32_t n : opt.meshes) {
-    grid.emplace_back(n, opt.iterations);
-  }
-  for (const auto& e : opt.extra) {
-    if (std::find(grid.begin(), grid.end(), e) == grid.end()) {
-      grid.push_back(e);
-    }
-  }
+  const auto grid = sweep_grid(opt);
   Progress progress("native timing", grid.size() * thread_counts.size(), opt.progress);
   std::vector<NativeTiming> out;
   for (const auto& [n, it] : grid) {
