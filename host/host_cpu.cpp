@@ -189,6 +189,10 @@ void HostCpu::run() {
     write_reg(kFlags, job_.flags);
     write_reg(kTolerance, f2u(job_.tolerance));
   }
+  if (job_.sleep_speed != 0.0f) {
+    write_reg(kSleepSpeed, f2u(job_.sleep_speed));
+    write_reg(kSleepSteps, job_.sleep_steps);
+  }
   if (cfg_.use_interrupt) {
     write_reg(kGie, 1);
     write_reg(kIer, kIrqDone);

@@ -57,8 +57,10 @@ struct HostJob {
   // Test hooks: override what is written to the registers.
   std::uint64_t vertices_in_override = ~0ull, vertices_out_override = ~0ull;
   std::uint32_t range_override = 0;
-  std::uint32_t flags = 0; // the FLAGS register (model/control_regs.hpp), written when non-zero
-  float tolerance = 0.0f;  // the TOLERANCE register, written with FLAGS
+  std::uint32_t flags = 0;  // the FLAGS register (model/control_regs.hpp), written when non-zero
+  float tolerance = 0.0f;   // the TOLERANCE register, written with FLAGS
+  float sleep_speed = 0.0f; // SLEEP_SPEED and SLEEP_STEPS, written when sleep_speed is non-zero
+  std::uint32_t sleep_steps = 0;
 };
 
 struct FrameRecord {

@@ -76,6 +76,27 @@ PbdKernel::PbdKernel(const Scene& scene, const RestLengths& rest, Solver solver)
     a->setZero(count);
   }
   count_.assign(vertices, 0);
+  sleep_ = scene.sleeps();
+  if (sleep_) {
+    still_.assign(vertices, 0);
+  }
+}
+
+void PbdKernel::count_integrated(std::size_t i) {
+  if (sleep_) {
+    ++stats_.integrated_rows[i / static_cast<std::size_t>(scene_.n)];
+  }
+}
+
+void PbdKernel::update_sleep(const Array& x0, const Array& y0, const Array& z0, const Array& x, const Array& y,
+                             const Array& z, float h) {
+  // Strictly below the threshold, so a NaN move (or a NaN threshold product) wakes.
+  const float limit = scene_.sleep_speed * h;
+  for (Eigen::Index i = 0; i < x.size(); ++i) {
+    const float moved = std::max({std::abs(x[i] - x0[i]), std::abs(y[i] - y0[i]), std::abs(z[i] - z0[i])});
+    std::uint8_t& c = still_[static_cast<std::size_t>(i)];
+    c = moved < limit ? static_cast<std::uint8_t>(std::min(c + 1, kMaxSleepSteps)) : std::uint8_t{0};
+  }
 }
 
 void PbdKernel::frame(State& s) {
@@ -85,6 +106,8 @@ void PbdKernel::frame(State& s) {
   }
   stats_.iterations.clear();
   stats_.collided.clear();
+  stats_.slept = 0;
+  stats_.integrated_rows.assign(sleep_ ? static_cast<std::size_t>(scene_.n) : 0, 0);
   if (scene_.model == Model::Reference) {
     reference_frame(s);
     return;
@@ -114,7 +137,17 @@ bool PbdKernel::collision_needed() const {
 // (Jacobi here would be the reference itself: ReferenceKernel computes that).
 void PbdKernel::reference_frame(State& s) {
   const float dt = scene_.dt;
+  if (sleep_) {
+    startx_ = s.x;
+    starty_ = s.y;
+    startz_ = s.z;
+  }
   for (Eigen::Index i = 0; i < s.x.size(); ++i) {
+    if (asleep(static_cast<std::size_t>(i))) {
+      ++stats_.slept; // the update rule skipped: position and velocity stay as they are
+      continue;
+    }
+    count_integrated(static_cast<std::size_t>(i));
     if ((s.x[i] * s.x[i] + s.y[i] * s.y[i]) + s.z[i] * s.z[i] > 1.0f) {
       s.vz[i] = s.vz[i] - dt;
     }
@@ -181,18 +214,26 @@ void PbdKernel::reference_frame(State& s) {
     }
   }
   stats_.iterations.push_back(run);
+  if (sleep_) {
+    update_sleep(startx_, starty_, startz_, s.x, s.y, s.z, dt);
+  }
 }
 
 void PbdKernel::textbook_step(State& s, float h) {
   const float keep = 1.0f - scene_.damping;
   const auto& g = scene_.gravity;
   for (Eigen::Index i = 0; i < s.x.size(); ++i) {
-    if (inv_mass_[static_cast<std::size_t>(i)] == 0.0f) {
+    const bool pinned = inv_mass_[static_cast<std::size_t>(i)] == 0.0f;
+    if (pinned || asleep(static_cast<std::size_t>(i))) {
+      // Not integrated: the predicted position is the current one (the
+      // velocity is recomputed from the positions at the step's end).
+      stats_.slept += pinned ? 0 : 1;
       px_[i] = s.x[i];
       py_[i] = s.y[i];
       pz_[i] = s.z[i];
       continue;
     }
+    count_integrated(static_cast<std::size_t>(i));
     s.vx[i] = (s.vx[i] + h * g[0]) * keep;
     s.vy[i] = (s.vy[i] + h * g[1]) * keep;
     s.vz[i] = (s.vz[i] + h * g[2]) * keep;
@@ -225,6 +266,9 @@ void PbdKernel::textbook_step(State& s, float h) {
     }
   }
   stats_.iterations.push_back(run);
+  if (sleep_) {
+    update_sleep(s.x, s.y, s.z, px_, py_, pz_, h);
+  }
   const float inv_h = 1.0f / h;
   for (Eigen::Index i = 0; i < s.x.size(); ++i) {
     s.vx[i] = (px_[i] - s.x[i]) * inv_h;

@@ -56,6 +56,12 @@ private:
   bool collision_needed() const;
   // The largest coordinate change since positions were saved into save*_ (early exit).
   float largest_change(const Array& x, const Array& y, const Array& z) const;
+  // Sleeping: whether vertex i skips this step's integration, and the count of
+  // slow steps after a step that moved the vertices from (x0, y0, z0) to (x, y, z).
+  bool asleep(std::size_t i) const { return sleep_ && still_[i] >= scene_.sleep_steps; }
+  void count_integrated(std::size_t i);
+  void update_sleep(const Array& x0, const Array& y0, const Array& z0, const Array& x, const Array& y, const Array& z,
+                    float h);
 
   Scene scene_;
   Solver solver_;
@@ -66,6 +72,9 @@ private:
   Array dx_, dy_, dz_;          // Jacobi accumulators
   std::vector<int> count_;      // Jacobi: constraints that touched each vertex
   Array savex_, savey_, savez_; // positions at an iteration's start (early exit)
+  bool sleep_ = false;
+  std::vector<std::uint8_t> still_; // per vertex: consecutive slow steps, saturating (sleeping)
+  Array startx_, starty_, startz_;  // positions at a reference frame's start (sleeping)
   FrameStats stats_;
 };
 

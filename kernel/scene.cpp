@@ -273,9 +273,10 @@ private:
 };
 
 const std::vector<std::string_view> kSceneKeys{
-    "name",       "model",  "n",      "dt",      "iterations",     "substeps",          "frames",
-    "relaxation", "rsqrt",  "solver", "gravity", "damping",        "zero_length_guard", "size",
-    "height",     "pinned", "sphere", "plane",   "cull_collision", "tolerance",
+    "name",        "model",  "n",      "dt",      "iterations",     "substeps",          "frames",
+    "relaxation",  "rsqrt",  "solver", "gravity", "damping",        "zero_length_guard", "size",
+    "height",      "pinned", "sphere", "plane",   "cull_collision", "tolerance",         "sleep_speed",
+    "sleep_steps",
 };
 const std::vector<std::string_view> kSphereKeys{"center", "radius"};
 const std::vector<std::string_view> kPlaneKeys{"normal", "offset"};
@@ -468,6 +469,21 @@ void validate(const Scene& s, const std::string& origin) {
   if (!(std::isfinite(s.tolerance) && s.tolerance >= 0.0f)) {
     bad("field 'tolerance' must be a finite number >= 0 (0: no early exit), got " + format_float(s.tolerance));
   }
+  if (!(std::isfinite(s.sleep_speed) && s.sleep_speed >= 0.0f)) {
+    bad("field 'sleep_speed' must be a finite number >= 0 (0: no vertex sleeps), got " + format_float(s.sleep_speed));
+  }
+  if (s.sleep_steps < 1 || s.sleep_steps > kMaxSleepSteps) {
+    bad("field 'sleep_steps' must be an integer in [1, " + std::to_string(kMaxSleepSteps) + "], got " +
+        std::to_string(s.sleep_steps));
+  }
+  if (s.sleeps() && s.sleep_steps >= 1 && s.sleep_steps <= kMaxSleepSteps) {
+    const float limit = sleep_speed_limit(s);
+    if (s.sleep_speed > limit) {
+      bad("field 'sleep_speed' must be at most " + format_float(limit) + " with sleep_steps " +
+          std::to_string(s.sleep_steps) + " and this gravity, step and damping, got " + format_float(s.sleep_speed) +
+          ": a vertex released from rest would stay that slow for sleep_steps steps and fall asleep in mid-air");
+    }
+  }
 
   for (std::size_t k = 0; k < s.pinned.size(); ++k) {
     if (!pin_inside(s.pinned[k], s.n)) {
@@ -574,6 +590,12 @@ Scene parse_scene(const std::string& json_text, const std::string& origin) {
   }
   if (has("tolerance")) {
     s.tolerance = reader.read_float(root["tolerance"], "tolerance");
+  }
+  if (has("sleep_speed")) {
+    s.sleep_speed = reader.read_float(root["sleep_speed"], "sleep_speed");
+  }
+  if (has("sleep_steps")) {
+    s.sleep_steps = reader.read_int(root["sleep_steps"], "sleep_steps");
   }
   if (has("height")) {
     s.height = reader.read_float(root["height"], "height");
@@ -713,6 +735,8 @@ std::string scene_to_json(const Scene& s) {
       {"plane", plane},
       {"cull_collision", s.cull_collision},
       {"tolerance", float_json(s.tolerance)},
+      {"sleep_speed", float_json(s.sleep_speed)},
+      {"sleep_steps", s.sleep_steps},
   };
   std::string out = "{\n";
   for (std::size_t k = 0; k < fields.size(); ++k) {
@@ -721,6 +745,26 @@ std::string scene_to_json(const Scene& s) {
   }
   out += "}\n";
   return out;
+}
+
+float sleep_speed_limit(const Scene& s) {
+  // A free vertex's velocity changes by g h keep - |v| (1 - keep) or more a step
+  // (g: gravity's largest component, as the test is per component; keep = 1 -
+  // damping); to stay within (-S, S) for K steps it must change by less than 2S
+  // over K - 1 steps, so S <= (K - 1) g h keep / (2 + (K - 1)(1 - keep)) keeps it awake.
+  // The reference model's rule is vz -= dt a frame (g = 1, h = dt, no damping).
+  const bool reference = s.model == Model::Reference;
+  const double g =
+      reference
+          ? 1.0
+          : std::max({std::abs(double{s.gravity[0]}), std::abs(double{s.gravity[1]}), std::abs(double{s.gravity[2]})});
+  if (g == 0.0) {
+    return std::numeric_limits<float>::max(); // nothing accelerates a vertex at rest
+  }
+  const double h = reference ? double{s.dt} : double{s.dt} / std::max(1, s.substeps);
+  const double keep = reference ? 1.0 : 1.0 - double{s.damping};
+  const double k1 = static_cast<double>(s.sleep_steps - 1);
+  return static_cast<float>(k1 * g * h * keep / (2.0 + k1 * (1.0 - keep)));
 }
 
 std::vector<int> pinned_indices(const Scene& s) {

@@ -68,7 +68,20 @@ struct Scene {
   //   by at most about that much per remaining iteration).
   bool cull_collision = false;
   float tolerance = 0.0f;
+  // Sleeping (also off in `paper`; unlike the two above it changes the result,
+  // by at most what the skipped integration would have moved a resting vertex:
+  // docs/skipping.md has the bound and the measured error): a free vertex that
+  // moved less than sleep_speed * h (h: the step) in each of its last
+  // sleep_steps steps skips the next step's integration (no gravity, no
+  // velocity: its predicted position is where it is); projections and
+  // collisions still move it, and a step that moves it that far wakes it.
+  float sleep_speed = 0.0f; // 0: no vertex sleeps
+  int sleep_steps = 10;     // in [1, kMaxSleepSteps]
+  bool sleeps() const { return sleep_speed > 0.0f; }
 };
+
+// The longest sleep_steps: the hardware keeps each vertex's count of slow steps in 8 bits.
+inline constexpr int kMaxSleepSteps = 255;
 
 // A scene file or an override that is wrong: the message names the field.
 class SceneError : public std::runtime_error {
@@ -93,6 +106,11 @@ void validate_scene(const Scene& s, const std::string& origin);
 // duplicates. A negative row or column counts from the end (-1 is n-1), so pins
 // given as corners follow a changed n. Throws SceneError for a pin outside the grid.
 std::vector<int> pinned_indices(const Scene& s);
+
+// The largest sleep_speed the scene allows: above it a vertex released from
+// rest under gravity could stay slow for sleep_steps steps and fall asleep in
+// mid-air (float max without gravity: nothing accelerates a vertex at rest).
+float sleep_speed_limit(const Scene& s);
 
 // The scene's JSON form (round-trips through parse_scene).
 std::string scene_to_json(const Scene& s);

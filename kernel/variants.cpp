@@ -87,9 +87,10 @@ std::unique_ptr<ClothKernel> make_kernel(const std::string& name, const Scene& s
 std::unique_ptr<ClothKernel> make_kernel(const std::string& name, const Scene& scene, const RestLengths& rest,
                                          int threads) {
   if (name == "reference") {
-    // The fused kernel runs every iteration; an early exit takes the same
-    // Jacobi arithmetic one iteration at a time (bit-identical, tested).
-    if (is_paper_frame(scene) && scene.tolerance == 0.0f) {
+    // The fused kernel runs every iteration and integrates every vertex; an
+    // early exit or sleeping takes the same Jacobi arithmetic one iteration at
+    // a time (bit-identical, tested).
+    if (is_paper_frame(scene) && scene.tolerance == 0.0f && !scene.sleeps()) {
       return std::make_unique<ReferenceVariant>(scene, rest, threads);
     }
     return std::make_unique<PbdVariant>(name, scene, rest, Solver::Jacobi);

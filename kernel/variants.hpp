@@ -20,6 +20,9 @@ namespace clothsoc::kernel {
 struct FrameStats {
   std::vector<int> iterations;        // per step
   std::vector<std::uint8_t> collided; // per iteration run, all steps in order
+  // With a sleeping scene (Scene::sleep_speed > 0), otherwise 0 and empty:
+  std::uint64_t slept = 0;                    // integrations skipped by sleeping vertices, all steps
+  std::vector<std::uint32_t> integrated_rows; // per grid row: its vertices' integrations, all steps
   std::uint64_t collisions_skipped() const;
 };
 

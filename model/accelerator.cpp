@@ -28,7 +28,18 @@ Accelerator::Accelerator(sc_core::sc_module_name name, const AcceleratorConfig& 
   if (cfg_.max_resolution < 2) {
     SC_REPORT_ERROR(kMsgType, "max_resolution must be at least 2");
   }
-  allocation_ = allocate(schedule_->buffers(cfg_.max_resolution), cfg_.device,
+  if (cfg_.sleep && !schedule_->can_sleep()) {
+    SC_REPORT_ERROR(kMsgType, ("variant " + schedule_->name() +
+                               " has no sleeping hardware: its update is a stage of the streamed pass, so "
+                               "skipping it would save nothing")
+                                  .c_str());
+  }
+  std::vector<BufferSpec> buffers = schedule_->buffers(cfg_.max_resolution);
+  if (cfg_.sleep) {
+    const std::vector<BufferSpec> s = schedule_->sleep_buffers(cfg_.max_resolution);
+    buffers.insert(buffers.end(), s.begin(), s.end());
+  }
+  allocation_ = allocate(buffers, cfg_.device,
                          std::string(basename()) + " (" + schedule_->name() + ", N up to " +
                              std::to_string(cfg_.max_resolution) + ")");
   if (schedule_->streams() && cfg_.style == TimingStyle::ApproximatelyTimed) {
@@ -44,7 +55,7 @@ Accelerator::Accelerator(sc_core::sc_module_name name, const AcceleratorConfig& 
     SC_REPORT_ERROR(kMsgType, e.what());
   }
   if (cfg_.trace_ports) {
-    for (const BufferSpec& b : schedule_->buffers(cfg_.max_resolution)) {
+    for (const BufferSpec& b : buffers) {
       port_buffers_.push_back(b.name);
       std::string signal = "ports_busy_" + b.name;
       std::replace(signal.begin(), signal.end(), '.', '_'); // '.' separates hierarchy levels
@@ -122,6 +133,12 @@ std::uint32_t Accelerator::check(const KernelArgs& a) const {
   if ((a.flags & ~(reg::kFlagNoCollider | reg::kFlagCull)) != 0 || !std::isfinite(a.tolerance) || a.tolerance < 0.0f) {
     err |= kErrBadArgument;
   }
+  // Sleeping needs the design built with it, and a count its 8-bit counters hold.
+  if (!std::isfinite(a.sleep_speed) || a.sleep_speed < 0.0f ||
+      (a.sleep_speed > 0.0f && (!cfg_.sleep || a.sleep_steps < 1 ||
+                                a.sleep_steps > static_cast<std::uint32_t>(clothsoc::kernel::kMaxSleepSteps)))) {
+    err |= kErrBadArgument;
+  }
   if (a.resolution > cfg_.max_resolution) {
     err |= kErrTooLarge;
   }
@@ -138,7 +155,8 @@ clothsoc::kernel::ClothKernel& Accelerator::kernel_for(const KernelArgs& a) {
                     a.time_step == kernel_args_.time_step && a.bias == kernel_args_.bias &&
                     a.constraint_two == kernel_args_.constraint_two &&
                     a.constraint_dia == kernel_args_.constraint_dia && a.flags == kernel_args_.flags &&
-                    a.tolerance == kernel_args_.tolerance;
+                    a.tolerance == kernel_args_.tolerance && a.sleep_speed == kernel_args_.sleep_speed &&
+                    a.sleep_steps == kernel_args_.sleep_steps;
   if (!same) {
     // The accelerator implements the paper's frame: the reference model with the
     // parameters the host wrote, the unit sphere, the Quake rsqrt.
@@ -153,6 +171,9 @@ clothsoc::kernel::ClothKernel& Accelerator::kernel_for(const KernelArgs& a) {
     }
     scene.cull_collision = (a.flags & reg::kFlagCull) != 0;
     scene.tolerance = a.tolerance;
+    // The counters live in the design's buffers across frames; new arguments clear them.
+    scene.sleep_speed = a.sleep_speed;
+    scene.sleep_steps = a.sleep_speed > 0.0f ? static_cast<int>(a.sleep_steps) : scene.sleep_steps;
     const clothsoc::kernel::RestLengths rest{a.constraint_two, 2.0f * a.constraint_two, a.constraint_dia};
     kernel_ = clothsoc::kernel::make_kernel(cfg_.kernel, scene, rest);
     kernel_args_ = a;
@@ -186,6 +207,15 @@ void Accelerator::run() {
       image_.resize(bytes);
       std::map<std::string, std::uint64_t> fine;
       std::vector<std::string> fine_order;
+      // What the frame runs: everything, unless the kernel skipped work (the
+      // hardware then skips the same, FrameWork).
+      FrameWork work{args.iterations, {}, (args.flags & reg::kFlagCull) != 0, (args.flags & reg::kFlagNoCollider) != 0};
+      work.sleep = args.sleep_speed > 0.0f;
+      const bool data_dependent = work.cull || args.tolerance > 0.0f || work.sleep;
+      if (cfg_.timing_only && data_dependent) {
+        SC_REPORT_ERROR(kMsgType, "timing-only: this frame's latency depends on its data (collision culling, "
+                                  "an early-exit tolerance or sleeping): it needs the physics computed");
+      }
       // A copy phase: the DMA over the AXI port and the copy loop that consumes
       // (produces) its burst stream; the phase lasts as long as the slower one.
       const auto dma = [&](bool write, std::uint64_t address) {
@@ -198,7 +228,8 @@ void Accelerator::run() {
           wait(local); // LT: the annotated completion; AT: already there (local is zero)
         };
         std::uint64_t phase = 0;
-        show_loop_ports(write ? schedule_->copy_out_loop(args.resolution) : schedule_->copy_in_loop(args.resolution));
+        show_loop_ports(write ? schedule_->copy_out_loop(args.resolution)
+                              : schedule_->copy_in_loop(args.resolution, work.sleep));
         if (cfg_.cycle_accurate) {
           // The DMA runs in a process of its own while the copy loop is stepped.
           sc_core::sc_event dma_done;
@@ -209,7 +240,7 @@ void Accelerator::run() {
             dma_done.notify();
           });
           const LoopSpec loop =
-              write ? schedule_->copy_out_loop(args.resolution) : schedule_->copy_in_loop(args.resolution);
+              write ? schedule_->copy_out_loop(args.resolution) : schedule_->copy_in_loop(args.resolution, work.sleep);
           stepper_.run(loop, schedule_->operator_table());
           if (!finished) {
             wait(dma_done);
@@ -217,8 +248,8 @@ void Accelerator::run() {
           phase = clock_.to_cycles(sc_core::sc_time_stamp() - start);
         } else {
           transfer();
-          const std::uint64_t loop =
-              write ? schedule_->copy_out_cycles(args.resolution) : schedule_->copy_in_cycles(args.resolution);
+          const std::uint64_t loop = write ? schedule_->copy_out_cycles(args.resolution)
+                                           : schedule_->copy_in_cycles(args.resolution, work.sleep);
           const std::uint64_t bus = clock_.to_cycles(sc_core::sc_time_stamp() - start);
           if (loop > bus) {
             wait(clock_.to_time(loop - bus));
@@ -233,14 +264,6 @@ void Accelerator::run() {
         }
         return r.ok();
       };
-      // What the frame runs: everything, unless the kernel skipped work (the
-      // hardware then skips the same, FrameWork).
-      FrameWork work{args.iterations, {}, (args.flags & reg::kFlagCull) != 0, (args.flags & reg::kFlagNoCollider) != 0};
-      const bool data_dependent = work.cull || args.tolerance > 0.0f;
-      if (cfg_.timing_only && data_dependent) {
-        SC_REPORT_ERROR(kMsgType, "timing-only: this frame's latency depends on its data (collision culling or "
-                                  "an early-exit tolerance): it needs the physics computed");
-      }
       // The functional result: the frame the variant computes, on the loaded image.
       const auto compute_frame = [&] {
         if (cfg_.timing_only) {
@@ -259,6 +282,7 @@ void Accelerator::run() {
             work.iterations += static_cast<std::uint32_t>(i);
           }
           work.collided = st.collided;
+          work.integrated_rows = st.integrated_rows;
         }
       };
       // The cycles each skip saved against the design that skips nothing (the
@@ -275,10 +299,23 @@ void Accelerator::run() {
           }
           return static_cast<std::int64_t>(c);
         };
+        // Each skip against the frame with the ones before it: nothing skipped,
+        // then the early exit, then sleeping (its update against a full one, less
+        // what the classifying copy-in loop adds), then culling (the rest).
         const std::int64_t all = total(FrameWork{args.iterations, {}, false, false});
         const std::int64_t run = total(FrameWork{work.iterations, {}, false, false});
         last_savings_.push_back({"early_exit", all - run});
-        last_savings_.push_back({"collision", run - static_cast<std::int64_t>(spent)});
+        std::int64_t slept = run;
+        if (work.sleep) {
+          FrameWork w{work.iterations, {}, false, false};
+          w.sleep = true;
+          w.integrated_rows = work.integrated_rows;
+          slept = total(w);
+          const auto classify = static_cast<std::int64_t>(schedule_->copy_in_cycles(args.resolution, true)) -
+                                static_cast<std::int64_t>(schedule_->copy_in_cycles(args.resolution, false));
+          last_savings_.push_back({"sleep", run - slept - classify});
+        }
+        last_savings_.push_back({"collision", slept - static_cast<std::int64_t>(spent)});
       };
       if (schedule_->streams()) {
         // Every pass streams the mesh in and out while its loop runs: the data of

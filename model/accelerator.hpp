@@ -57,6 +57,10 @@ struct AcceleratorConfig {
   // unchanged): for sweeps whose latency does not depend on the data. A frame
   // whose latency does (culling or an early exit asked for) is an SC_REPORT_ERROR.
   bool timing_only = false;
+  // Build the design with its sleeping hardware (Schedule::sleep_buffers, allocated
+  // with the rest): only then may a frame set SLEEP_SPEED. A design that cannot
+  // sleep (a streaming one) is refused at construction.
+  bool sleep = false;
 };
 
 struct PhaseRecord {
@@ -99,8 +103,8 @@ public:
   const std::vector<PhaseRecord>& last_phases() const { return last_phases_; }
   std::uint64_t last_cycles() const { return last_cycles_; }
   // The cycles the last run's skips saved against the design that skips nothing
-  // ("early_exit", "collision"; negative when the culling test cost more than it
-  // saved); empty when the run asked for no skip.
+  // ("early_exit", "sleep", "collision"; negative when the culling test or the
+  // sleep classification cost more than it saved); empty when the run asked for no skip.
   const std::vector<std::pair<std::string, std::int64_t>>& last_savings() const { return last_savings_; }
   // The arguments the last run was started with.
   const KernelArgs& last_args() const { return last_args_; }

@@ -26,6 +26,8 @@ bool is_arg_word(std::uint64_t offset) {
   case reg::kRange:
   case reg::kFlags:
   case reg::kTolerance:
+  case reg::kSleepSpeed:
+  case reg::kSleepSteps:
     return true;
   default:
     return false;
@@ -88,6 +90,8 @@ KernelArgs ControlRegs::take_start() {
   a.range = word(reg::kRange);
   a.flags = word(reg::kFlags);
   a.tolerance = std::bit_cast<float>(word(reg::kTolerance));
+  a.sleep_speed = std::bit_cast<float>(word(reg::kSleepSpeed));
+  a.sleep_steps = word(reg::kSleepSteps);
   return a;
 }
 

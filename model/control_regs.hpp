@@ -22,10 +22,14 @@
 //               no vertex is inside); 0 is the paper's kernel
 //   0x70 TOLERANCE project extension, an argument (float bits): end the solve
 //               after an iteration whose largest position change is below it; 0: off
+//   0x74 SLEEP_SPEED project extension, an argument (float bits): a vertex that
+//               moved less than SLEEP_SPEED * time_step in each of its last
+//               SLEEP_STEPS frames skips the next frame's update; 0: off
+//   0x78 SLEEP_STEPS project extension, an argument: 1..255 when SLEEP_SPEED > 0
 //
 // Access rules (TLM responses): a length or streaming width other than 4 ->
 // TLM_BURST_ERROR_RESPONSE; byte enables -> TLM_BYTE_ENABLE_ERROR_RESPONSE; an
-// unaligned address or one past 0x70 -> TLM_ADDRESS_ERROR_RESPONSE; a write to a
+// unaligned address or one past 0x78 -> TLM_ADDRESS_ERROR_RESPONSE; a write to a
 // read-only or reserved word, or ap_start written while the kernel is busy ->
 // TLM_COMMAND_ERROR_RESPONSE. Each of these also sets kErrRegisterAccess (or
 // kErrStartWhileBusy) in ERROR. Every access is annotated with the AXI4-Lite
@@ -72,8 +76,8 @@ inline constexpr std::uint32_t kVerticesOutLo = 0x1C, kVerticesOutHi = 0x20;
 inline constexpr std::uint32_t kResolution = 0x28, kTimeStep = 0x30, kIterations = 0x38, kBias = 0x40;
 inline constexpr std::uint32_t kConstraintTwo = 0x48, kConstraintDia = 0x50, kRange = 0x58;
 inline constexpr std::uint32_t kError = 0x60, kCyclesLo = 0x64, kCyclesHi = 0x68;
-inline constexpr std::uint32_t kFlags = 0x6C, kTolerance = 0x70;
-inline constexpr std::uint32_t kSize = 0x74;
+inline constexpr std::uint32_t kFlags = 0x6C, kTolerance = 0x70, kSleepSpeed = 0x74, kSleepSteps = 0x78;
+inline constexpr std::uint32_t kSize = 0x7C;
 inline constexpr std::uint32_t kFlagNoCollider = 1u << 0, kFlagCull = 1u << 1;
 
 inline constexpr std::uint32_t kApStart = 1u << 0, kApDone = 1u << 1, kApIdle = 1u << 2, kApReady = 1u << 3;
@@ -100,8 +104,10 @@ struct KernelArgs {
   float constraint_two = 0.0f;
   float constraint_dia = 0.0f;
   std::uint32_t range = 0;
-  std::uint32_t flags = 0; // reg::kFlag*
-  float tolerance = 0.0f;  // early exit; 0: off
+  std::uint32_t flags = 0;  // reg::kFlag*
+  float tolerance = 0.0f;   // early exit; 0: off
+  float sleep_speed = 0.0f; // sleeping; 0: off
+  std::uint32_t sleep_steps = 0;
 };
 
 class ControlRegs : public sc_core::sc_module {

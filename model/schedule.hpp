@@ -47,6 +47,20 @@ struct FrameWork {
   std::vector<std::uint8_t> collided; // per iteration run: 1 if its collision stage ran; empty: every one
   bool cull = false;                  // the design tests the cloth against the collider before each collision
   bool no_collider = false;           // the scene has no collider: no collision stage at all
+  // Sleeping (a design built with it: Schedule::sleep_buffers): the copy-in loop
+  // classifies each vertex and lists the awake ones; the update loop walks the
+  // list. integrated_rows: per grid row, the vertices the update integrates
+  // (kernel::FrameStats); empty: every vertex.
+  bool sleep = false;
+  std::vector<std::uint32_t> integrated_rows = {};
+  // The vertices the update integrates, in rows [r0, r1) of an n x n mesh.
+  std::uint64_t integrated(std::uint32_t n, std::uint32_t r0, std::uint32_t r1) const {
+    std::uint64_t k = 0;
+    for (std::uint32_t r = r0; r < r1; ++r) {
+      k += sleep && r < integrated_rows.size() ? integrated_rows[r] : n;
+    }
+    return k;
+  }
   bool collision_ran(std::uint32_t it) const {
     return !no_collider && (collided.empty() || (it < collided.size() && collided[it] != 0));
   }
@@ -68,7 +82,8 @@ public:
   // The loops that copy the vertices from the memory interface into the
   // buffers and back: the load (store) phase lasts as long as the longer of this
   // loop and the DMA that feeds (drains) it. 0: the DMA alone.
-  virtual std::uint64_t copy_in_cycles(std::uint32_t /*n*/) const { return 0; }
+  // With sleep: the copy-in loop also classifies every vertex (FrameWork::sleep).
+  virtual std::uint64_t copy_in_cycles(std::uint32_t /*n*/, bool /*sleep*/ = false) const { return 0; }
   virtual std::uint64_t copy_out_cycles(std::uint32_t /*n*/) const { return 0; }
   // The same frame as loops, for the cycle-stepped mode: the compute steps (their
   // timed cycles are compute_steps()'), the copy loops and the operator table.
@@ -76,13 +91,17 @@ public:
   std::vector<PlannedStep> plan(std::uint32_t n, std::uint32_t iterations) const {
     return plan(n, FrameWork{iterations, {}, false, false});
   }
-  virtual LoopSpec copy_in_loop(std::uint32_t n) const = 0;
+  virtual LoopSpec copy_in_loop(std::uint32_t n, bool sleep = false) const = 0;
   virtual LoopSpec copy_out_loop(std::uint32_t n) const = 0;
   virtual const OperatorTable& operator_table() const = 0;
   // A streaming design keeps no copy of the mesh on chip: no copy phases; each
   // step named "stream.pass<k>" reads the whole mesh from memory and writes it
   // back while its loop runs, and lasts as long as the slowest of the three.
   virtual bool streams() const { return false; }
+  // Whether the design can be built with sleeping hardware, and the buffers it
+  // then adds (for meshes up to max_n x max_n).
+  virtual bool can_sleep() const { return false; }
+  virtual std::vector<BufferSpec> sleep_buffers(std::uint32_t /*max_n*/) const { return {}; }
 };
 
 } // namespace clothsoc::model

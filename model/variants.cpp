@@ -3,6 +3,7 @@
 #include "kernel/pbd.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <map>
 #include <optional>
 #include <stdexcept>
@@ -418,6 +419,14 @@ protected:
     l.copies = pes_;
     return l;
   }
+  std::uint64_t awake_trips(std::uint32_t n, const FrameWork& work) const override {
+    // Each PE walks its own strip's list; the loop lasts as long as the fullest.
+    std::vector<std::uint64_t> per(pes_, 0);
+    for (std::uint32_t r = 0; r < n; ++r) {
+      per[std::uint64_t{r} * pes_ / n] += work.integrated(n, r, r + 1); // the strips of counts()
+    }
+    return *std::max_element(per.begin(), per.end());
+  }
   std::vector<LoopSpec> validate_prologue(std::uint32_t) const override { return {}; }
   std::vector<LoopSpec> iteration(std::uint32_t n) const override {
     const auto& [strips, seams] = counts(n);
@@ -626,8 +635,61 @@ std::string Resources::shortfall(const Device& d) const {
 TimedVariant::TimedVariant(std::string name, std::string summary, std::string functional, OperatorTable ops)
     : name_(std::move(name)), summary_(std::move(summary)), functional_(std::move(functional)), ops_(std::move(ops)) {}
 
-std::uint64_t TimedVariant::copy_in_cycles(std::uint32_t n) const {
-  return time_loop(copy_in(n), ops_).cycles;
+LoopSpec TimedVariant::copy_in_loop(std::uint32_t n, bool sleep) const {
+  LoopSpec l = copy_in(n);
+  if (!sleep || l.trips == 0) {
+    return l;
+  }
+  // Each vertex as it arrives: how far it moved since the previous frame's
+  // input (|new - old| < SLEEP_SPEED * time_step for x, y and z), its count of
+  // slow frames read, incremented or cleared, written back; the new input
+  // saved; an awake vertex's index appended to the list (the list's write
+  // pointer is the one loop-carried value: an integer add a trip).
+  Dataflow d;
+  const int in = d.add("load_if");
+  d.add("store", {in});
+  const auto old = d.lanes("load", 3);
+  std::vector<int> slow;
+  for (int k = 0; k < 3; ++k) {
+    slow.push_back(d.add("fcmp", {d.add("fsub", {in, old[static_cast<std::size_t>(k)]})}));
+    d.add("store", {in}); // the new input, for the next frame
+  }
+  const int still = d.add("select", {d.add("select", {slow[0], slow[1]}), slow[2]});
+  const int count = d.add("iadd", {d.add("load"), still});
+  d.add("store", {count});
+  d.add("store", {d.add("fcmp", {count})}); // asleep? if not, its index goes on the list
+  l.body = d;
+  Dataflow pointer;
+  pointer.add("iadd");
+  l.recurrences.push_back({"the awake list's write pointer", pointer, 1});
+  l.arrays.push_back({"sleep.previous (read and written)", 2, 2, {"sleep.px", "sleep.py", "sleep.pz"}});
+  l.arrays.push_back({"sleep.count (read and written)", 2, 2, {"sleep.count"}});
+  l.arrays.push_back({"sleep.awake (written)", 1, 2, {"sleep.awake"}});
+  return l;
+}
+
+std::uint64_t TimedVariant::copy_in_cycles(std::uint32_t n, bool sleep) const {
+  return time_loop(copy_in_loop(n, sleep), ops_).cycles;
+}
+
+std::vector<BufferSpec> TimedVariant::sleep_buffers(std::uint32_t max_n) const {
+  const std::uint64_t v = std::uint64_t{max_n} * max_n;
+  const auto index_bits = static_cast<unsigned>(std::max<std::uint64_t>(1, std::bit_width(v - 1)));
+  std::vector<BufferSpec> b;
+  const auto add = [&](const char* name, unsigned bits) {
+    BufferSpec s;
+    s.name = name;
+    s.depth = v;
+    s.width_bits = bits;
+    s.kind = MemoryKind::Auto;
+    b.push_back(s);
+  };
+  for (const char* f : {"sleep.px", "sleep.py", "sleep.pz"}) {
+    add(f, 32);
+  }
+  add("sleep.count", 8);
+  add("sleep.awake", index_bits);
+  return b;
 }
 std::uint64_t TimedVariant::copy_out_cycles(std::uint32_t n) const {
   return time_loop(copy_out(n), ops_).cycles;
@@ -654,7 +716,14 @@ LoopSpec TimedVariant::bounds_loop(std::uint32_t n) const {
 
 std::vector<PlannedStep> TimedVariant::plan(std::uint32_t n, const FrameWork& work) const {
   std::vector<PlannedStep> steps;
-  steps.push_back({Phase::Update, "update", -1, true, update(n), 0});
+  LoopSpec up = update(n);
+  if (work.sleep) {
+    // The update walks the awake list: a list read in front of the vertex's loads.
+    up.trips = awake_trips(n, work);
+    up.extra_latency += ops_.at("load").latency;
+    up.arrays.push_back({"sleep.awake (read)", 1, 2, {"sleep.awake"}});
+  }
+  steps.push_back({Phase::Update, "update", -1, true, up, 0});
   for (const LoopSpec& l : validate_prologue(n)) {
     steps.push_back({Phase::Validate, l.name, -1, true, l, 0});
   }
@@ -717,7 +786,7 @@ std::vector<LoopTiming> TimedVariant::loop_timings(std::uint32_t n) const {
   return out;
 }
 
-Resources TimedVariant::resources(std::uint32_t n, const Device& d) const {
+Resources TimedVariant::resources(std::uint32_t n, const Device& d, bool sleep) const {
   Resources r;
   std::map<std::string, LoopTiming> units; // a shared unit counts once, at its largest
   for (const LoopTiming& t : loop_timings(n)) {
@@ -735,7 +804,12 @@ Resources TimedVariant::resources(std::uint32_t n, const Device& d) const {
     r.ff += t.ff;
   }
   r.dsp += extra_dsp();
-  r.memory = allocate(buffers(n), d, name_ + " at " + std::to_string(n) + "x" + std::to_string(n));
+  std::vector<BufferSpec> b = buffers(n);
+  if (sleep) {
+    const std::vector<BufferSpec> s = sleep_buffers(n);
+    b.insert(b.end(), s.begin(), s.end());
+  }
+  r.memory = allocate(b, d, name_ + " at " + std::to_string(n) + "x" + std::to_string(n));
   return r;
 }
 

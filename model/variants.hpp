@@ -35,16 +35,23 @@ public:
   using Schedule::plan;
   std::vector<PhaseStep> compute_steps(std::uint32_t n, const FrameWork& work) const override;
   std::vector<PlannedStep> plan(std::uint32_t n, const FrameWork& work) const override;
-  LoopSpec copy_in_loop(std::uint32_t n) const override { return copy_in(n); }
+  LoopSpec copy_in_loop(std::uint32_t n, bool sleep = false) const override;
   LoopSpec copy_out_loop(std::uint32_t n) const override { return copy_out(n); }
   const OperatorTable& operator_table() const override { return ops_; }
-  std::uint64_t copy_in_cycles(std::uint32_t n) const override;
+  std::uint64_t copy_in_cycles(std::uint32_t n, bool sleep = false) const override;
+  // Sleeping: every design with a copy-in loop (not the streaming ones, whose
+  // update is a stage of the pass's pipeline: skipping it would save nothing).
+  bool can_sleep() const override { return !streams(); }
+  // The previous frame's input positions (to see how far each vertex moved),
+  // each vertex's count of slow frames (8 bits), and the list of awake vertices.
+  std::vector<BufferSpec> sleep_buffers(std::uint32_t max_n) const override;
   std::uint64_t copy_out_cycles(std::uint32_t n) const override;
 
   // The timed loops of a frame (copy in, update, validate's loops, copy out) for
   // reports and docs; `iterations` only scales nothing here (loops per iteration).
   std::vector<LoopTiming> loop_timings(std::uint32_t n) const;
-  Resources resources(std::uint32_t n, const Device& d = vu9p()) const;
+  // With sleep: the design built with its sleeping hardware (sleep_buffers).
+  Resources resources(std::uint32_t n, const Device& d = vu9p(), bool sleep = false) const;
   // With culling: the loop that tests the cloth against the collider before an
   // iteration's collision loop (one vertex a cycle: any |p|^2 < 1), for the
   // designs whose collision is a loop of its own.
@@ -56,6 +63,9 @@ protected:
   // The structure a variant declares.
   virtual LoopSpec copy_in(std::uint32_t n) const = 0;
   virtual LoopSpec update(std::uint32_t n) const = 0;
+  // With sleeping: the update loop's trips over the awake list (one vertex a
+  // trip; a design that splits the update over PEs waits for its fullest one).
+  virtual std::uint64_t awake_trips(std::uint32_t n, const FrameWork& work) const { return work.integrated(n, 0, n); }
   // validate_positions: steps before the iterations (e.g. the memcpy), and the loops of one iteration.
   virtual std::vector<LoopSpec> validate_prologue(std::uint32_t n) const = 0;
   virtual std::vector<LoopSpec> iteration(std::uint32_t n) const = 0;

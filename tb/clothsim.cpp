@@ -346,6 +346,14 @@ void print_summary(const clothsoc::kernel::Scene& scene, const clothsoc::tb::Nat
                 static_cast<unsigned long long>(r.iterations_run), static_cast<unsigned long long>(r.iterations_asked),
                 static_cast<unsigned long long>(r.collisions_run));
   }
+  if (scene.sleeps()) {
+    std::printf("sleeping: %llu of %llu vertex integrations skipped (%.2f%%)\n",
+                static_cast<unsigned long long>(r.integrations_slept),
+                static_cast<unsigned long long>(r.integrations_asked),
+                r.integrations_asked > 0
+                    ? 100.0 * static_cast<double>(r.integrations_slept) / static_cast<double>(r.integrations_asked)
+                    : 0.0);
+  }
   if (r.run.non_finite_total() > 0) {
     std::printf("warning: non-finite values first appeared in frame %lld at vertex %lld\n",
                 static_cast<long long>(r.run.first_non_finite_frame() + 1), // RunMetrics counts from 0
@@ -620,7 +628,7 @@ int sc_main(int argc, char* argv[]) {
       ->capture_default_str();
   run_cmd->add_flag("--timing-only", a.timing_only,
                     "SoC: time the frames without computing the physics (refused for a scene whose latency "
-                    "depends on the data: cull_collision, tolerance)");
+                    "depends on the data: cull_collision, tolerance, sleep_speed)");
   run_cmd->add_flag("--cycle-accurate", a.cycle_accurate,
                     "SoC: step the pipelines cycle by cycle (slow; same totals as the default closed form)");
 

@@ -47,6 +47,10 @@ NativeRunResult run_native(const NativeRunOptions& opt) {
     }
     res.iterations_asked += static_cast<std::uint64_t>(scene.iterations) * st.iterations.size();
     res.collisions_run += st.collided.size() - st.collisions_skipped();
+    res.integrations_slept += st.slept;
+    for (std::uint32_t row : st.integrated_rows) {
+      res.integrations_asked += row;
+    }
     if (opt.per_frame) {
       FrameReport r;
       r.frame = f;
@@ -61,6 +65,7 @@ NativeRunResult run_native(const NativeRunOptions& opt) {
   }
   progress.finish();
   res.wall_seconds = wall;
+  res.integrations_asked += res.integrations_slept;
   // The projections computed: the iterations the kernel ran (an early exit runs fewer).
   res.projections = static_cast<double>(kernel::constraint_count(scene.n)) * static_cast<double>(res.iterations_run);
   if (dump) {

@@ -36,6 +36,8 @@ struct NativeRunResult {
   // What the kernel skipped over the run (kernel::FrameStats): iterations run of
   // those the scene asks for, collision stages run of those iterations.
   std::uint64_t iterations_run = 0, iterations_asked = 0, collisions_run = 0;
+  // Sleeping: the vertex integrations skipped, of those the free vertices would have had.
+  std::uint64_t integrations_slept = 0, integrations_asked = 0;
 };
 
 // Throws std::runtime_error (unwritable dump, ...) or std::invalid_argument.

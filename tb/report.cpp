@@ -54,7 +54,8 @@ void write_run_report(const std::string& path, const RunReport& r) {
   for (const char* f : kFamilyNames) {
     csv << "," << f << "_mean," << f << "_p99," << f << "_max";
   }
-  csv << ",penetration,kinetic,potential,energy,non_finite,saved_early_exit_cycles,saved_collision_cycles\n";
+  csv << ",penetration,kinetic,potential,energy,non_finite,saved_early_exit_cycles,saved_collision_cycles,saved_sleep_"
+         "cycles\n";
   std::ostringstream ph;
   ph << "frame,phase,cycles,ms\n";
   nlohmann::ordered_json frames = nlohmann::ordered_json::array();
@@ -71,15 +72,15 @@ void write_run_report(const std::string& path, const RunReport& r) {
       csv << "," << metric(s.mean) << "," << metric(s.p99) << "," << metric(s.max);
       stretch[kFamilyNames[k]] = {{"mean", jmetric(s.mean)}, {"p99", jmetric(s.p99)}, {"max", jmetric(s.max)}};
     }
-    std::string saved_early, saved_collision;
+    std::string saved_early, saved_collision, saved_sleep;
     nlohmann::ordered_json savings = nlohmann::ordered_json::object();
     for (const auto& [name, cycles] : f.savings) {
-      (name == "early_exit" ? saved_early : saved_collision) = std::to_string(cycles);
+      (name == "early_exit" ? saved_early : name == "sleep" ? saved_sleep : saved_collision) = std::to_string(cycles);
       savings[name] = cycles;
     }
     csv << "," << metric(m.penetration) << "," << metric(m.energy.kinetic) << "," << metric(m.energy.potential) << ","
         << metric(m.energy.total) << "," << (f.has_metrics ? std::to_string(m.non_finite) : std::string()) << ","
-        << saved_early << "," << saved_collision << "\n";
+        << saved_early << "," << saved_collision << "," << saved_sleep << "\n";
     nlohmann::ordered_json phases = nlohmann::ordered_json::array();
     for (const auto& [name, cycles] : f.phases) {
       const double ms = static_cast<double>(cycles) * r.clock_ns * 1e-6;

@@ -97,10 +97,10 @@ SocRunResult run_soc(const SocRunOptions& opt) {
                                 "': the accelerator implements the paper's kernel (the reference model with the "
                                 "Quake rsqrt, and the unit sphere or no collider); run this scene with --native");
   }
-  if (opt.soc.accelerator.timing_only && (scene.cull_collision || scene.tolerance > 0.0f)) {
+  if (opt.soc.accelerator.timing_only && (scene.cull_collision || scene.tolerance > 0.0f || scene.sleeps())) {
     throw std::invalid_argument("--timing-only: scene '" + scene.name +
-                                "' culls collisions or exits early, so its latency depends on the data; run it "
-                                "without --timing-only");
+                                "' culls collisions, exits early or lets vertices sleep, so its latency depends on "
+                                "the data; run it without --timing-only");
   }
   check_dump_frames(opt.dump_frames, opt.frames);
   std::unique_ptr<DumpWriter> dump;
@@ -125,6 +125,8 @@ SocRunResult run_soc(const SocRunOptions& opt) {
   job.frames = opt.frames;
   job.flags = (scene.sphere ? 0u : model::reg::kFlagNoCollider) | (scene.cull_collision ? model::reg::kFlagCull : 0u);
   job.tolerance = scene.tolerance;
+  job.sleep_speed = scene.sleep_speed;
+  job.sleep_steps = static_cast<std::uint32_t>(scene.sleep_steps);
   job.read_back = opt.dump_frames;
   job.read_back.insert(opt.frames); // the last frame, for the metrics
   SocRunResult res;
@@ -144,6 +146,7 @@ SocRunResult run_soc(const SocRunOptions& opt) {
     ops.apply_override(o);
   }
   SocConfig cfg = opt.soc;
+  cfg.accelerator.sleep = scene.sleeps(); // a sleeping scene runs on the design built with sleeping hardware
   if (opt.vcd_path) {
     if (opt.trace.level == TraceLevel::Cycle && !cfg.accelerator.cycle_accurate) {
       throw std::invalid_argument("a cycle-level trace shows the stepped pipelines: it needs --cycle-accurate");

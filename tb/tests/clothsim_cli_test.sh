@@ -368,6 +368,47 @@ PY
   grep -q "collision" <<<"$out" || fail "no saving reported for the missing collider: $out"
   pass "culling and no collider: identical results, latency minus the skipped loops"
   ;;
+sleep_latency)
+  # Sleeping through the SoC (the paper's design built with its sleeping
+  # hardware): the result is the native kernel's bit for bit; each frame's
+  # kernel latency is the plain design's minus the update trips the sleeping
+  # vertices skipped, plus what the classifying copy-in loop (+9) and the
+  # awake list's read (+2) add; the saved cycles add up to the integrations
+  # the native run skipped. Data-dependent: no --timing-only; the streaming
+  # design has no sleeping hardware.
+  /usr/bin/python3 - "$scripts/../scenes/paper.json" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+s.update(name="paper-sleep", sleep_speed=0.1)
+json.dump(s, open("sleep.json", "w"))
+PY
+  expect_ok run --scene ./sleep.json --frames 100 --report s.csv --dump s-dump.csv --dump-frames 100
+  expect_ok run --native --scene ./sleep.json --frames 100 --dump n-dump.csv --dump-frames 100
+  cmp -s s-dump.csv n-dump.csv || fail "the SoC's sleeping frames differ from the native kernel's"
+  slept=$(sed -n 's/^sleeping: \([0-9]*\) of .*/\1/p' <<<"$out")
+  [[ -n $slept ]] || fail "the native run printed no sleeping count: $out"
+  expect_ok run --scene paper --frames 1 --report p.csv
+  /usr/bin/python3 - s.csv p.csv "$slept" <<'PY' || fail "sleeping latencies are not the plain ones minus the skipped trips"
+import csv, sys
+rows = lambda f: list(csv.DictReader(open(f)))
+s, p, slept = rows(sys.argv[1]), rows(sys.argv[2]), int(sys.argv[3])
+plain = int(p[0]["kernel_cycles"])
+total = 0
+for r in s:
+    saved = int(r["saved_sleep_cycles"])
+    assert int(r["kernel_cycles"]) == plain - saved, (r["frame"], r["kernel_cycles"], plain, saved)
+    total += saved + 9 + 2
+assert total == slept, (total, slept)
+assert slept > 1000, slept
+print(f"sleep_latency: {slept} integrations skipped, the same cycles saved less 11 a frame")
+PY
+  /usr/bin/python3 "$here/report_check.py" run s.csv || fail "the sleeping report's CSV and JSON disagree"
+  cs run --scene ./sleep.json --frames 1 --timing-only
+  ((rc == 2)) && grep -q "sleep" <<<"$out" || fail "timing-only accepted a sleeping scene: $rc $out"
+  cs run --scene ./sleep.json --frames 1 --variant streaming:4
+  ((rc == 1)) && grep -q "no sleeping hardware" <<<"$out" || fail "streaming accepted a sleeping scene: $rc $out"
+  pass "sleeping: the native result, latency minus the skipped update trips ($slept)"
+  ;;
 timing_only)
   # --timing-only gives the same cycles as a full run for every variant, and
   # refuses what it cannot time.

@@ -206,3 +206,158 @@ TEST(KernelSkip, ToleranceIsValidated) {
 }
 
 } // namespace
+
+namespace {
+
+// Sleeping (Scene::sleep_speed): integrations skipped for vertices that have
+// stayed slow. It changes the result wherever a resting vertex would still
+// have moved a little, so its tests bound the change instead of asking for the
+// same bits, except where nothing could sleep.
+
+std::uint64_t slept(const std::vector<FrameStats>& stats) {
+  std::uint64_t k = 0;
+  for (const FrameStats& st : stats) {
+    k += st.slept;
+  }
+  return k;
+}
+
+// Under gravity a vertex released from rest never stays slow long enough to
+// sleep at the largest sleep_speed the scene allows: the free fall is the
+// unskipped one bit for bit, on every kernel and on both models.
+TEST(KernelSleep, NothingFallsAsleepInMidAir) {
+  for (const char* name : {"freefall", "paper"}) {
+    Scene scene = load_scene(name, kScenesDir);
+    scene.iterations = std::min(scene.iterations, 4);
+    Scene sleepy = scene;
+    sleepy.sleep_speed = 1.0f; // any: replaced by the limit
+    sleepy.sleep_speed = sleep_speed_limit(sleepy);
+    validate_scene(sleepy);
+    // The paper's cloth reaches its sphere at frame 57: fall for 50 frames.
+    const int frames = 50;
+    for (const std::string k : {"reference", "jacobi", "gauss-seidel", "colored-gs"}) {
+      std::vector<FrameStats> stats;
+      EXPECT_TRUE(same_bits(run(scene, k, frames), run(sleepy, k, frames, &stats))) << name << " " << k;
+      EXPECT_EQ(slept(stats), 0u) << name << " " << k;
+      ASSERT_EQ(stats.back().integrated_rows.size(), static_cast<std::size_t>(scene.n));
+      EXPECT_EQ(stats.back().integrated_rows[3], static_cast<std::uint32_t>(scene.n * scene.substeps));
+    }
+  }
+}
+
+// Above the limit a falling vertex could freeze in mid-air: refused, naming the field.
+TEST(KernelSleep, SleepSpeedAboveTheLimitIsRefused) {
+  Scene scene = load_scene("drape", kScenesDir);
+  scene.sleep_speed = 1.01f * sleep_speed_limit(scene);
+  try {
+    validate_scene(scene);
+    FAIL() << "accepted";
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("sleep_speed"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("mid-air"), std::string::npos) << e.what();
+  }
+  // (K - 1) g h / 2 for the paper: 9 x 1 x 0.025 / 2.
+  EXPECT_FLOAT_EQ(sleep_speed_limit(load_scene("paper", kScenesDir)), 0.1125f);
+  Scene weightless = scene;
+  weightless.gravity = {0.0f, 0.0f, 0.0f};
+  EXPECT_EQ(sleep_speed_limit(weightless), std::numeric_limits<float>::max());
+  for (float bad : {-1.0f, std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()}) {
+    scene.sleep_speed = bad;
+    EXPECT_THROW(validate_scene(scene), SceneError) << bad;
+  }
+  scene.sleep_speed = 0.01f;
+  for (int bad : {0, kMaxSleepSteps + 1}) {
+    scene.sleep_steps = bad;
+    EXPECT_THROW(validate_scene(scene), SceneError) << bad;
+  }
+  const Scene parsed = parse_scene(R"({"name": "x", "sleep_speed": 0.01, "sleep_steps": 20})", "x.json");
+  EXPECT_FLOAT_EQ(parsed.sleep_speed, 0.01f);
+  EXPECT_EQ(parsed.sleep_steps, 20);
+  const Scene again = parse_scene(scene_to_json(parsed), "round trip");
+  EXPECT_EQ(again.sleep_steps, 20);
+  EXPECT_FLOAT_EQ(again.sleep_speed, 0.01f);
+}
+
+// A weightless cloth at rest: every vertex falls asleep after sleep_steps
+// steps, and what it then misses is the creep its rounding would have given
+// it: at most sleep_speed x h per step each.
+TEST(KernelSleep, ARestingClothSleepsAndStaysWithinItsBound) {
+  Scene scene = load_scene("drape", kScenesDir);
+  scene.gravity = {0.0f, 0.0f, 0.0f};
+  scene.sphere.reset();
+  const int frames = 20;
+  Scene sleepy = scene;
+  sleepy.sleep_speed = 0.05f;
+  const double h = double{scene.dt} / scene.substeps;
+  for (const std::string k : {"reference", "jacobi", "gauss-seidel", "colored-gs"}) {
+    std::vector<FrameStats> stats;
+    const State a = run(scene, k, frames);
+    const State b = run(sleepy, k, frames, &stats);
+    const std::uint64_t steps = static_cast<std::uint64_t>(frames) * static_cast<std::uint64_t>(scene.substeps);
+    const std::uint64_t vertices = static_cast<std::uint64_t>(scene.n) * static_cast<std::uint64_t>(scene.n);
+    // Awake for the first sleep_steps steps, asleep for every later one.
+    EXPECT_EQ(slept(stats), (steps - static_cast<std::uint64_t>(sleepy.sleep_steps)) * vertices) << k;
+    EXPECT_LE(distance(a, b).max, static_cast<double>(steps) * sleepy.sleep_speed * h) << k;
+  }
+}
+
+// The draped cloth (32x32, 300 frames): most integrations sleep once the cloth
+// rests, and the run's error statistics stay those of the unskipped run.
+TEST(KernelSleep, TheDrapeSleepsWithinItsErrorBudget) {
+  Scene scene = load_scene("drape", kScenesDir);
+  Scene sleepy = scene;
+  sleepy.sleep_speed = 0.05f;
+  const auto stats_of = [&](const Scene& s, std::uint64_t* skipped) {
+    State st = make_grid(s);
+    auto k = make_kernel("colored-gs", s, st);
+    RunMetrics run_metrics;
+    *skipped = 0;
+    for (int f = 0; f < s.frames; ++f) {
+      k->frame(st);
+      run_metrics.add(compute_metrics(s, st));
+      *skipped += k->last_stats().slept;
+    }
+    return run_metrics;
+  };
+  std::uint64_t none = 0, skipped = 0;
+  const RunMetrics a = stats_of(scene, &none);
+  const RunMetrics b = stats_of(sleepy, &skipped);
+  const double asked = static_cast<double>(scene.frames) * scene.substeps * scene.n * scene.n;
+  EXPECT_EQ(none, 0u);
+  EXPECT_GT(static_cast<double>(skipped) / asked, 0.5);
+  EXPECT_NEAR(b.mean_stretch(), a.mean_stretch(), 0.1 * a.mean_stretch());
+  EXPECT_NEAR(b.mean_max_stretch(), a.mean_max_stretch(), 0.1 * a.mean_max_stretch());
+  EXPECT_LE(b.max_penetration(), 1e-6);
+  EXPECT_EQ(b.non_finite_total(), 0u);
+  std::printf("slept %.2f %% of integrations; mean stretch %.5f%% vs %.5f%%, time-averaged max %.4f%% vs %.4f%%\n",
+              100.0 * static_cast<double>(skipped) / asked, 100 * b.mean_stretch(), 100 * a.mean_stretch(),
+              100 * b.mean_max_stretch(), 100 * a.mean_max_stretch());
+}
+
+// A sleeping vertex that the solve moves wakes: a weightless cloth at rest
+// falls asleep; a corner displaced between frames (the kernel keeps its
+// counters) is pulled back and pulls its neighbours, and those moves wake them.
+TEST(KernelSleep, AVertexTheSolveMovesWakes) {
+  Scene scene = load_scene("drape", kScenesDir);
+  scene.gravity = {0.0f, 0.0f, 0.0f};
+  scene.sphere.reset();
+  scene.sleep_speed = 0.05f;
+  for (const std::string k : {"reference", "jacobi", "gauss-seidel", "colored-gs"}) {
+    State s = make_grid(scene);
+    auto kernel = make_kernel(k, scene, s);
+    for (int f = 0; f < 3; ++f) {
+      kernel->frame(s);
+    }
+    const auto awake_in_row0 = [&] { return kernel->last_stats().integrated_rows.at(0); };
+    ASSERT_EQ(awake_in_row0(), 0u) << k; // all asleep
+    s.z[0] += 0.05f;
+    kernel->frame(s); // the corner is asleep when the frame starts: moved by the solve only
+    EXPECT_GT(awake_in_row0(), 0u) << k;
+    const float corner = s.z[0];
+    kernel->frame(s);
+    EXPECT_GT(awake_in_row0(), 0u) << k;
+    EXPECT_NE(s.z[0], corner) << k; // still moving
+  }
+}
+
+} // namespace

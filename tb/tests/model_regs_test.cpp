@@ -414,7 +414,7 @@ TEST(ModelRegs, CyclesRegisterHoldsTheLastRun) {
 TEST(ModelRegs, OutOfRangeWriteIsAnAddressError) {
   Bench b("b");
   run(b, [](Bench& h) {
-    EXPECT_EQ(h.write(reg::kSize, 1), tlm::TLM_ADDRESS_ERROR_RESPONSE); // 0x74, one past TOLERANCE
+    EXPECT_EQ(h.write(reg::kSize, 1), tlm::TLM_ADDRESS_ERROR_RESPONSE); // 0x7C, one past SLEEP_STEPS
     EXPECT_EQ(h.read(reg::kError), kErrRegisterAccess);
   });
 }
@@ -528,9 +528,9 @@ TEST(ModelRegs, DebugTransportHasNoSideEffects) {
     p.set_address(reg::kCtrl);
     p.set_data_ptr(reinterpret_cast<unsigned char*>(&start));
     EXPECT_EQ(h.socket->transport_dbg(p), 0u);
-    // Past the end: only the words inside the map (TOLERANCE is the last).
+    // Past the end: only the words inside the map (SLEEP_STEPS is the last).
     p.set_command(tlm::TLM_READ_COMMAND);
-    p.set_address(reg::kTolerance);
+    p.set_address(reg::kSleepSteps);
     p.set_data_ptr(reinterpret_cast<unsigned char*>(words));
     p.set_data_length(16);
     EXPECT_EQ(h.socket->transport_dbg(p), 4u);

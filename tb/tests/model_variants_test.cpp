@@ -306,3 +306,65 @@ TEST(ModelVariants, SkippedStagesCostNothingAndTheTestCostsItsLoop) {
     EXPECT_EQ(a, b) << name;
   }
 }
+
+namespace {
+
+// Sleeping hardware: the copy-in loop classifies each vertex at the same II
+// (a deeper pipeline: the compare chain, the counter's read-modify-write), and
+// the update walks the awake list: one trip per integrated vertex, the list
+// read in front. Its buffers are real ones, allocated with the design's.
+TEST(ModelVariants, SleepingUpdatesTheAwakeVerticesOnly) {
+  const std::uint32_t n = 32;
+  for (const char* name : {"paper", "paper-fixed", "pipelined", "multi-pe:4"}) {
+    const auto v = make_variant(name);
+    ASSERT_TRUE(v->can_sleep()) << name;
+    const LoopTiming plain = time_loop(v->copy_in_loop(n), v->operators());
+    const LoopTiming classify = time_loop(v->copy_in_loop(n, true), v->operators());
+    EXPECT_EQ(classify.ii, plain.ii) << name;
+    // The previous position's load 2, fsub 3, fcmp 1, select 1, select 1, iadd 1,
+    // fcmp 1, store 1 = 11, against load_if 1 + store 1 = 2.
+    EXPECT_EQ(classify.il, plain.il + 9) << name;
+    EXPECT_EQ(classify.cycles, plain.cycles + 9) << name;
+
+    const auto update_of = [&](const FrameWork& w) {
+      for (const PlannedStep& s : v->plan(n, w)) {
+        if (s.name == "update") {
+          return time_loop(s.loop, v->operators());
+        }
+      }
+      ADD_FAILURE() << name << ": no update step";
+      return LoopTiming{};
+    };
+    const LoopTiming all = update_of(FrameWork{1, {}, false, false});
+    FrameWork w{1, {}, false, false};
+    w.sleep = true;
+    w.integrated_rows.assign(n, n); // everything awake: the list read costs its latency
+    const LoopTiming awake = update_of(w);
+    EXPECT_EQ(awake.trips, all.trips) << name;
+    EXPECT_EQ(awake.cycles, all.cycles + 2) << name; // a BRAM load
+    // Rows 0..7 asleep: the paper walks 24 x 32 vertices; multi-pe:4 waits
+    // for its fullest strip (rows 8..31: three full strips of 8 rows).
+    std::fill(w.integrated_rows.begin(), w.integrated_rows.begin() + 8, 0u);
+    const LoopTiming some = update_of(w);
+    const bool pes = std::string(name) == "multi-pe:4";
+    EXPECT_EQ(some.trips, pes ? 8u * n : 24u * n) << name;
+    EXPECT_EQ(some.cycles, awake.cycles - (pes ? 0u : 8u * n)) << name;
+    std::fill(w.integrated_rows.begin(), w.integrated_rows.end(), 0u);
+    EXPECT_EQ(update_of(w).cycles, 0u) << name; // nothing awake: the loop does not run
+
+    // The buffers: the previous input (3 x 32 bits), the counters (8 bits) and
+    // the awake list (10-bit indices at 32x32) per vertex, with the design's.
+    const auto extra = v->sleep_buffers(n);
+    ASSERT_EQ(extra.size(), 5u) << name;
+    EXPECT_EQ(extra[3].width_bits, 8u);
+    EXPECT_EQ(extra[4].width_bits, 10u);
+    const Resources plain_r = v->resources(n);
+    const Resources sleep_r = v->resources(n, vu9p(), true);
+    EXPECT_GT(sleep_r.memory.bram18k + sleep_r.memory.uram, plain_r.memory.bram18k + plain_r.memory.uram) << name;
+    EXPECT_TRUE(sleep_r.fits(vu9p())) << name;
+  }
+  // The streaming designs' update is a stage of the pass: nothing to skip.
+  EXPECT_FALSE(make_variant("streaming:4")->can_sleep());
+}
+
+} // namespace

@@ -189,6 +189,30 @@ TEST(Soc, BadPointerIsReportedNotHung) {
       << soc.host.failure();
 }
 
+// SLEEP_SPEED asks for hardware the design must be built with: on a design
+// without it, or with a count the 8-bit counters cannot hold, the start is a
+// bad argument.
+TEST(Soc, SleepingWithoutItsHardwareIsRefused) {
+  auto job = small_job();
+  job.sleep_speed = 0.01f;
+  job.sleep_steps = 10;
+  tb::Soc soc("soc", tb::SocConfig{}, model::make_variant("paper-fixed"), std::move(job));
+  EXPECT_NONFATAL_FAILURE(simulate_expecting_error(), "bad argument");
+  ASSERT_EQ(soc.host.frames().size(), 1u);
+  EXPECT_NE(soc.host.frames()[0].error & model::kErrBadArgument, 0u);
+}
+
+TEST(Soc, SleepStepsBeyondTheCountersAreRefused) {
+  auto job = small_job();
+  job.sleep_speed = 0.01f;
+  job.sleep_steps = 256;
+  tb::SocConfig cfg;
+  cfg.accelerator.sleep = true;
+  tb::Soc soc("soc", cfg, model::make_variant("paper-fixed"), std::move(job));
+  EXPECT_NONFATAL_FAILURE(simulate_expecting_error(), "bad argument");
+  EXPECT_NE(soc.host.frames().at(0).error & model::kErrBadArgument, 0u);
+}
+
 TEST(Soc, MeshTooLargeForTheBuffersIsRefused) {
   tb::SocConfig cfg;
   cfg.accelerator.max_resolution = 8;
