@@ -247,27 +247,6 @@ k::Scene run_scene(const k::Scene& base, const Budget& b, bool per_frame_damping
   return s;
 }
 
-// Distance of the state from the colliders' surfaces (negative inside); +inf
-// without a collider.
-double clearance(const k::Scene& s, const k::State& st) {
-  double least = std::numeric_limits<double>::infinity();
-  for (Eigen::Index i = 0; i < st.x.size(); ++i) {
-    const double px = st.x[i], py = st.y[i], pz = st.z[i];
-    if (s.sphere) {
-      const double dx = px - static_cast<double>(s.sphere->center[0]);
-      const double dy = py - static_cast<double>(s.sphere->center[1]);
-      const double dz = pz - static_cast<double>(s.sphere->center[2]);
-      least = std::min(least, std::sqrt(dx * dx + dy * dy + dz * dz) - static_cast<double>(s.sphere->radius));
-    }
-    if (s.plane) {
-      const auto& n = s.plane->normal;
-      least = std::min(least, static_cast<double>(n[0]) * px + static_cast<double>(n[1]) * py +
-                                  static_cast<double>(n[2]) * pz - static_cast<double>(s.plane->offset));
-    }
-  }
-  return least;
-}
-
 // The frames over which positions are compared: from the converged run's first
 // contact (a vertex within 1e-5 of a collider's surface, which float rounding
 // of a projected vertex stays well inside) for `length` frames. Trajectories
@@ -405,7 +384,7 @@ ConvergedRun run_converged(const k::Scene& base, const k::ConvergedBudget& budge
     times.push_back(ms_since(t0));
     acc.add(f, st);
     Horizon& h = out.horizon;
-    if (h.contact < 0 && colliders && clearance(s, st) <= 1e-5) {
+    if (h.contact < 0 && colliders && k::clearance(s, st) <= 1e-5) {
       h.contact = f;
       if (f > 1) {
         h.before = previous;

@@ -8,6 +8,7 @@
 #include "kernel/grid.hpp"
 #include "kernel/metrics.hpp"
 #include "kernel/scene.hpp"
+#include "kernel/stress_cases.hpp"
 #include "kernel/topology.hpp"
 #include "kernel/variants.hpp"
 
@@ -157,29 +158,6 @@ struct Outcome {
   double wall_s = 0.0;
   State final;
 };
-
-// The closest approach to the colliders is not in FrameMetrics (penetration is
-// clamped at 0); this computes it for the sphere or the plane of a state.
-double clearance(const Scene& s, const State& st) {
-  double best = std::numeric_limits<double>::infinity();
-  for (Eigen::Index i = 0; i < st.x.size(); ++i) {
-    const double x = st.x[i], y = st.y[i], z = st.z[i];
-    if (s.sphere) {
-      const double dx = x - static_cast<double>(s.sphere->center[0]);
-      const double dy = y - static_cast<double>(s.sphere->center[1]);
-      const double dz = z - static_cast<double>(s.sphere->center[2]);
-      best = std::min(best, std::sqrt(dx * dx + dy * dy + dz * dz) - static_cast<double>(s.sphere->radius));
-    }
-    if (s.plane) {
-      const auto& nrm = s.plane->normal;
-      best = std::min(best, static_cast<double>(nrm[0]) * x + static_cast<double>(nrm[1]) * y +
-                                static_cast<double>(nrm[2]) * z - static_cast<double>(s.plane->offset));
-    }
-  }
-  return best;
-}
-
-using Perturb = std::function<void(State&)>;
 
 enum class Stop { Never, AllNonFinite, Failure };
 
@@ -520,7 +498,7 @@ Table nan_spread(const Options& o) {
       const int v = (n / 2) * n + n / 2;
       for (const std::string& k : o.kernels) {
         State st = make_grid(s);
-        st.x[v] = std::numeric_limits<float>::quiet_NaN();
+        inject(st, v, Component::X, std::numeric_limits<float>::quiet_NaN());
         const auto kern = make_kernel(k, s, make_grid(s));
         RunMetrics rm;
         rm.add(compute_metrics(s, st)); // frame 0: the input state
@@ -552,17 +530,6 @@ Table nan_spread(const Options& o) {
     }
   }
   return t;
-}
-
-// Two coincident pairs: (0, n/2)-(1, n/2), the first constraint on either vertex in
-// every projection order, and an interior pair (n/2, n/2)-(n/2 + 1, n/2).
-void make_coincident(State& st) {
-  const int n = st.n;
-  for (const auto& [a, b] : {std::pair{n / 2, n + n / 2}, std::pair{(n / 2) * n + n / 2, (n / 2 + 1) * n + n / 2}}) {
-    st.x[b] = st.x[a];
-    st.y[b] = st.y[a];
-    st.z[b] = st.z[a];
-  }
 }
 
 Table coincident(const Options& o) {

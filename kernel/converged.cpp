@@ -21,6 +21,61 @@ inline double stretch_factor(double n2, double rest) {
   return 1.0 - rest / std::sqrt(n2);
 }
 
+// The paper's relax formula over every link, in order: f = (1 - L/|d|) bias,
+// each link reading its ends in (rx, ry, rz) and moving them in (x, y, z). The
+// Jacobi order reads a copy of the iteration-start positions, the in-place
+// order the positions it moves. (Links: ConvergedKernel's private Link.)
+template <class Links>
+void relax_reference(const Links& links, double bias, const Eigen::ArrayXd& rx, const Eigen::ArrayXd& ry,
+                     const Eigen::ArrayXd& rz, Eigen::ArrayXd& x, Eigen::ArrayXd& y, Eigen::ArrayXd& z) {
+  for (const auto& l : links) {
+    const double dx = rx[l.a] - rx[l.b];
+    const double dy = ry[l.a] - ry[l.b];
+    const double dz = rz[l.a] - rz[l.b];
+    const double f = stretch_factor(dx * dx + dy * dy + dz * dz, l.rest) * bias;
+    x[l.a] -= dx * f;
+    y[l.a] -= dy * f;
+    z[l.a] -= dz * f;
+    x[l.b] += dx * f;
+    y[l.b] += dy * f;
+    z[l.b] += dz * f;
+  }
+}
+
+// The textbook projection over every link, in order: f = (1 - L/|d|) / (w_a + w_b),
+// with (1 - L/|d|) first scaled by `stiffness` when Scaled, each end moved by
+// its inverse mass w times f along d; a link between two pinned ends is
+// skipped. Reads the predicted positions (px, py, pz) and moves (x, y, z): in
+// place (Scaled) the same arrays; Jacobi (unscaled) the correction
+// accumulators, which the caller averages and scales by the relaxation factor.
+template <bool Scaled, class Links>
+void project_textbook(const Links& links, const std::vector<double>& inv_mass, double stiffness,
+                      const Eigen::ArrayXd& px, const Eigen::ArrayXd& py, const Eigen::ArrayXd& pz, Eigen::ArrayXd& x,
+                      Eigen::ArrayXd& y, Eigen::ArrayXd& z) {
+  for (const auto& l : links) {
+    const double wa = inv_mass[static_cast<std::size_t>(l.a)];
+    const double wb = inv_mass[static_cast<std::size_t>(l.b)];
+    const double wsum = wa + wb;
+    if (wsum == 0.0) {
+      continue;
+    }
+    const double dx = px[l.a] - px[l.b];
+    const double dy = py[l.a] - py[l.b];
+    const double dz = pz[l.a] - pz[l.b];
+    double f = stretch_factor(dx * dx + dy * dy + dz * dz, l.rest);
+    if constexpr (Scaled) {
+      f = stiffness * f;
+    }
+    f = f / wsum;
+    x[l.a] -= wa * f * dx;
+    y[l.a] -= wa * f * dy;
+    z[l.a] -= wa * f * dz;
+    x[l.b] += wb * f * dx;
+    y[l.b] += wb * f * dy;
+    z[l.b] += wb * f * dz;
+  }
+}
+
 RestLengths checked_rest_lengths(const State& initial) {
   if (initial.n < 2 || initial.size() != static_cast<std::size_t>(initial.n) * static_cast<std::size_t>(initial.n)) {
     throw std::invalid_argument("ConvergedKernel: the initial state is not an n x n grid with n >= 2");
@@ -155,38 +210,14 @@ void ConvergedKernel::reference_frame() {
 
 // The paper's order: every constraint reads P, the corrections go into B = P.
 void ConvergedKernel::project_reference_jacobi() {
-  const double bias = static_cast<double>(scene_.relaxation);
   ax_ = x_;
   ay_ = y_;
   az_ = z_;
-  for (const Link& l : links_) {
-    const double dx = ax_[l.a] - ax_[l.b];
-    const double dy = ay_[l.a] - ay_[l.b];
-    const double dz = az_[l.a] - az_[l.b];
-    const double f = stretch_factor(dx * dx + dy * dy + dz * dz, l.rest) * bias;
-    x_[l.a] -= dx * f;
-    y_[l.a] -= dy * f;
-    z_[l.a] -= dz * f;
-    x_[l.b] += dx * f;
-    y_[l.b] += dy * f;
-    z_[l.b] += dz * f;
-  }
+  relax_reference(links_, static_cast<double>(scene_.relaxation), ax_, ay_, az_, x_, y_, z_);
 }
 
 void ConvergedKernel::project_reference_in_place() {
-  const double bias = static_cast<double>(scene_.relaxation);
-  for (const Link& l : links_) {
-    const double dx = x_[l.a] - x_[l.b];
-    const double dy = y_[l.a] - y_[l.b];
-    const double dz = z_[l.a] - z_[l.b];
-    const double f = stretch_factor(dx * dx + dy * dy + dz * dz, l.rest) * bias;
-    x_[l.a] -= dx * f;
-    y_[l.a] -= dy * f;
-    z_[l.a] -= dz * f;
-    x_[l.b] += dx * f;
-    y_[l.b] += dy * f;
-    z_[l.b] += dz * f;
-  }
+  relax_reference(links_, static_cast<double>(scene_.relaxation), x_, y_, z_, x_, y_, z_);
 }
 
 // The reference projects a vertex on or inside the unit sphere onto it
@@ -248,25 +279,7 @@ void ConvergedKernel::textbook_step(double h) {
 }
 
 void ConvergedKernel::project_textbook_in_place() {
-  const double stiffness = static_cast<double>(scene_.relaxation);
-  for (const Link& l : links_) {
-    const double wa = inv_mass_[static_cast<std::size_t>(l.a)];
-    const double wb = inv_mass_[static_cast<std::size_t>(l.b)];
-    const double wsum = wa + wb;
-    if (wsum == 0.0) {
-      continue;
-    }
-    const double dx = px_[l.a] - px_[l.b];
-    const double dy = py_[l.a] - py_[l.b];
-    const double dz = pz_[l.a] - pz_[l.b];
-    const double f = stiffness * stretch_factor(dx * dx + dy * dy + dz * dz, l.rest) / wsum;
-    px_[l.a] -= wa * f * dx;
-    py_[l.a] -= wa * f * dy;
-    pz_[l.a] -= wa * f * dz;
-    px_[l.b] += wb * f * dx;
-    py_[l.b] += wb * f * dy;
-    pz_[l.b] += wb * f * dz;
-  }
+  project_textbook<true>(links_, inv_mass_, static_cast<double>(scene_.relaxation), px_, py_, pz_, px_, py_, pz_);
 }
 
 // Jacobi with averaging: each vertex moves by the mean of its corrections
@@ -277,24 +290,7 @@ void ConvergedKernel::project_textbook_jacobi() {
   ax_.setZero();
   ay_.setZero();
   az_.setZero();
-  for (const Link& l : links_) {
-    const double wa = inv_mass_[static_cast<std::size_t>(l.a)];
-    const double wb = inv_mass_[static_cast<std::size_t>(l.b)];
-    const double wsum = wa + wb;
-    if (wsum == 0.0) {
-      continue;
-    }
-    const double dx = px_[l.a] - px_[l.b];
-    const double dy = py_[l.a] - py_[l.b];
-    const double dz = pz_[l.a] - pz_[l.b];
-    const double f = stretch_factor(dx * dx + dy * dy + dz * dz, l.rest) / wsum;
-    ax_[l.a] -= wa * f * dx;
-    ay_[l.a] -= wa * f * dy;
-    az_[l.a] -= wa * f * dz;
-    ax_[l.b] += wb * f * dx;
-    ay_[l.b] += wb * f * dy;
-    az_[l.b] += wb * f * dz;
-  }
+  project_textbook<false>(links_, inv_mass_, 0.0, px_, py_, pz_, ax_, ay_, az_);
   for (Eigen::Index i = 0; i < px_.size(); ++i) {
     const int k = touches_[static_cast<std::size_t>(i)];
     if (k > 0) {

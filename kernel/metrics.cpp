@@ -132,6 +132,25 @@ FrameMetrics compute_metrics(const Scene& scene, const State& state) {
   return m;
 }
 
+double clearance(const Scene& scene, const State& state) {
+  double least = std::numeric_limits<double>::infinity();
+  for (Eigen::Index i = 0; i < state.x.size(); ++i) {
+    const double px = state.x[i], py = state.y[i], pz = state.z[i];
+    if (scene.sphere) {
+      const double dx = px - static_cast<double>(scene.sphere->center[0]);
+      const double dy = py - static_cast<double>(scene.sphere->center[1]);
+      const double dz = pz - static_cast<double>(scene.sphere->center[2]);
+      least = std::min(least, std::sqrt(dx * dx + dy * dy + dz * dz) - static_cast<double>(scene.sphere->radius));
+    }
+    if (scene.plane) {
+      const auto& nrm = scene.plane->normal;
+      least = std::min(least, static_cast<double>(nrm[0]) * px + static_cast<double>(nrm[1]) * py +
+                                  static_cast<double>(nrm[2]) * pz - static_cast<double>(scene.plane->offset));
+    }
+  }
+  return least;
+}
+
 Distance distance(const State& a, const State& b) {
   if (a.n != b.n || a.size() != b.size() || a.y.size() != a.x.size() || a.z.size() != a.x.size() ||
       b.y.size() != b.x.size() || b.z.size() != b.x.size()) {

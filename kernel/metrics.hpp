@@ -52,6 +52,14 @@ struct FrameMetrics {
 // and colliders. Throws std::invalid_argument unless state is scene.n x scene.n.
 FrameMetrics compute_metrics(const Scene& scene, const State& state);
 
+// Signed distance of the state's nearest vertex from the colliders' surfaces
+// (scene.sphere: |p - center| - radius; scene.plane: dot(normal, p) - offset),
+// negative inside; a vertex with a NaN coordinate is passed over; +inf without
+// a collider or a vertex. Unlike compute_metrics it checks no sizes: it reads
+// x, y and z over the length of x.
+// Why: penetration is clamped at 0, so only this tells how near a cloth came without touching.
+double clearance(const Scene& scene, const State& state);
+
 // Vertex position distance |p_a - p_b| over all vertices: the largest, and the
 // root mean square (both NaN if a position is NaN; 0 for empty states).
 struct Distance {

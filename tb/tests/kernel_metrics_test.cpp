@@ -16,6 +16,7 @@
 
 namespace {
 
+using clothsoc::kernel::clearance;
 using clothsoc::kernel::compute_metrics;
 using clothsoc::kernel::compute_normals;
 using clothsoc::kernel::distance;
@@ -127,6 +128,43 @@ TEST(KernelMetrics, PenetrationIsTheDeepestVertex) {
   scene.sphere.reset();
   scene.plane.reset();
   EXPECT_EQ(compute_metrics(scene, s).penetration, 0.0);
+}
+
+TEST(KernelMetrics, ClearanceIsTheNearestSignedDistanceToAColliderSurface) {
+  Scene scene = standard_scene(); // the unit sphere at the origin
+  State s = make_grid(scene);
+  s.x.setZero();
+  s.y.setZero();
+  s.z.setConstant(3.0f); // every vertex 2 above the sphere
+  EXPECT_EQ(clearance(scene, s), 2.0);
+
+  const Eigen::Index v = at(scene.n, 10, 12);
+  s.z[v] = 1.5f;
+  EXPECT_EQ(clearance(scene, s), 0.5);
+
+  // Inside the sphere: negative, the penetration with its sign flipped.
+  s.z[v] = 0.25f;
+  EXPECT_EQ(clearance(scene, s), -0.75);
+  EXPECT_EQ(compute_metrics(scene, s).penetration, 0.75);
+
+  // A plane at z = -1 is further away than the sphere's surface; one at z = 2.5
+  // is nearer (v is 2.25 below it), and the nearest surface counts.
+  scene.plane = clothsoc::kernel::PlaneCollider{{0.0f, 0.0f, 1.0f}, -1.0f};
+  EXPECT_EQ(clearance(scene, s), -0.75);
+  scene.plane->offset = 2.5f;
+  EXPECT_EQ(clearance(scene, s), -2.25);
+  scene.sphere.reset();
+  EXPECT_EQ(clearance(scene, s), -2.25);
+  s.z[v] = 3.0f;
+  EXPECT_EQ(clearance(scene, s), 0.5); // the plane alone, above it
+
+  // A vertex with a NaN coordinate is passed over, not reported.
+  s.z[v] = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_EQ(clearance(scene, s), 0.5);
+
+  // No collider: nothing to approach.
+  scene.plane.reset();
+  EXPECT_EQ(clearance(scene, s), std::numeric_limits<double>::infinity());
 }
 
 TEST(KernelMetrics, EnergyOfAKnownState) {

@@ -8,6 +8,7 @@
 #include "kernel/grid.hpp"
 #include "kernel/metrics.hpp"
 #include "kernel/scene.hpp"
+#include "kernel/stress_cases.hpp"
 #include "kernel/topology.hpp"
 #include "kernel/variants.hpp"
 
@@ -49,8 +50,6 @@ Scene scene_at(const std::string& name, int n) {
   validate_scene(s);
   return s;
 }
-
-using Perturb = std::function<void(State&)>;
 
 bool same_bits(float a, float b) {
   return std::bit_cast<std::uint32_t>(a) == std::bit_cast<std::uint32_t>(b);
@@ -111,18 +110,6 @@ double energy_growth(const Trace& r, std::size_t from, std::size_t to) {
   return worst;
 }
 
-// Two coincident pairs: (0, n/2)-(1, n/2), which no earlier constraint touches in
-// any projection order (so it is still coincident when projected), and the
-// interior pair (n/2, n/2)-(n/2 + 1, n/2).
-void make_coincident(State& st) {
-  const int n = st.n;
-  for (const auto& [a, b] : {std::pair{n / 2, n + n / 2}, std::pair{(n / 2) * n + n / 2, (n / 2 + 1) * n + n / 2}}) {
-    st.x[b] = st.x[a];
-    st.y[b] = st.y[a];
-    st.z[b] = st.z[a];
-  }
-}
-
 std::string param_name(std::string s) {
   std::replace(s.begin(), s.end(), '-', '_');
   return s;
@@ -175,9 +162,9 @@ TEST_P(KernelScene, InjectedNonFiniteIsReportedAndNeverVanishes) {
     Perturb perturb;
   };
   const std::vector<Injection> injections{
-      {"x = NaN", [v](State& st) { st.x[v] = kNaN; }},
-      {"vz = +Inf", [v](State& st) { st.vz[v] = kInf; }},
-      {"z = -Inf", [v](State& st) { st.z[v] = -kInf; }},
+      {"x = NaN", injection(v, Component::X, kNaN)},
+      {"vz = +Inf", injection(v, Component::Vz, kInf)},
+      {"z = -Inf", injection(v, Component::Z, -kInf)},
   };
   for (const bool skipping : {false, true}) {
     Scene s = scene(n);
@@ -318,17 +305,17 @@ TEST_P(Kernel, NaNSpreadPerSweepAsMeasured) {
     s.iterations = 1;
     s.substeps = 1;
     const int v = 32 * 64 + 32;
-    const Trace r = run(s, kernel(), 5, [v](State& st) { st.x[v] = kNaN; });
+    const Trace r = run(s, kernel(), 5, injection(v, Component::X, kNaN));
     EXPECT_EQ(r.non_finite, expected.at(kernel())) << name;
     if (kernel() == "reference" || kernel() == "jacobi") {
       // After one sweep the report names the stencil's first vertex, (r - 2, c).
-      Trace one = run(s, kernel(), 1, [v](State& st) { st.x[v] = kNaN; });
+      Trace one = run(s, kernel(), 1, injection(v, Component::X, kNaN));
       RunMetrics after;
       after.add(compute_metrics(s, one.final));
       EXPECT_EQ(after.first_non_finite_vertex(), 30 * 64 + 32) << name;
     }
-    const Trace first = run(s, kernel(), 1, [](State& st) { st.x[0] = kNaN; });
-    const Trace last = run(s, kernel(), 1, [](State& st) { st.x[64 * 64 - 1] = kNaN; });
+    const Trace first = run(s, kernel(), 1, injection(0, Component::X, kNaN));
+    const Trace last = run(s, kernel(), 1, injection(64 * 64 - 1, Component::X, kNaN));
     EXPECT_EQ(first.non_finite[1], corners.at(kernel()).first) << name << ", from vertex 0";
     EXPECT_EQ(last.non_finite[1], corners.at(kernel()).second) << name << ", from the last vertex";
   }
