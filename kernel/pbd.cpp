@@ -156,6 +156,7 @@ void PbdKernel::reference_frame(State& s) {
     s.z[i] = s.z[i] + dt * s.vz[i];
   }
   const float bias = scene_.relaxation;
+  const bool guard = scene_.zero_length_guard;
   const bool early_exit = scene_.tolerance > 0.0f;
   int run = 0;
   for (int it = 0; it < scene_.iterations; ++it) {
@@ -181,7 +182,13 @@ void PbdKernel::reference_frame(State& s) {
       const float ddx = rx[c.a] - rx[c.b];
       const float ddy = ry[c.a] - ry[c.b];
       const float ddz = rz[c.a] - rz[c.b];
-      const float f = (1.0f - c.rest * rsqrt(scene_.rsqrt, (ddx * ddx + ddy * ddy) + ddz * ddz)) * bias;
+      // The zero-length guard: an exact 1/sqrt of |d|^2 = 0 (a coincident pair, or
+      // one so close that |d|^2 underflows) is inf, and d * f would be NaN or
+      // inf. The paper's Quake rsqrt is finite there (rsqrt(0) ~ 2e19), so the
+      // guard never fires with it and the paper's frame stays bit for bit.
+      const float n2 = (ddx * ddx + ddy * ddy) + ddz * ddz;
+      const float inv = rsqrt(scene_.rsqrt, n2);
+      const float f = guard && !(n2 > 0.0f) && std::isinf(inv) ? 0.0f : (1.0f - c.rest * inv) * bias;
       s.x[c.a] = s.x[c.a] - ddx * f;
       s.y[c.a] = s.y[c.a] - ddy * f;
       s.z[c.a] = s.z[c.a] - ddz * f;

@@ -51,7 +51,7 @@ struct Scene {
   Solver solver = Solver::Jacobi;                  // textbook model only
   std::array<float, 3> gravity{0.0f, 0.0f, -1.0f}; // textbook model (the reference has its own rule)
   float damping = 0.0f;                            // textbook: fraction of velocity removed per step, in [0, 1)
-  bool zero_length_guard = true;                   // textbook: a coincident pair gets no correction instead of NaN
+  bool zero_length_guard = true;                   // a coincident pair gets no correction instead of NaN
   // Initial grid: a size x size square at height z, centred on (0, 0), as in the reference.
   float size = 4.0f;
   float height = 2.0f;

@@ -484,23 +484,34 @@ TEST_P(Kernel, KnownLimitPaperEnergyGrowsWhileOnTheSphere) {
   EXPECT_DOUBLE_EQ(energy_growth(r, first, last), growth);
 }
 
-// 1. Known limit (a missing guard) of the reference model: it has no zero-length
-// guard (scenes/README.md: zero_length_guard is textbook only). With the paper's
-// Quake rsqrt a coincident pair stays finite (rsqrt(0) ~ 2e19, times d = 0), but
-// a reference scene with "rsqrt": "exact" turns non-finite in the first frame
-// with every kernel, guard on or off; the metrics report it at frame 1.
-TEST_P(Kernel, KnownLimitReferenceModelHasNoZeroLengthGuard) {
+// 1. The zero-length guard in the reference model: with the paper's Quake
+// rsqrt a coincident pair stays finite anyway (rsqrt(0) ~ 2e19, times d = 0);
+// a reference scene with "rsqrt": "exact" stays finite with the guard and
+// turns non-finite in the first frame without it (reported at frame 1), with
+// every kernel. On the paper's own scene the guard changes no bit.
+TEST_P(Kernel, ReferenceModelZeroLengthGuard) {
   for (const bool guard : {true, false}) {
     Scene s = scene_at("paper", 16);
     s.rsqrt = Rsqrt::Exact;
     s.zero_length_guard = guard;
     const Trace r = run(s, kernel(), 3, make_coincident);
     EXPECT_EQ(r.non_finite[0], 0u);
-    EXPECT_EQ(r.metrics.first_non_finite_frame(), 1) << "guard " << guard;
-    EXPECT_GE(r.metrics.first_non_finite_vertex(), 0);
+    if (guard) {
+      EXPECT_EQ(r.metrics.non_finite_total(), 0u);
+    } else {
+      EXPECT_EQ(r.metrics.first_non_finite_frame(), 1);
+      EXPECT_GE(r.metrics.first_non_finite_vertex(), 0);
+    }
     // Without a coincident pair the exact rsqrt is fine.
     EXPECT_EQ(run(s, kernel(), 3).metrics.non_finite_total(), 0u);
   }
+  Scene paper = scene_at("paper", 16);
+  Scene unguarded = paper;
+  unguarded.zero_length_guard = false;
+  const Trace a = run(paper, kernel(), 3, make_coincident);
+  const Trace b = run(unguarded, kernel(), 3, make_coincident);
+  EXPECT_EQ(a.metrics.non_finite_total(), 0u);
+  EXPECT_TRUE(a.final == b.final);
 }
 
 // 1. In the textbook model the guard is what keeps a coincident pair finite:
