@@ -403,6 +403,24 @@ assert slept > 1000, slept
 print(f"sleep_latency: {slept} integrations skipped, the same cycles saved less 11 a frame")
 PY
   /usr/bin/python3 "$here/report_check.py" run s.csv || fail "the sleeping report's CSV and JSON disagree"
+  # The cycle-stepped and approximately timed models give the same cycles frame
+  # by frame (16x16, 16 iterations: about 5 % of the integrations sleep).
+  /usr/bin/python3 - <<'PY'
+import json
+s = json.load(open("sleep.json"))
+s.update(n=16, iterations=16)
+json.dump(s, open("sleep16.json", "w"))
+PY
+  for v in paper multi-pe:4; do
+    expect_ok run --scene ./sleep16.json --frames 120 --variant "$v" --report f.csv
+    expect_ok run --scene ./sleep16.json --frames 120 --variant "$v" --report c.csv --cycle-accurate
+    expect_ok run --scene ./sleep16.json --frames 120 --variant "$v" --report a.csv --at
+    [[ $(cut -d, -f1,2 f.csv) == $(cut -d, -f1,2 c.csv) && $(cut -d, -f1,2 f.csv) == $(cut -d, -f1,2 a.csv) ]] ||
+      fail "$v: sleeping frames' cycles differ between closed form, cycle-stepped and AT"
+    # multi-pe waits for its fullest strip, where little sleeps: only the paper's must save.
+    [[ $v != paper ]] || awk -F, 'NR > 1 && $NF > 0 { n++ } END { exit !(n > 10) }' f.csv ||
+      fail "$v: too few frames saved cycles by sleeping"
+  done
   cs run --scene ./sleep.json --frames 1 --timing-only
   ((rc == 2)) && grep -q "sleep" <<<"$out" || fail "timing-only accepted a sleeping scene: $rc $out"
   cs run --scene ./sleep.json --frames 1 --variant streaming:4
