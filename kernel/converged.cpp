@@ -241,7 +241,7 @@ void ConvergedKernel::collide_unit_sphere() {
 // ---------------------------------------------------------------- textbook model
 
 void ConvergedKernel::textbook_step(double h) {
-  const double keep = 1.0 - static_cast<double>(scene_.damping);
+  const double keep = 1.0 - step_damping(scene_);
   const double gx = static_cast<double>(scene_.gravity[0]);
   const double gy = static_cast<double>(scene_.gravity[1]);
   const double gz = static_cast<double>(scene_.gravity[2]);

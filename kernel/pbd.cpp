@@ -227,7 +227,7 @@ void PbdKernel::reference_frame(State& s) {
 }
 
 void PbdKernel::textbook_step(State& s, float h) {
-  const float keep = 1.0f - scene_.damping;
+  const float keep = static_cast<float>(1.0 - step_damping(scene_));
   const auto& g = scene_.gravity;
   for (Eigen::Index i = 0; i < s.x.size(); ++i) {
     const bool pinned = inv_mass_[static_cast<std::size_t>(i)] == 0.0f;

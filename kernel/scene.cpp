@@ -273,10 +273,10 @@ private:
 };
 
 const std::vector<std::string_view> kSceneKeys{
-    "name",        "model",  "n",      "dt",      "iterations",     "substeps",          "frames",
-    "relaxation",  "rsqrt",  "solver", "gravity", "damping",        "zero_length_guard", "size",
-    "height",      "pinned", "sphere", "plane",   "cull_collision", "tolerance",         "sleep_speed",
-    "sleep_steps",
+    "name",        "model",       "n",      "dt",      "iterations", "substeps",          "frames",
+    "relaxation",  "rsqrt",       "solver", "gravity", "damping",    "damping_per_frame", "zero_length_guard",
+    "size",        "height",      "pinned", "sphere",  "plane",      "cull_collision",    "tolerance",
+    "sleep_speed", "sleep_steps",
 };
 const std::vector<std::string_view> kSphereKeys{"center", "radius"};
 const std::vector<std::string_view> kPlaneKeys{"normal", "offset"};
@@ -464,6 +464,19 @@ void validate(const Scene& s, const std::string& origin) {
   if (!(std::isfinite(s.damping) && s.damping >= 0.0f && s.damping < 1.0f)) {
     bad("field 'damping' must be a finite number in [0, 1), got " + format_float(s.damping));
   }
+  if (s.damping_per_frame) {
+    const float d = *s.damping_per_frame;
+    if (!(std::isfinite(d) && d >= 0.0f && d < 1.0f)) {
+      bad("field 'damping_per_frame' must be a finite number in [0, 1), got " + format_float(d));
+    }
+    if (s.damping != 0.0f) {
+      bad("fields 'damping' (per step) and 'damping_per_frame' both given: give one");
+    }
+    if (s.model == Model::Reference && d != 0.0f) {
+      bad("field 'damping_per_frame' is not supported by the reference model (the paper damps nothing); use model "
+          "'textbook'");
+    }
+  }
   positive(s.size, "size");
   finite(s.height, "height");
   if (!(std::isfinite(s.tolerance) && s.tolerance >= 0.0f)) {
@@ -578,6 +591,9 @@ Scene parse_scene(const std::string& json_text, const std::string& origin) {
   }
   if (has("damping")) {
     s.damping = reader.read_float(root["damping"], "damping");
+  }
+  if (has("damping_per_frame") && !root["damping_per_frame"].is_null()) {
+    s.damping_per_frame = reader.read_float(root["damping_per_frame"], "damping_per_frame");
   }
   if (has("zero_length_guard")) {
     s.zero_length_guard = reader.read_bool(root["zero_length_guard"], "zero_length_guard");
@@ -727,6 +743,7 @@ std::string scene_to_json(const Scene& s) {
       {"solver", to_string(s.solver)},
       {"gravity", vec3_json(s.gravity)},
       {"damping", float_json(s.damping)},
+      {"damping_per_frame", s.damping_per_frame ? float_json(*s.damping_per_frame) : Json(nullptr)},
       {"zero_length_guard", s.zero_length_guard},
       {"size", float_json(s.size)},
       {"height", float_json(s.height)},
@@ -747,6 +764,13 @@ std::string scene_to_json(const Scene& s) {
   return out;
 }
 
+double step_damping(const Scene& s) {
+  if (!s.damping_per_frame) {
+    return double{s.damping};
+  }
+  return 1.0 - std::pow(1.0 - double{*s.damping_per_frame}, 1.0 / std::max(1, s.substeps));
+}
+
 float sleep_speed_limit(const Scene& s) {
   // A free vertex's velocity changes by g h keep - |v| (1 - keep) or more a step
   // (g: gravity's largest component, as the test is per component; keep = 1 -
@@ -762,7 +786,7 @@ float sleep_speed_limit(const Scene& s) {
     return std::numeric_limits<float>::max(); // nothing accelerates a vertex at rest
   }
   const double h = reference ? double{s.dt} : double{s.dt} / std::max(1, s.substeps);
-  const double keep = reference ? 1.0 : 1.0 - double{s.damping};
+  const double keep = reference ? 1.0 : 1.0 - step_damping(s);
   const double k1 = static_cast<double>(s.sleep_steps - 1);
   return static_cast<float>(k1 * g * h * keep / (2.0 + k1 * (1.0 - keep)));
 }

@@ -51,7 +51,11 @@ struct Scene {
   Solver solver = Solver::Jacobi;                  // textbook model only
   std::array<float, 3> gravity{0.0f, 0.0f, -1.0f}; // textbook model (the reference has its own rule)
   float damping = 0.0f;                            // textbook: fraction of velocity removed per step, in [0, 1)
-  bool zero_length_guard = true;                   // a coincident pair gets no correction instead of NaN
+  // Textbook: the fraction removed per frame instead (the kernels take
+  // step_damping()), so a scene means the same damping at any substep count
+  // (--substeps); not with a non-zero `damping`.
+  std::optional<float> damping_per_frame;
+  bool zero_length_guard = true; // a coincident pair gets no correction instead of NaN
   // Initial grid: a size x size square at height z, centred on (0, 0), as in the reference.
   float size = 4.0f;
   float height = 2.0f;
@@ -106,6 +110,10 @@ void validate_scene(const Scene& s, const std::string& origin);
 // duplicates. A negative row or column counts from the end (-1 is n-1), so pins
 // given as corners follow a changed n. Throws SceneError for a pin outside the grid.
 std::vector<int> pinned_indices(const Scene& s);
+
+// The fraction of velocity the textbook loop removes per step: `damping`, or
+// 1 - (1 - damping_per_frame)^(1 / substeps) (computed in double).
+double step_damping(const Scene& s);
 
 // The largest sleep_speed the scene allows: above it a vertex released from
 // rest under gravity could stay slow for sleep_steps steps and fall asleep in

@@ -92,6 +92,14 @@ void expect_same_scene(const Scene& a, const Scene& b) {
   EXPECT_EQ(a.solver, b.solver);
   EXPECT_TRUE(same_bits(a.gravity, b.gravity));
   EXPECT_TRUE(same_bits(a.damping, b.damping));
+  ASSERT_EQ(a.damping_per_frame.has_value(), b.damping_per_frame.has_value());
+  if (a.damping_per_frame) {
+    EXPECT_TRUE(same_bits(*a.damping_per_frame, *b.damping_per_frame));
+  }
+  EXPECT_EQ(a.cull_collision, b.cull_collision);
+  EXPECT_TRUE(same_bits(a.tolerance, b.tolerance));
+  EXPECT_TRUE(same_bits(a.sleep_speed, b.sleep_speed));
+  EXPECT_EQ(a.sleep_steps, b.sleep_steps);
   EXPECT_EQ(a.zero_length_guard, b.zero_length_guard);
   EXPECT_TRUE(same_bits(a.size, b.size));
   EXPECT_TRUE(same_bits(a.height, b.height));
@@ -400,6 +408,40 @@ TEST(KernelScene, SceneToJsonRoundTrips) {
   expect_same_scene(back, odd);
   EXPECT_EQ(scene_to_json(back), scene_to_json(odd));
   EXPECT_TRUE(Contains(scene_to_json(load_scene("paper", kScenesDir)), "\"dt\": 0.025"));
+}
+
+// damping_per_frame: the per-step damping the kernels apply follows the
+// substep count, so a frame loses the same fraction of its velocity at any
+// --substeps; with 8 substeps, 1 - 0.99^8 per frame is drape's 0.01 a step.
+TEST(KernelScene, DampingPerFrameMeansTheSameAtAnySubstepCount) {
+  Scene s = load_scene("drape", kScenesDir);
+  EXPECT_EQ(step_damping(s), double{0.01f}); // `damping` is per step, as it is
+  const double per_frame = 1.0 - std::pow(1.0 - double{0.01f}, 8);
+  s.damping = 0.0f;
+  s.damping_per_frame = static_cast<float>(per_frame);
+  ASSERT_NO_THROW(validate_scene(s));
+  for (int substeps : {1, 8, 64}) {
+    s.substeps = substeps;
+    const double lost = 1.0 - std::pow(1.0 - step_damping(s), substeps);
+    EXPECT_NEAR(lost, per_frame, 1e-7) << substeps;
+  }
+  s.substeps = 8;
+  EXPECT_NEAR(step_damping(s), 0.01, 1e-7);
+  const Scene back = parse_scene(scene_to_json(s), "round trip");
+  ASSERT_TRUE(back.damping_per_frame.has_value());
+  EXPECT_EQ(*back.damping_per_frame, *s.damping_per_frame);
+  // Both fields, a value outside [0, 1), or the reference model: named.
+  Scene both = s;
+  both.damping = 0.01f;
+  EXPECT_THROW(validate_scene(both), SceneError);
+  Scene bad = s;
+  bad.damping_per_frame = 1.0f;
+  EXPECT_THROW(validate_scene(bad), SceneError);
+  Scene paper = load_scene("paper", kScenesDir);
+  paper.damping_per_frame = 0.1f;
+  EXPECT_THROW(validate_scene(paper), SceneError);
+  EXPECT_TRUE(
+      Contains(parse_error(R"({"model": "textbook", "damping": 0.1, "damping_per_frame": 0.1})"), "both given"));
 }
 
 TEST(KernelScene, PlaneNormalIsNormalisedOnLoad) {
