@@ -176,27 +176,21 @@ Outcome simulate(const Scene& scene, const std::string& kernel, int frames, cons
   o.metrics.add(m0);
   o.e0 = m0.energy.total;
   o.e_max = o.e0;
-  double last_e = o.e0;
-  double worst_growth = 0.0;
   const int tail_from = frames - std::max(1, frames / 10);
   const auto t0 = Clock::now();
   for (int f = 1; f <= frames; ++f) {
     k->frame(st);
     const FrameMetrics m = compute_metrics(scene, st);
+    const double growth_before = o.metrics.max_energy_growth();
     o.metrics.add(m);
     o.frames = f;
+    if (o.metrics.max_energy_growth() > growth_before) {
+      o.growth_frame = f; // the frame of RunMetrics::max_energy_growth, by its own definition
+    }
     const double e = m.energy.total;
     if (std::isfinite(e)) {
       o.e_max = std::max(o.e_max, e);
-      if (std::isfinite(last_e) && last_e != 0.0) {
-        const double g = (e - last_e) / std::abs(last_e);
-        if (g > worst_growth) {
-          worst_growth = g;
-          o.growth_frame = f;
-        }
-      }
     }
-    last_e = e;
     if (f > tail_from) {
       o.tail_stretch = std::max(o.tail_stretch, m.max_stretch());
     }

@@ -195,10 +195,17 @@ void RunMetrics::add(const FrameMetrics& frame) {
   sum_frame_max_ += frame.max_stretch();
 
   const double e = frame.energy.total;
+  if (!has_reference_energy_ && std::isfinite(e)) {
+    reference_energy_ = e; // the initial state's energy, or the first finite one
+    has_reference_energy_ = true;
+  }
   if (frames_ > 0 && std::isfinite(e) && std::isfinite(last_energy_)) {
+    // Scaled by the larger of |E_{k-1}| and |E_ref|: the potential's zero (z = 0)
+    // is arbitrary, so |E_{k-1}| alone can be near 0 while nothing gains energy.
+    const double scale = std::max(std::abs(last_energy_), std::abs(reference_energy_));
     double growth = 0.0;
-    if (last_energy_ != 0.0) {
-      growth = (e - last_energy_) / std::abs(last_energy_);
+    if (scale != 0.0) {
+      growth = (e - last_energy_) / scale;
     } else if (e > 0.0) {
       growth = std::numeric_limits<double>::infinity();
     }

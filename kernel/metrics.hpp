@@ -86,10 +86,17 @@ public:
   double mean_stretch() const { return avg(sum_pooled_mean_); }
   double mean_max_stretch() const { return avg(sum_frame_max_); }
   double max_penetration() const { return max_penetration_; }
-  // The largest relative growth (E_k - E_{k-1}) / |E_{k-1}| of the total energy
-  // between consecutive frames, clamped at 0 (a run whose energy never grows, or
-  // of fewer than two frames, gives 0). A growth from exactly 0 counts as +Inf;
-  // pairs with a non-finite energy are skipped (non_finite reports them).
+  // The largest relative growth of the total energy between consecutive frames,
+  //   (E_k - E_{k-1}) / max(|E_{k-1}|, |E_ref|),
+  // clamped at 0 (a run whose energy never grows, or of fewer than two frames,
+  // gives 0). E_ref is the energy of the first frame added (the initial state),
+  // or, when that one is not finite, of the first frame with a finite energy.
+  // Why not |E_{k-1}| alone: the potential is measured from z = 0, an arbitrary
+  // datum, so the total energy of a cloth hanging or draped around z = 0 passes
+  // near 0 while nothing gains energy, and any change there is a huge ratio
+  // (hundreds of % a frame); |E_ref| keeps the scale of the run's own energy.
+  // Pairs with a non-finite energy are skipped (non_finite reports them); a
+  // growth from a zero scale (E_{k-1} = E_ref = 0) to E_k > 0 counts as +Inf.
   double max_energy_growth() const { return max_energy_growth_; }
   // Sum of the frames' non-finite vertex counts; the first frame (0-based, in
   // add() order) with one and that frame's first such vertex, -1 when none.
@@ -109,6 +116,8 @@ private:
   double max_penetration_ = 0.0;
   double max_energy_growth_ = 0.0;
   double last_energy_ = 0.0;
+  double reference_energy_ = 0.0; // E_ref of max_energy_growth()
+  bool has_reference_energy_ = false;
   std::size_t non_finite_total_ = 0;
   std::int64_t first_non_finite_frame_ = -1;
   std::int64_t first_non_finite_vertex_ = -1;

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <initializer_list>
 #include <limits>
 #include <stdexcept>
 #include <utility>
@@ -257,7 +258,7 @@ TEST(KernelMetrics, RunMetricsAggregatesFrames) {
   f2.non_finite = 3;
   f2.first_non_finite = 17;
   FrameMetrics f3;
-  f3.energy.total = 102.51; // +0.5 %
+  f3.energy.total = 102.51; // +0.5 % of max(|102|, |E0| = 100)
   f3.non_finite = 1;
   f3.first_non_finite = 4;
   run.add(f1);
@@ -288,6 +289,52 @@ TEST(KernelMetrics, RunMetricsAggregatesFrames) {
   EXPECT_EQ(falling.max_energy_growth(), 0.0);
   EXPECT_EQ(falling.non_finite_total(), 0u);
   EXPECT_EQ(falling.first_non_finite_frame(), -1);
+}
+
+// The energy growth of the frames' totals, one RunMetrics over them in order.
+double energy_growth(std::initializer_list<double> totals) {
+  RunMetrics run;
+  FrameMetrics f;
+  for (const double total : totals) {
+    f.energy.total = total;
+    run.add(f);
+  }
+  return run.max_energy_growth();
+}
+
+// The growth is scaled by max(|E_k-1|, |E0|): the potential is measured from
+// z = 0, so a total energy that passes near 0 (a cloth hanging around z = 0) is
+// no reason for a huge ratio, and a real gain is still reported.
+TEST(KernelMetrics, EnergyGrowthIsScaledByThePreviousOrTheInitialEnergy) {
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  // Through zero: 0.5 -> 2 would be 300 % of |E_k-1|; it is 1.5 / 64 of E0.
+  EXPECT_EQ(energy_growth({64.0, 32.0, 1.0, -1.0, 0.5, 2.0}), 1.5 / 64.0);
+  EXPECT_EQ(energy_growth({64.0, 1e-9, 2e-9}), 1e-9 / 64.0);
+  // A real gain: above E0 the previous energy scales it, as a plain ratio would.
+  EXPECT_EQ(energy_growth({64.0, 128.0, 160.0}), 1.0);
+  EXPECT_EQ(energy_growth({64.0, 96.0, 168.0}), 0.75); // 96 -> 168: +75 % of 96 (64 -> 96: 50 %)
+  // A gain that crosses zero counts against E0: -64 -> 64 is +200 %.
+  EXPECT_EQ(energy_growth({-64.0, 64.0}), 2.0);
+  // A cloth below z = 0 (E0 < 0) whose energy rises towards 0: 10 of |E0| = 100.
+  EXPECT_DOUBLE_EQ(energy_growth({-100.0, -90.0}), 0.1);
+  EXPECT_DOUBLE_EQ(energy_growth({-100.0, -20.0, -10.0}), 0.8); // -20 -> -10 is only 0.1
+  // Falling energies, also through zero, are no growth.
+  EXPECT_EQ(energy_growth({64.0, 1.0, -1.0, -64.0}), 0.0);
+  // Fewer than two frames: no growth.
+  EXPECT_EQ(energy_growth({}), 0.0);
+  EXPECT_EQ(energy_growth({64.0}), 0.0);
+  // A zero scale (E_k-1 = E0 = 0): a gain counts +Inf, a loss or no change 0.
+  EXPECT_EQ(energy_growth({0.0, 1.0}), kInf);
+  EXPECT_EQ(energy_growth({0.0, 0.0, -1.0}), 0.0);
+  // E0 = 0 (a paper cloth started at height 0): scaled by |E_k-1| alone.
+  EXPECT_EQ(energy_growth({0.0, -2.0, 4.0, 5.0}), 3.0); // -2 -> 4: +300 % of 2; 4 -> 5: 25 %
+  // Pairs with a non-finite energy are skipped; the reference stays the first
+  // finite energy: the initial state's, or the first finite one after it.
+  EXPECT_DOUBLE_EQ(energy_growth({100.0, kNaN, 10.0, 20.0}), 0.1);
+  EXPECT_DOUBLE_EQ(energy_growth({kNaN, 50.0, 40.0, 45.0}), 0.1);
+  EXPECT_DOUBLE_EQ(energy_growth({kInf, -kInf, 50.0, 1.0, 6.0}), 0.1);
+  EXPECT_EQ(energy_growth({kNaN, kNaN}), 0.0);
 }
 
 // The reference's cross product, written out as the spec states it.

@@ -97,14 +97,18 @@ Trace run(const Scene& s, const std::string& kernel, int frames, const Perturb& 
 }
 
 // The largest relative growth of the total energy from one frame to the next over
-// frames [from, to], as RunMetrics computes it over a whole run (but skipping a
-// previous energy of exactly 0, which RunMetrics counts as +Inf).
+// frames [from, to], as RunMetrics computes it over a whole run: scaled by
+// max(|E_{k-1}|, |E_ref|), E_ref the first finite energy of the run (frame 0 here),
+// but skipping a zero scale, which RunMetrics counts as +Inf.
 double energy_growth(const Trace& r, std::size_t from, std::size_t to) {
+  const auto ref = std::find_if(r.energy.begin(), r.energy.end(), [](double e) { return std::isfinite(e); });
+  const double e_ref = ref == r.energy.end() ? 0.0 : std::abs(*ref);
   double worst = 0.0;
   for (std::size_t f = std::max<std::size_t>(from, 1); f <= to && f < r.energy.size(); ++f) {
     const double prev = r.energy[f - 1];
-    if (prev != 0.0 && std::isfinite(prev) && std::isfinite(r.energy[f])) {
-      worst = std::max(worst, (r.energy[f] - prev) / std::abs(prev));
+    const double scale = std::max(std::abs(prev), e_ref);
+    if (scale != 0.0 && std::isfinite(prev) && std::isfinite(r.energy[f])) {
+      worst = std::max(worst, (r.energy[f] - prev) / scale);
     }
   }
   return worst;
@@ -403,21 +407,29 @@ TEST_P(Kernel, UndampedFreeFallEnergyGrowsLessThanOnePercent) {
 // 4. Known limit of the textbook model in fp32 (every kernel): positions are
 // absolute and v = (p - x) / h, so a velocity is resolved only to ulp(z) / h. A
 // cloth that falls forever leaves the range where that is small: the energy check
-// fails after about 400 frames (the total energy, a small difference of two large
-// terms, wanders through 0), and once h g is below half that resolution the
-// velocity stops changing at all: gravity is lost (from z of about -4500 with
-// h = 1/240 s; 305.27 m/s instead of 300-330).
+// fails after about 400 frames (from frame 437 at 4x4, z about -260): the kinetic
+// energy moves in steps of about v ulp(z) / h, a real change of several % of E0 a
+// frame, which grows with the fall (81 % of E0 at frame 1387, z about -2600). And
+// once h g is below half that resolution the velocity stops changing at all:
+// gravity is lost (from z of about -4500 with h = 1/240 s; 305.27 m/s instead of
+// 300-330).
 TEST_P(Kernel, KnownLimitFp32FreeFallLosesGravityFarFromTheOrigin) {
   const Scene s = scene_at("freefall", 4);
   const State grid = make_grid(s);
   State st = grid;
   const auto k = make_kernel(kernel(), s, grid);
   RunMetrics rm;
+  RunMetrics first_400; // frames 0-400, near the origin
   rm.add(compute_metrics(s, st));
+  first_400.add(compute_metrics(s, st));
   float vz_1900 = 0.0f;
   for (int f = 1; f <= 2000; ++f) {
     k->frame(st);
-    rm.add(compute_metrics(s, st));
+    const FrameMetrics m = compute_metrics(s, st);
+    rm.add(m);
+    if (f <= 400) {
+      first_400.add(m);
+    }
     if (f == 1900) {
       vz_1900 = st.vz[0];
     }
@@ -425,17 +437,19 @@ TEST_P(Kernel, KnownLimitFp32FreeFallLosesGravityFarFromTheOrigin) {
   EXPECT_EQ(rm.non_finite_total(), 0u);
   EXPECT_LT(st.z[0], -4500.0f);
   EXPECT_EQ(st.vz[0], vz_1900) << "the velocity still changes: no fp32 terminal velocity";
+  EXPECT_LE(first_400.max_energy_growth(), 0.01) << "the energy check fails already near the origin";
   EXPECT_GT(rm.max_energy_growth(), 0.01) << "the energy check no longer fails far from the origin";
 }
 
 // 4. An undamped pendulum (hanging, damping 0): PBD only loses energy, but the
 // metric has no elastic term, so energy released by the stretched constraints
 // shows as growth. Known limit of the Jacobi order (reference and jacobi on
-// textbook scenes): the growth reaches 1.79 % per frame (frame 163 at 16x16),
+// textbook scenes): the growth reaches 1.71 % per frame (frame 163 at 16x16),
 // and in the first swing the energy even exceeds its start by 6.2 % (frame 53):
 // averaging each vertex's corrections by its own count scales the two ends of a
 // constraint differently, so the projection does not conserve momentum. The
-// Gauss-Seidel orders stay below 1 % and never exceed the start.
+// Gauss-Seidel orders stay below 1 % (0.34 % gauss-seidel, 0.40 % colored-gs)
+// and never exceed the start.
 TEST_P(Kernel, UndampedHangingEnergyGrowth) {
   Scene s = scene_at("hanging", 16);
   s.damping = 0.0f;
