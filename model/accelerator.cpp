@@ -34,11 +34,7 @@ Accelerator::Accelerator(sc_core::sc_module_name name, const AcceleratorConfig& 
                                "skipping it would save nothing")
                                   .c_str());
   }
-  std::vector<BufferSpec> buffers = schedule_->buffers(cfg_.max_resolution);
-  if (cfg_.sleep) {
-    const std::vector<BufferSpec> s = schedule_->sleep_buffers(cfg_.max_resolution);
-    buffers.insert(buffers.end(), s.begin(), s.end());
-  }
+  const std::vector<BufferSpec> buffers = schedule_->built_buffers(cfg_.max_resolution, cfg_.sleep);
   allocation_ = allocate(buffers, cfg_.device,
                          std::string(basename()) + " (" + schedule_->name() + ", N up to " +
                              std::to_string(cfg_.max_resolution) + ")");

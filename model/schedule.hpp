@@ -102,6 +102,15 @@ public:
   // then adds (for meshes up to max_n x max_n).
   virtual bool can_sleep() const { return false; }
   virtual std::vector<BufferSpec> sleep_buffers(std::uint32_t /*max_n*/) const { return {}; }
+  // Every buffer of the design as built: buffers(), plus sleep_buffers() with sleep.
+  std::vector<BufferSpec> built_buffers(std::uint32_t max_n, bool sleep) const {
+    std::vector<BufferSpec> b = buffers(max_n);
+    if (sleep) {
+      const std::vector<BufferSpec> s = sleep_buffers(max_n);
+      b.insert(b.end(), s.begin(), s.end());
+    }
+    return b;
+  }
 };
 
 } // namespace clothsoc::model

@@ -804,12 +804,7 @@ Resources TimedVariant::resources(std::uint32_t n, const Device& d, bool sleep) 
     r.ff += t.ff;
   }
   r.dsp += extra_dsp();
-  std::vector<BufferSpec> b = buffers(n);
-  if (sleep) {
-    const std::vector<BufferSpec> s = sleep_buffers(n);
-    b.insert(b.end(), s.begin(), s.end());
-  }
-  r.memory = allocate(b, d, name_ + " at " + std::to_string(n) + "x" + std::to_string(n));
+  r.memory = allocate(built_buffers(n, sleep), d, name_ + " at " + std::to_string(n) + "x" + std::to_string(n));
   return r;
 }
 
