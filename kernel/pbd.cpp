@@ -76,14 +76,13 @@ PbdKernel::PbdKernel(const Scene& scene, const RestLengths& rest, Solver solver)
     a->setZero(count);
   }
   count_.assign(vertices, 0);
-  sleep_ = scene.sleeps();
-  if (sleep_) {
+  if (scene.sleeps()) {
     still_.assign(vertices, 0);
   }
 }
 
 void PbdKernel::count_integrated(std::size_t i) {
-  if (sleep_) {
+  if (scene_.sleeps()) {
     ++stats_.integrated_rows[i / static_cast<std::size_t>(scene_.n)];
   }
 }
@@ -107,7 +106,7 @@ void PbdKernel::frame(State& s) {
   stats_.iterations.clear();
   stats_.collided.clear();
   stats_.slept = 0;
-  stats_.integrated_rows.assign(sleep_ ? static_cast<std::size_t>(scene_.n) : 0, 0);
+  stats_.integrated_rows.assign(scene_.sleeps() ? static_cast<std::size_t>(scene_.n) : 0, 0);
   if (scene_.model == Model::Reference) {
     reference_frame(s);
     return;
@@ -137,7 +136,7 @@ bool PbdKernel::collision_needed() const {
 // (Jacobi here would be the reference itself: ReferenceKernel computes that).
 void PbdKernel::reference_frame(State& s) {
   const float dt = scene_.dt;
-  if (sleep_) {
+  if (scene_.sleeps()) {
     startx_ = s.x;
     starty_ = s.y;
     startz_ = s.z;
@@ -221,7 +220,7 @@ void PbdKernel::reference_frame(State& s) {
     }
   }
   stats_.iterations.push_back(run);
-  if (sleep_) {
+  if (scene_.sleeps()) {
     update_sleep(startx_, starty_, startz_, s.x, s.y, s.z, dt);
   }
 }
@@ -273,7 +272,7 @@ void PbdKernel::textbook_step(State& s, float h) {
     }
   }
   stats_.iterations.push_back(run);
-  if (sleep_) {
+  if (scene_.sleeps()) {
     update_sleep(s.x, s.y, s.z, px_, py_, pz_, h);
   }
   const float inv_h = 1.0f / h;

@@ -58,7 +58,7 @@ private:
   float largest_change(const Array& x, const Array& y, const Array& z) const;
   // Sleeping: whether vertex i skips this step's integration, and the count of
   // slow steps after a step that moved the vertices from (x0, y0, z0) to (x, y, z).
-  bool asleep(std::size_t i) const { return sleep_ && still_[i] >= scene_.sleep_steps; }
+  bool asleep(std::size_t i) const { return scene_.sleeps() && still_[i] >= scene_.sleep_steps; }
   void count_integrated(std::size_t i);
   void update_sleep(const Array& x0, const Array& y0, const Array& z0, const Array& x, const Array& y, const Array& z,
                     float h);
@@ -67,12 +67,11 @@ private:
   Solver solver_;
   std::vector<Constraint> order_; // in projection order (coloured order for ColoredGaussSeidel)
   int colors_ = 1;
-  std::vector<float> inv_mass_; // 0 for pinned vertices
-  Array px_, py_, pz_;          // predicted positions p
-  Array dx_, dy_, dz_;          // Jacobi accumulators
-  std::vector<int> count_;      // Jacobi: constraints that touched each vertex
-  Array savex_, savey_, savez_; // positions at an iteration's start (early exit)
-  bool sleep_ = false;
+  std::vector<float> inv_mass_;     // 0 for pinned vertices
+  Array px_, py_, pz_;              // predicted positions p
+  Array dx_, dy_, dz_;              // Jacobi accumulators
+  std::vector<int> count_;          // Jacobi: constraints that touched each vertex
+  Array savex_, savey_, savez_;     // positions at an iteration's start (early exit)
   std::vector<std::uint8_t> still_; // per vertex: consecutive slow steps, saturating (sleeping)
   Array startx_, starty_, startz_;  // positions at a reference frame's start (sleeping)
   FrameStats stats_;
