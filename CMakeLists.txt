@@ -33,10 +33,14 @@ if(CLOTHSOC_BUILD_TESTS)
   include(GoogleTest)
 endif()
 
-# One library per layer of the design: kernel (physics, no SystemC), model
-# (SystemC modules: bus, memories, accelerator), host (the CPU model), tb
-# (testbench, simulation binary, tests).
+# One library per layer of the design: kernel (physics, no SystemC), hls (the
+# accelerator estimator, no SystemC), model (SystemC modules: bus, memories,
+# accelerator), host (the CPU model), tb (testbench, simulation binary, tests).
+# cmake/ClothsocLayers.cmake checks at configure time that each layer includes
+# only what it may.
+include(cmake/ClothsocLayers.cmake)
 add_subdirectory(kernel)
+add_subdirectory(hls)
 add_subdirectory(model)
 add_subdirectory(host)
 add_subdirectory(tb)

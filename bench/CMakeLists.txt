@@ -8,13 +8,14 @@ clothsoc_warnings(kernel_bench)
 # Run time against error (docs/pareto.md): every variant at every solver budget,
 # modelled cycles, native time and errors against a converged reference.
 add_executable(pareto pareto.cpp)
-target_link_libraries(pareto PRIVATE clothsoc_tb clothsoc_model clothsoc_kernel CLI11::CLI11 nlohmann_json::nlohmann_json)
+# No SystemC: the cycles and resources come from the estimator (hls/).
+target_link_libraries(pareto PRIVATE clothsoc_tb_io clothsoc_hls clothsoc_kernel CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(pareto PRIVATE CLOTHSOC_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
                                           CLOTHSOC_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
 clothsoc_warnings(pareto)
 
 # Numerical-stability stress cases (docs/stress.md): long runs and blow-up thresholds
-# of every kernel on every scene. Reports figures; tb/tests/kernel_stress_test.cpp asserts.
+# of every kernel on every scene. Reports figures; tb/tests/kernel/stress_test.cpp asserts.
 add_executable(stress stress.cpp)
 target_link_libraries(stress PRIVATE clothsoc_kernel CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(stress PRIVATE CLOTHSOC_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")

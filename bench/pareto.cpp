@@ -1,7 +1,7 @@
 // pareto: run time against error (fast-and-accurate.md, "Run time against
 // error"). For each scene, every kernel variant at every solver budget of a
 // grid: the modelled accelerator cycles of the hardware variants (from their
-// loop structure, model/variants.hpp), the native wall time of the functional
+// loop structure, hls/registry.hpp), the native wall time of the functional
 // kernel on this CPU, and the error metrics of kernel/metrics.hpp, including the
 // vertex distance to a converged double-precision run (kernel/converged.hpp)
 // over a short horizon after the first contact. Writes DIR/pareto-SCENE.csv,
@@ -9,12 +9,12 @@
 //
 // Bad options print the problem and the usage and exit with status 2; a
 // failure while running exits with status 1.
+#include "hls/registry.hpp"
 #include "kernel/converged.hpp"
 #include "kernel/grid.hpp"
 #include "kernel/metrics.hpp"
 #include "kernel/scene.hpp"
 #include "kernel/variants.hpp"
-#include "model/variants.hpp"
 #include "tb/output.hpp"
 #include "tb/process.hpp"
 
@@ -41,7 +41,7 @@
 namespace {
 
 namespace k = clothsoc::kernel;
-namespace m = clothsoc::model;
+namespace h = clothsoc::hls;
 using Json = nlohmann::ordered_json;
 
 constexpr int kUsageError = 2;
@@ -437,12 +437,12 @@ RunResult run_kernel(const std::string& kernel, const k::Scene& s, int frames, c
 struct Variant {
   std::string name;
   std::string kernel;                      // functional kernel (kernel::make_kernel)
-  std::unique_ptr<m::TimedVariant> timing; // null for a CPU-only kernel
+  std::unique_ptr<h::TimedVariant> timing; // null for a CPU-only kernel
 };
 
 std::vector<Variant> make_variants(const std::vector<std::string>& filter) {
   std::vector<std::string> known;
-  for (const m::VariantInfo& info : m::variant_list()) {
+  for (const h::VariantInfo& info : h::variant_list()) {
     known.push_back(info.name);
   }
   known.insert(known.end(), kCpuKernels.begin(), kCpuKernels.end());
@@ -464,7 +464,7 @@ std::vector<Variant> make_variants(const std::vector<std::string>& filter) {
     if (std::find(kCpuKernels.begin(), kCpuKernels.end(), name) != kCpuKernels.end()) {
       out.push_back(Variant{name, name, nullptr});
     } else {
-      auto v = m::make_variant(name);
+      auto v = h::make_variant(name);
       const std::string kernel = v->functional_kernel();
       out.push_back(Variant{name, kernel, std::move(v)});
     }
@@ -476,10 +476,10 @@ std::vector<Variant> make_variants(const std::vector<std::string>& filter) {
 // once per substep (the hardware runs the same loops for every substep), and
 // the copies in and out once per frame (the mesh stays on chip between
 // substeps).
-std::uint64_t frame_cycles(const m::TimedVariant& v, int n, const Budget& b) {
+std::uint64_t frame_cycles(const h::TimedVariant& v, int n, const Budget& b) {
   const auto un = static_cast<std::uint32_t>(n);
   std::uint64_t step = 0;
-  for (const m::PhaseStep& p : v.compute_steps(un, static_cast<std::uint32_t>(b.iterations))) {
+  for (const h::PhaseStep& p : v.compute_steps(un, static_cast<std::uint32_t>(b.iterations))) {
     step += p.cycles;
   }
   return step * static_cast<std::uint64_t>(b.substeps) + v.copy_in_cycles(un) + v.copy_out_cycles(un);
@@ -746,8 +746,7 @@ int usage_error(const CLI::App& app, const std::string& message) {
 
 } // namespace
 
-// SystemC's library (linked through the model) owns main() and calls sc_main.
-extern "C" int sc_main(int argc, char* argv[]) {
+int main(int argc, char* argv[]) {
   CLI::App app{"pareto: run time against error for every kernel variant and solver budget (docs/pareto.md)"};
   Options opt;
   std::vector<std::string> scenes_arg;

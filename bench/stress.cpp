@@ -4,7 +4,7 @@
 // largest time step, relaxation factor and cloth scale each kernel survives, and
 // measures how far a NaN spreads, the free-fall deformation, the substep limit and
 // determinism. It prints tables (and --json PATH); it reports figures and asserts
-// nothing (tb/tests/kernel_stress_test.cpp asserts the fast cases).
+// nothing (tb/tests/kernel/stress_test.cpp asserts the fast cases).
 #include "kernel/grid.hpp"
 #include "kernel/metrics.hpp"
 #include "kernel/scene.hpp"

@@ -1,6 +1,6 @@
 #include "host/host_cpu.hpp"
 
-#include "model/control_regs.hpp"
+#include "model/accel/register_map.hpp"
 
 #include <cstring>
 #include <sstream>

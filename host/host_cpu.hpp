@@ -15,7 +15,7 @@
 // a watchdog: a kernel that never finishes ends the run with an error.
 #pragma once
 
-#include "model/axi_master.hpp"
+#include "model/bus/axi_master.hpp"
 
 #include <systemc>
 #include <tlm>
@@ -57,7 +57,7 @@ struct HostJob {
   // Test hooks: override what is written to the registers.
   std::uint64_t vertices_in_override = ~0ull, vertices_out_override = ~0ull;
   std::uint32_t range_override = 0;
-  std::uint32_t flags = 0;  // the FLAGS register (model/control_regs.hpp), written when non-zero
+  std::uint32_t flags = 0;  // the FLAGS register (model/accel/register_map.hpp), written when non-zero
   float tolerance = 0.0f;   // the TOLERANCE register, written with FLAGS
   float sleep_speed = 0.0f; // SLEEP_SPEED and SLEEP_STEPS, written when sleep_speed is non-zero
   std::uint32_t sleep_steps = 0;

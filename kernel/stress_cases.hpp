@@ -1,6 +1,6 @@
 // The perturbed inputs of the numerical-stability stress cases (docs/stress.md):
 // coincident vertices and injected NaN / Inf values. Shared by bench/stress and
-// tb/tests/kernel_stress_test.cpp, so that the bench measures the cases the test
+// tb/tests/kernel/stress_test.cpp, so that the bench measures the cases the test
 // asserts. Header-only, pure C++.
 #pragma once
 

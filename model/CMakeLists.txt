@@ -1,15 +1,13 @@
-# model/: SystemC modules (bus, memories, accelerator). Knows buses, memories and
-# time, not physics: it runs kernels through kernel/'s interface only.
+# model/: the SystemC/TLM modules, by concern: bus/ (AXI payload extension,
+# master, interconnect, activity observers), mem/ (DDR, on-chip buffer ports),
+# accel/ (control registers, the accelerator, the cycle stepper, its clock).
+# Knows buses, memories and time, not physics: it runs kernels through
+# kernel/'s interface and times them with hls/'s schedules.
 add_library(clothsoc_model
-  accelerator.cpp
-  clock.cpp
-  cycle_stepper.cpp
-  control_regs.cpp onchip_memory.cpp buffer_allocator.cpp
-  axi.cpp axi_master.cpp ddr.cpp interconnect.cpp
-  schedule.cpp
-  timing.cpp
-  variants.cpp
+  bus/axi.cpp bus/axi_master.cpp bus/interconnect.cpp
+  mem/ddr.cpp mem/onchip_buffer.cpp
+  accel/accelerator.cpp accel/clock.cpp accel/control_regs.cpp accel/cycle_stepper.cpp
 )
 target_include_directories(clothsoc_model PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(clothsoc_model PUBLIC SystemC::systemc clothsoc_kernel)
+target_link_libraries(clothsoc_model PUBLIC SystemC::systemc clothsoc_hls clothsoc_kernel)
 clothsoc_warnings(clothsoc_model)

@@ -259,7 +259,7 @@ def render(report, out_path, metric, title, dpi):
                    "native time per frame on this CPU (ms, median frame, 1 thread, log scale)",
                    None if modelled_series else ylabel, CAP[metric])
         if modelled_series:
-            axes[0][0].set_title("hardware variants (model/variants.hpp)", fontsize="medium")
+            axes[0][0].set_title("hardware variants (hls/registry.hpp)", fontsize="medium")
             axes[0][1].set_title("functional kernels on this CPU", fontsize="medium")
         parts = [p for p in (meta.get("scene") and f"scene {meta['scene']}",
                              meta.get("model") and f"{meta['model']} model",

@@ -2,9 +2,9 @@
 //   clothsim run --native --scene paper --frames 1000 --dump out.csv --dump-frames 1,10,100,1000
 // Bad options and values print a message and the usage and exit with status 2;
 // failures while running exit with status 1.
+#include "hls/registry.hpp"
 #include "kernel/scene.hpp"
 #include "kernel/variants.hpp"
-#include "model/variants.hpp"
 #include "tb/dump.hpp"
 #include "tb/native_run.hpp"
 #include "tb/output.hpp"
@@ -178,13 +178,15 @@ int sweep(const CLI::App& app, const SweepArgs& a) {
   clothsoc::tb::SweepOptions opt;
   try {
     if (a.variants.empty()) {
-      for (const auto& v : clothsoc::model::variant_list()) {
-        opt.variants.push_back(v.name);
+      for (const auto& v : clothsoc::hls::variant_list()) {
+        if (v.in_default_sweep) {
+          opt.variants.push_back(v.name);
+        }
       }
     } else {
       opt.variants = split_list(a.variants);
       for (const std::string& v : opt.variants) {
-        (void)clothsoc::model::make_variant(v); // throws, naming the known variants
+        (void)clothsoc::hls::make_variant(v); // throws, naming the known variants
       }
     }
     opt.meshes = clothsoc::tb::parse_mesh_list(a.meshes);
@@ -195,7 +197,7 @@ int sweep(const CLI::App& app, const SweepArgs& a) {
     if (!a.extra.empty()) {
       opt.extra = clothsoc::tb::parse_extra_points(a.extra);
     }
-    auto ops = clothsoc::model::OperatorTable::vitis_ultrascale_plus();
+    auto ops = clothsoc::hls::OperatorTable::vitis_ultrascale_plus();
     for (const std::string& o : a.ops) {
       ops.apply_override(o);
     }
@@ -423,7 +425,7 @@ int run(const CLI::App& app, const RunArgs& a) {
     if (!a.kernel.empty()) {
       clothsoc::kernel::check_kernel_name(a.kernel);
     }
-    auto ops = clothsoc::model::make_variant(a.variant)->operators();
+    auto ops = clothsoc::hls::make_variant(a.variant)->operators();
     for (const std::string& o : a.ops) {
       ops.apply_override(o);
     }
@@ -519,7 +521,7 @@ int run(const CLI::App& app, const RunArgs& a) {
       opt.dump_path = dump_path;
       opt.dump_frames = dump_frames;
       opt.soc.accelerator.kernel =
-          a.kernel.empty() ? clothsoc::model::make_variant(a.variant)->functional_kernel() : a.kernel;
+          a.kernel.empty() ? clothsoc::hls::make_variant(a.variant)->functional_kernel() : a.kernel;
       opt.soc.accelerator.max_resolution = static_cast<std::uint32_t>(a.max_mesh);
       opt.soc.accelerator.cycle_accurate = a.cycle_accurate;
       opt.soc.accelerator.timing_only = a.timing_only;
@@ -636,7 +638,8 @@ int sc_main(int argc, char* argv[]) {
   CLI::App* sweep_cmd = app.add_subcommand(
       "sweep", "kernel latency of every variant at every mesh size (SoC model), the reference kernel timed natively, "
                "reports, plot and traces");
-  sweep_cmd->add_option("--variants,--variant", sw.variants, "comma-separated variants (default: all)");
+  sweep_cmd->add_option("--variants,--variant", sw.variants,
+                        "comma-separated variants (default: every variant of the default sweep, --list-variants)");
   sweep_cmd->add_option("--mesh", sw.meshes, "mesh sizes: LO:HI (powers of two) or a comma list")
       ->capture_default_str();
   sweep_cmd->add_option("--iterations", sw.iterations, "validation iterations per frame")->capture_default_str();
@@ -680,8 +683,9 @@ int sc_main(int argc, char* argv[]) {
 
   if (list_scenes || list_kernels || list_variants) {
     if (list_variants) {
-      for (const auto& v : clothsoc::model::variant_list()) {
-        std::printf("%-12s %s\n", v.name.c_str(), v.summary.c_str());
+      for (const auto& v : clothsoc::hls::variant_list()) {
+        std::printf("%-12s %s%s\n", v.name.c_str(), v.summary.c_str(),
+                    v.in_default_sweep ? "" : " (not in the default sweep)");
       }
     }
     if (list_kernels) {

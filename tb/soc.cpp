@@ -10,8 +10,7 @@ host::HostConfig with_map(host::HostConfig h) {
 }
 } // namespace
 
-Soc::Soc(sc_core::sc_module_name name, const SocConfig& cfg, std::unique_ptr<model::Schedule> schedule,
-         host::HostJob job)
+Soc::Soc(sc_core::sc_module_name name, const SocConfig& cfg, std::unique_ptr<hls::Schedule> schedule, host::HostJob job)
     : sc_core::sc_module(name), ddr("ddr", cfg.ddr), bus("bus"),
       accelerator("accelerator", cfg.accelerator, std::move(schedule)),
       host("host", with_map(cfg.host), std::move(job)) {

@@ -7,9 +7,9 @@
 #pragma once
 
 #include "host/host_cpu.hpp"
-#include "model/accelerator.hpp"
-#include "model/ddr.hpp"
-#include "model/interconnect.hpp"
+#include "model/accel/accelerator.hpp"
+#include "model/bus/interconnect.hpp"
+#include "model/mem/ddr.hpp"
 
 #include <systemc>
 
@@ -33,7 +33,7 @@ public:
   host::HostCpu host;
   sc_core::sc_signal<bool> irq{"irq", false};
 
-  Soc(sc_core::sc_module_name name, const SocConfig& cfg, std::unique_ptr<model::Schedule> schedule, host::HostJob job);
+  Soc(sc_core::sc_module_name name, const SocConfig& cfg, std::unique_ptr<hls::Schedule> schedule, host::HostJob job);
 };
 
 } // namespace clothsoc::tb

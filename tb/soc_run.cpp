@@ -1,7 +1,7 @@
 #include "tb/soc_run.hpp"
 
+#include "hls/registry.hpp"
 #include "kernel/grid.hpp"
-#include "model/variants.hpp"
 #include "tb/dump.hpp"
 #include "tb/progress.hpp"
 #include "tb/trace.hpp"
@@ -141,7 +141,7 @@ SocRunResult run_soc(const SocRunOptions& opt) {
       res.last_state = s;
     }
   };
-  model::OperatorTable ops = model::OperatorTable::vitis_ultrascale_plus();
+  hls::OperatorTable ops = hls::OperatorTable::vitis_ultrascale_plus();
   for (const std::string& o : opt.op_overrides) {
     ops.apply_override(o);
   }
@@ -154,7 +154,7 @@ SocRunResult run_soc(const SocRunOptions& opt) {
     check_trace_path(*opt.vcd_path);
     cfg.accelerator.trace_ports = opt.trace.level >= TraceLevel::Bus;
   }
-  Soc soc("soc", cfg, model::make_variant(opt.variant, ops), std::move(job));
+  Soc soc("soc", cfg, hls::make_variant(opt.variant, ops), std::move(job));
   std::unique_ptr<SocTrace> trace;
   if (opt.vcd_path) {
     trace = std::make_unique<SocTrace>(*opt.vcd_path, soc, opt.trace);

@@ -5,7 +5,7 @@
 #include "kernel/metrics.hpp"
 #include "kernel/scene.hpp"
 #include "kernel/state.hpp"
-#include "model/axi_master.hpp"
+#include "model/bus/axi_master.hpp"
 #include "tb/report.hpp"
 #include "tb/soc.hpp"
 #include "tb/trace.hpp"
@@ -23,7 +23,7 @@ struct SocRunOptions {
   std::optional<std::string> dump_path;
   std::set<int> dump_frames;             // frame 0 is the initial state
   SocConfig soc;                         // bus, memory, accelerator, host settings
-  std::string variant = "paper";         // the timed variant (model/variants.hpp)
+  std::string variant = "paper";         // the timed variant (hls/registry.hpp)
   std::vector<std::string> op_overrides; // operator latencies, e.g. "fdiv=12"
   std::optional<std::string> vcd_path;   // a VCD trace of the run (tb/trace.hpp)
   TraceOptions trace;                    // level cycle needs soc.accelerator.cycle_accurate
@@ -40,7 +40,7 @@ struct SocRunResult {
   std::uint64_t ddr_bytes_read = 0, ddr_bytes_written = 0;
   kernel::FrameMetrics last;                                 // of the last read-back frame
   kernel::State last_state;                                  // the last frame as the host read it back
-  model::Allocation allocation;                              // the variant's buffers on the device
+  hls::Allocation allocation;                                // the variant's buffers on the device
   std::vector<FrameReport> per_frame;                        // with SocRunOptions::per_frame
   std::vector<std::pair<std::string, std::int64_t>> savings; // of the last frame (Accelerator::last_savings)
   // The first frame whose result had a NaN or Inf, and its first such vertex; -1: none.

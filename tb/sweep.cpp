@@ -1,10 +1,10 @@
 #include "tb/sweep.hpp"
 
+#include "hls/registry.hpp"
 #include "kernel/grid.hpp"
 #include "kernel/metrics.hpp"
 #include "kernel/scene.hpp"
 #include "kernel/variants.hpp"
-#include "model/variants.hpp"
 #include "tb/output.hpp"
 #include "tb/progress.hpp"
 #include "tb/report.hpp"
@@ -49,7 +49,7 @@ namespace {
     run.soc.accelerator.max_resolution = mesh;
     run.soc.accelerator.clock = sc_core::sc_time(opt.clock_ns, sc_core::SC_NS);
     run.soc.accelerator.refuse_unfit = false; // reported as not fitting, still timed
-    run.soc.accelerator.kernel = model::make_variant(variant)->functional_kernel();
+    run.soc.accelerator.kernel = hls::make_variant(variant)->functional_kernel();
     run.soc.accelerator.timing_only = opt.timing_only;
     if (opt.traces_dir && mesh == opt.trace_mesh && iterations == opt.iterations) {
       run.vcd_path = trace_path(opt, variant, mesh);
@@ -155,13 +155,13 @@ SweepPoint run_point(const SweepOptions& opt, const std::string& variant, std::u
     throw std::runtime_error("sweep point " + variant + " at " + std::to_string(mesh) + "x" + std::to_string(mesh) +
                              " failed:" + (error.empty() ? " the simulation process died" : error));
   }
-  model::OperatorTable ops = model::OperatorTable::vitis_ultrascale_plus();
+  hls::OperatorTable ops = hls::OperatorTable::vitis_ultrascale_plus();
   for (const std::string& o : opt.op_overrides) {
     ops.apply_override(o);
   }
-  const model::Resources res = model::make_variant(variant, ops)->resources(mesh);
-  p.fits = res.fits(model::vu9p());
-  p.shortfall = res.shortfall(model::vu9p());
+  const hls::Resources res = hls::make_variant(variant, ops)->resources(mesh);
+  p.fits = res.fits(hls::vu9p());
+  p.shortfall = res.shortfall(hls::vu9p());
   p.bram18k = res.memory.bram18k;
   p.uram = res.memory.uram;
   p.dsp = res.dsp;

@@ -116,7 +116,7 @@ std::string check_trace_path(const std::string& path) {
   return file;
 }
 
-// Replays the activity the AXI master and the DDR report (model/activity.hpp)
+// Replays the activity the AXI master and the DDR report (model/bus/activity.hpp)
 // as signals at the times it happened: a loosely timed transfer is reported
 // when it is issued, ahead of simulated time. Events update a shadow of the
 // signals (several can land in one delta, where a signal's read() still gives

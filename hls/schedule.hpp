@@ -1,0 +1,125 @@
+// How a kernel variant's frame turns into cycles: the phases of the control
+// state machine and the cycles of each, derived from loop structure.
+//
+// The kernel variants (variant.hpp) implement it from their loop structure;
+// the accelerator only sees this interface.
+#pragma once
+
+#include "hls/memory.hpp"
+#include "hls/timing.hpp"
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace clothsoc::hls {
+
+// The state machine's phases (the codes are what the VCD trace shows).
+enum class Phase : int { Idle = 0, Load = 1, Update = 2, Validate = 3, Collision = 4, Store = 5, Done = 6 };
+const char* phase_name(Phase p);
+
+struct PhaseStep {
+  Phase phase;
+  std::string name;     // e.g. "update", "validate.relax"
+  std::uint64_t cycles; // compute cycles of this step (DMA phases are timed by the bus)
+  int iteration = -1;   // validation iteration, or -1
+  // The ports of each on-chip buffer the step keeps busy on average (for traces).
+  std::vector<std::pair<std::string, double>> ports_busy = {};
+};
+
+// One step of a frame's compute, with the structure behind its cycles: a
+// pipelined loop (stepped cycle by cycle in the cycle-accurate mode), or a fixed
+// number of cycles (FSM overhead).
+struct PlannedStep {
+  Phase phase;
+  std::string name;
+  int iteration = -1;
+  bool is_loop = true;
+  LoopSpec loop;                  // when is_loop
+  std::uint64_t fixed_cycles = 0; // when not
+};
+
+// What one frame's data let the kernel skip, as the kernel reports it
+// (kernel::FrameStats): the hardware runs what the kernel ran.
+struct FrameWork {
+  std::uint32_t iterations = 0;       // solver iterations run (an early exit stops short of the argument)
+  std::vector<std::uint8_t> collided; // per iteration run: 1 if its collision stage ran; empty: every one
+  bool cull = false;                  // the design tests the cloth against the collider before each collision
+  bool no_collider = false;           // the scene has no collider: no collision stage at all
+  // Sleeping (a design built with it: Schedule::sleep_buffers): the copy-in loop
+  // classifies each vertex and lists the awake ones; the update loop walks the
+  // list. integrated_rows: per grid row, the vertices the update integrates
+  // (kernel::FrameStats); empty: every vertex.
+  bool sleep = false;
+  std::vector<std::uint32_t> integrated_rows = {};
+  // The vertices the update integrates, in rows [r0, r1) of an n x n mesh.
+  std::uint64_t integrated(std::uint32_t n, std::uint32_t r0, std::uint32_t r1) const {
+    std::uint64_t k = 0;
+    for (std::uint32_t r = r0; r < r1; ++r) {
+      k += sleep && r < integrated_rows.size() ? integrated_rows[r] : n;
+    }
+    return k;
+  }
+  bool collision_ran(std::uint32_t it) const {
+    return !no_collider && (collided.empty() || (it < collided.size() && collided[it] != 0));
+  }
+};
+
+// How a design moves the mesh in a frame (Schedule::frame_shape).
+enum class FrameShape : std::uint8_t {
+  OnChip,   // copied into on-chip buffers, computed there, copied back
+  Streamed, // streamed from memory and back once per pass, nothing kept on chip
+};
+
+class Schedule {
+public:
+  virtual ~Schedule() = default;
+  virtual const std::string& name() const = 0;
+  // The compute steps of one frame for an n x n mesh and the given work, in
+  // execution order (between the load and the store DMA).
+  virtual std::vector<PhaseStep> compute_steps(std::uint32_t n, const FrameWork& work) const = 0;
+  // Every iteration with its collision: the published design's frame.
+  std::vector<PhaseStep> compute_steps(std::uint32_t n, std::uint32_t iterations) const {
+    return compute_steps(n, FrameWork{iterations, {}, false, false});
+  }
+  // The on-chip buffers the design needs for meshes up to max_n x max_n.
+  virtual std::vector<BufferSpec> buffers(std::uint32_t max_n) const = 0;
+  // The loops that copy the vertices from the memory interface into the
+  // buffers and back: the load (store) phase lasts as long as the longer of this
+  // loop and the DMA that feeds (drains) it. A design without them (one that
+  // streams) keeps the defaults: no loop, 0 cycles: the DMA alone.
+  // With sleep: the copy-in loop also classifies every vertex (FrameWork::sleep).
+  virtual std::uint64_t copy_in_cycles(std::uint32_t /*n*/, bool /*sleep*/ = false) const { return 0; }
+  virtual std::uint64_t copy_out_cycles(std::uint32_t /*n*/) const { return 0; }
+  // The same frame as loops, for the cycle-stepped mode: the compute steps (their
+  // timed cycles are compute_steps()'), the copy loops and the operator table.
+  virtual std::vector<PlannedStep> plan(std::uint32_t n, const FrameWork& work) const = 0;
+  std::vector<PlannedStep> plan(std::uint32_t n, std::uint32_t iterations) const {
+    return plan(n, FrameWork{iterations, {}, false, false});
+  }
+  virtual LoopSpec copy_in_loop(std::uint32_t /*n*/, bool /*sleep*/ = false) const { return {}; }
+  virtual LoopSpec copy_out_loop(std::uint32_t /*n*/) const { return {}; }
+  virtual const OperatorTable& operator_table() const = 0;
+  // The frame's shape, the one hook by which a design that is not "copy in,
+  // compute on chip, copy out" says so. Streamed: no copy phases; each step (a
+  // LoopRole::StreamPass loop) reads the whole mesh from memory and writes it
+  // back while its loop runs, and lasts as long as the slowest of the three.
+  virtual FrameShape frame_shape() const { return FrameShape::OnChip; }
+  bool streams() const { return frame_shape() == FrameShape::Streamed; }
+  // Whether the design can be built with sleeping hardware, and the buffers it
+  // then adds (for meshes up to max_n x max_n).
+  virtual bool can_sleep() const { return false; }
+  virtual std::vector<BufferSpec> sleep_buffers(std::uint32_t /*max_n*/) const { return {}; }
+  // Every buffer of the design as built: buffers(), plus sleep_buffers() with sleep.
+  std::vector<BufferSpec> built_buffers(std::uint32_t max_n, bool sleep) const {
+    std::vector<BufferSpec> b = buffers(max_n);
+    if (sleep) {
+      const std::vector<BufferSpec> s = sleep_buffers(max_n);
+      b.insert(b.end(), s.begin(), s.end());
+    }
+    return b;
+  }
+};
+
+} // namespace clothsoc::hls

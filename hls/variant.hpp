@@ -1,0 +1,106 @@
+// The variant framework: a design declares its loops (timing.hpp) and its
+// buffers, and from them this derives its phases' cycles and its resources.
+//
+// Two frame shapes, two bases:
+// - OnChipVariant: copy in, update, validate (a prologue, then per iteration its
+//   loops and a fixed overhead), copy out; the framework composes the frame
+//   (culling, early exit, sleeping) from the declared loops and their roles.
+// - TimedVariant directly, for a design whose frame has another shape: it
+//   declares plan() itself and says so with frame_shape() (streaming.cpp).
+//
+// Designs are made by name through the registry (registry.hpp); adding one is
+// a file in hls/variants/ and a row of its table (docs/new-variant.md).
+#pragma once
+
+#include "hls/buffer_allocator.hpp"
+#include "hls/device.hpp"
+#include "hls/schedule.hpp"
+#include "hls/timing.hpp"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace clothsoc::hls {
+
+struct Resources {
+  unsigned dsp = 0;
+  unsigned lut = 0; // rough: operators only
+  unsigned ff = 0;
+  Allocation memory; // BRAM_18K and URAM, with the fit against the device
+  bool fits(const Device& d) const;
+  std::string shortfall(const Device& d) const; // empty when it fits
+};
+
+class TimedVariant : public Schedule {
+public:
+  // The registry's name ("multi-pe:4") and summary; set by make_variant.
+  const std::string& name() const override { return name_; }
+  const std::string& summary() const { return summary_; }
+  void set_identity(std::string name, std::string summary);
+  // The functional kernel whose order the variant implements (kernel::make_kernel).
+  const std::string& functional_kernel() const { return functional_; }
+  const OperatorTable& operators() const { return ops_; }
+  const OperatorTable& operator_table() const override { return ops_; }
+
+  using Schedule::compute_steps;
+  using Schedule::plan;
+  // The timed form of plan(): each loop's cycles from time_loop.
+  std::vector<PhaseStep> compute_steps(std::uint32_t n, const FrameWork& work) const override;
+  std::uint64_t copy_in_cycles(std::uint32_t n, bool sleep = false) const override;
+  std::uint64_t copy_out_cycles(std::uint32_t n) const override;
+
+  // The distinct timed loops of a frame (each once, whatever the iteration
+  // count), for reports, docs and resources.
+  virtual std::vector<LoopTiming> loop_timings(std::uint32_t n) const = 0;
+  // With sleep: the design built with its sleeping hardware (sleep_buffers).
+  Resources resources(std::uint32_t n, const Device& d = vu9p(), bool sleep = false) const;
+
+protected:
+  TimedVariant(std::string functional, OperatorTable ops);
+  // DSP of hardware outside the declared loops' bodies (a streaming stage chain).
+  virtual unsigned extra_dsp() const { return 0; }
+
+  OperatorTable ops_;
+
+private:
+  std::string name_, summary_, functional_;
+};
+
+// A design that keeps the mesh on chip (frame_shape() OnChip).
+class OnChipVariant : public TimedVariant {
+public:
+  using Schedule::plan;
+  std::vector<PlannedStep> plan(std::uint32_t n, const FrameWork& work) const override;
+  // The declared copy-in loop, with sleep also classifying each vertex.
+  LoopSpec copy_in_loop(std::uint32_t n, bool sleep = false) const override;
+  LoopSpec copy_out_loop(std::uint32_t n) const override { return copy_out(n); }
+  std::vector<LoopTiming> loop_timings(std::uint32_t n) const override;
+  // Sleeping: the copy-in loop classifies, the update walks the awake list.
+  bool can_sleep() const override { return true; }
+  // The previous frame's input positions (to see how far each vertex moved),
+  // each vertex's count of slow frames (8 bits), and the list of awake vertices.
+  std::vector<BufferSpec> sleep_buffers(std::uint32_t max_n) const override;
+
+protected:
+  using TimedVariant::TimedVariant;
+
+  // The structure a design declares. Each loop's role says what it is to the
+  // framework: an Update, a Prologue, Relax/Seam/Collision in an iteration.
+  virtual LoopSpec copy_in(std::uint32_t n) const = 0;
+  virtual LoopSpec update(std::uint32_t n) const = 0;
+  // With sleeping: the update loop's trips over the awake list (one vertex a
+  // trip; a design that splits the update over PEs waits for its fullest one).
+  virtual std::uint64_t awake_trips(std::uint32_t n, const FrameWork& work) const { return work.integrated(n, 0, n); }
+  // validate_positions: loops before the iterations (e.g. the memcpy), and the loops of one iteration.
+  virtual std::vector<LoopSpec> validate_prologue(std::uint32_t /*n*/) const { return {}; }
+  virtual std::vector<LoopSpec> iteration(std::uint32_t n) const = 0;
+  // The FSM and call overhead of one validation iteration.
+  virtual std::uint64_t iteration_overhead() const = 0;
+  virtual LoopSpec copy_out(std::uint32_t n) const = 0;
+  // With culling: the test run before each LoopRole::Collision loop
+  // (library::bounds_loop; by default over positions the trace does not name).
+  virtual LoopSpec culling_test(std::uint32_t n) const;
+};
+
+} // namespace clothsoc::hls

@@ -1,0 +1,88 @@
+#include "hls/variants/pipelined.hpp"
+
+#include "hls/library.hpp"
+
+#include "kernel/pbd.hpp"
+
+#include <memory>
+#include <string>
+#include <utility>
+
+namespace clothsoc::hls {
+
+PipelinedVariant::PipelinedVariant(const OperatorTable& ops) : OnChipVariant("colored-gs", ops) {}
+
+std::vector<BufferSpec> PipelinedVariant::buffers(std::uint32_t max_n) const {
+  return library::coordinate_buffers(max_n, 5);
+}
+
+LoopSpec PipelinedVariant::copy_in(std::uint32_t n) const {
+  // A 192-bit vertex per beat of the 256-bit port, into the write ports.
+  return library::copy_loop("copy_in", LoopRole::CopyIn, n, "load_if",
+                            {{"x/y/z/vx/vy/vz (write port)", 1, 1, {"x", "y", "z", "vx", "vy", "vz"}}});
+}
+
+LoopSpec PipelinedVariant::update(std::uint32_t n) const {
+  LoopSpec l;
+  l.name = "update";
+  l.role = LoopRole::Update;
+  l.trips = std::uint64_t{n} * n;
+  l.body = library::update_body();
+  l.arrays = {{"x/y/z bank (read port)", 1, 1, {"x", "y", "z"}},
+              {"x/y/z bank (write port)", 1, 1, {"x", "y", "z"}},
+              {"vz", 2, 2, {"vz"}},
+              {"vx/vy (read)", 1, 2, {"vx", "vy"}}};
+  return l;
+}
+
+LoopSpec PipelinedVariant::relax_loop() const {
+  LoopSpec l;
+  l.role = LoopRole::Relax;
+  l.unit = "pe";
+  l.body = library::fused_relax_collision_body();
+  const std::vector<std::string> xyz = {"x", "y", "z"};
+  l.arrays = {{"bank of a (read port)", 1, 1, xyz},
+              {"bank of b (read port)", 1, 1, xyz},
+              {"bank of a (write port)", 1, 1, xyz},
+              {"bank of b (write port)", 1, 1, xyz}};
+  return l;
+}
+
+std::vector<LoopSpec> PipelinedVariant::iteration(std::uint32_t n) const {
+  const std::vector<std::uint64_t>& count = color_sizes(n);
+  std::vector<LoopSpec> loops;
+  for (std::size_t c = 0; c < count.size(); ++c) {
+    LoopSpec l = relax_loop();
+    l.name = "validate.relax" + std::to_string(c + 1);
+    l.trips = count[c];
+    loops.push_back(l);
+  }
+  return loops;
+}
+
+LoopSpec PipelinedVariant::copy_out(std::uint32_t n) const {
+  return library::copy_loop("copy_out", LoopRole::CopyOut, n, "load",
+                            {{"vertices_out (one 256-bit write a vertex)", 1, 1},
+                             {"x/y/z/vx/vy/vz (read port)", 1, 1, {"x", "y", "z", "vx", "vy", "vz"}}});
+}
+
+const std::vector<std::uint64_t>& PipelinedVariant::color_sizes(std::uint32_t n) const {
+  auto it = colors_.find(n);
+  if (it == colors_.end()) {
+    const auto cs = clothsoc::kernel::grid_constraints(static_cast<int>(n), clothsoc::kernel::RestLengths{1, 2, 1});
+    int colors = 0;
+    const auto color = clothsoc::kernel::color_constraints(cs, static_cast<int>(n * n), &colors);
+    std::vector<std::uint64_t> count(static_cast<std::size_t>(colors), 0);
+    for (int c : color) {
+      ++count[static_cast<std::size_t>(c)];
+    }
+    it = colors_.emplace(n, std::move(count)).first;
+  }
+  return it->second;
+}
+
+std::unique_ptr<TimedVariant> make_pipelined(unsigned, const OperatorTable& ops) {
+  return std::make_unique<PipelinedVariant>(ops);
+}
+
+} // namespace clothsoc::hls

@@ -1,0 +1,426 @@
+#define SC_INCLUDE_DYNAMIC_PROCESSES
+#include "model/accel/accelerator.hpp"
+
+#include "kernel/scene.hpp"
+#include "kernel/state.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <stdexcept>
+
+namespace clothsoc::model {
+
+namespace {
+constexpr const char* kMsgType = "/clothsoc/model/accelerator";
+constexpr std::uint64_t kVertexBytes = sizeof(clothsoc::kernel::PackedVertex); // 24
+} // namespace
+
+Accelerator::Accelerator(sc_core::sc_module_name name, const AcceleratorConfig& cfg,
+                         std::unique_ptr<hls::Schedule> schedule)
+    : sc_core::sc_module(name), regs("regs", cfg.clock * static_cast<double>(cfg.lite_latency_cycles)),
+      m_axi("m_axi", cfg.port, cfg.clock, cfg.style), interrupt("interrupt"), phase_code("phase_code", 0),
+      iteration("iteration", -1), ap_start_port("ap_start", false), ap_idle_port("ap_idle", true),
+      ap_done_port("ap_done", false), ap_ready_port("ap_ready", false), bytes_moved("bytes_moved", 0), cfg_(cfg),
+      clock_(cfg.clock), schedule_(std::move(schedule)), stepper_("stepper", cfg.clock) {
+  regs.interrupt(interrupt);
+  clothsoc::kernel::check_kernel_name(cfg_.kernel);
+  if (cfg_.max_resolution < 2) {
+    SC_REPORT_ERROR(kMsgType, "max_resolution must be at least 2");
+  }
+  if (cfg_.sleep && !schedule_->can_sleep()) {
+    SC_REPORT_ERROR(kMsgType, ("variant " + schedule_->name() +
+                               " has no sleeping hardware: its update is a stage of the streamed pass, so "
+                               "skipping it would save nothing")
+                                  .c_str());
+  }
+  const std::vector<hls::BufferSpec> buffers = schedule_->built_buffers(cfg_.max_resolution, cfg_.sleep);
+  allocation_ = hls::allocate(buffers, cfg_.device,
+                              std::string(basename()) + " (" + schedule_->name() + ", N up to " +
+                                  std::to_string(cfg_.max_resolution) + ")");
+  if (schedule_->streams() && cfg_.style == TimingStyle::ApproximatelyTimed) {
+    SC_REPORT_ERROR(kMsgType, "the streaming variants are modelled loosely timed only: their read and write "
+                              "streams share one AXI master port here, which an approximately timed transfer "
+                              "holds for its whole duration");
+  }
+  try {
+    if (cfg_.refuse_unfit) {
+      hls::require_fit(allocation_);
+    }
+  } catch (const std::runtime_error& e) {
+    SC_REPORT_ERROR(kMsgType, e.what());
+  }
+  if (cfg_.trace_ports) {
+    for (const hls::BufferSpec& b : buffers) {
+      port_buffers_.push_back(b.name);
+      std::string signal = "ports_busy_" + b.name;
+      std::replace(signal.begin(), signal.end(), '.', '_'); // '.' separates hierarchy levels
+      ports_busy.push_back(std::make_unique<sc_core::sc_signal<double>>(signal.c_str(), 0.0));
+    }
+    port_values_.assign(port_buffers_.size(), 0.0);
+    if (cfg_.cycle_accurate) {
+      stepper_.observe_ports([this](const hls::LoopSpec& loop, const std::vector<unsigned>& busy) {
+        std::fill(port_values_.begin(), port_values_.end(), 0.0);
+        for (std::size_t k = 0; k < loop.arrays.size(); ++k) {
+          for (const std::string& b : loop.arrays[k].buffers) {
+            const auto it = std::find(port_buffers_.begin(), port_buffers_.end(), b);
+            if (it != port_buffers_.end()) {
+              port_values_[static_cast<std::size_t>(it - port_buffers_.begin())] +=
+                  static_cast<double>(busy[k]) * loop.copies;
+            }
+          }
+        }
+        for (std::size_t k = 0; k < ports_busy.size(); ++k) {
+          ports_busy[k]->write(port_values_[k]);
+        }
+      });
+    }
+  }
+  SC_THREAD(run);
+  SC_METHOD(end_pulses);
+  sensitive << pulse_end_;
+  dont_initialize();
+}
+
+void Accelerator::end_pulses() {
+  ap_done_port.write(false);
+  ap_ready_port.write(false);
+}
+
+void Accelerator::show_ports(const std::vector<std::pair<std::string, double>>& busy) {
+  if (!cfg_.trace_ports) {
+    return;
+  }
+  std::fill(port_values_.begin(), port_values_.end(), 0.0);
+  for (const auto& [buffer, ports] : busy) {
+    const auto it = std::find(port_buffers_.begin(), port_buffers_.end(), buffer);
+    if (it == port_buffers_.end()) {
+      SC_REPORT_ERROR(kMsgType, ("a loop uses the ports of '" + buffer + "', which " + schedule_->name() +
+                                 " does not declare among its buffers")
+                                    .c_str());
+      continue;
+    }
+    port_values_[static_cast<std::size_t>(it - port_buffers_.begin())] = ports;
+  }
+  for (std::size_t k = 0; k < ports_busy.size(); ++k) {
+    ports_busy[k]->write(port_values_[k]);
+  }
+}
+
+void Accelerator::show_loop_ports(const hls::LoopSpec& loop) {
+  if (cfg_.trace_ports && !cfg_.cycle_accurate) {
+    show_ports(hls::buffer_ports_busy(loop, hls::time_loop(loop, schedule_->operator_table()).ii));
+  }
+}
+
+void Accelerator::enter(hls::Phase p, int it) {
+  phase_code.write(static_cast<int>(p));
+  iteration.write(it);
+}
+
+std::uint32_t Accelerator::check(const KernelArgs& a) const {
+  std::uint32_t err = 0;
+  const auto finite_positive = [](float v) { return std::isfinite(v) && v > 0.0f; };
+  if (a.resolution < 2 || std::uint64_t{a.range} != std::uint64_t{a.resolution} * a.resolution ||
+      !finite_positive(a.time_step) || !finite_positive(a.bias) || !finite_positive(a.constraint_two) ||
+      !finite_positive(a.constraint_dia)) {
+    err |= kErrBadArgument;
+  }
+  if ((a.flags & ~(reg::kFlagNoCollider | reg::kFlagCull)) != 0 || !std::isfinite(a.tolerance) || a.tolerance < 0.0f) {
+    err |= kErrBadArgument;
+  }
+  // Sleeping needs the design built with it, and a count its 8-bit counters hold.
+  if (!std::isfinite(a.sleep_speed) || a.sleep_speed < 0.0f ||
+      (a.sleep_speed > 0.0f && (!cfg_.sleep || a.sleep_steps < 1 ||
+                                a.sleep_steps > static_cast<std::uint32_t>(clothsoc::kernel::kMaxSleepSteps)))) {
+    err |= kErrBadArgument;
+  }
+  if (a.resolution > cfg_.max_resolution) {
+    err |= kErrTooLarge;
+  }
+  const std::uint64_t bytes = std::uint64_t{a.resolution} * a.resolution * kVertexBytes;
+  const auto bad_pointer = [&](std::uint64_t p) { return p % 4 != 0 || p + bytes < p; };
+  if (bad_pointer(a.vertices_in) || bad_pointer(a.vertices_out)) {
+    err |= kErrBadPointer;
+  }
+  return err;
+}
+
+clothsoc::kernel::ClothKernel& Accelerator::kernel_for(const KernelArgs& a) {
+  const bool same = kernel_ && a.resolution == kernel_args_.resolution && a.iterations == kernel_args_.iterations &&
+                    a.time_step == kernel_args_.time_step && a.bias == kernel_args_.bias &&
+                    a.constraint_two == kernel_args_.constraint_two &&
+                    a.constraint_dia == kernel_args_.constraint_dia && a.flags == kernel_args_.flags &&
+                    a.tolerance == kernel_args_.tolerance && a.sleep_speed == kernel_args_.sleep_speed &&
+                    a.sleep_steps == kernel_args_.sleep_steps;
+  if (!same) {
+    // The accelerator implements the paper's frame: the reference model with the
+    // parameters the host wrote, the unit sphere, the Quake rsqrt.
+    clothsoc::kernel::Scene scene;
+    scene.name = "accelerator";
+    scene.n = static_cast<int>(a.resolution);
+    scene.dt = a.time_step;
+    scene.iterations = static_cast<int>(a.iterations);
+    scene.relaxation = a.bias;
+    if ((a.flags & reg::kFlagNoCollider) == 0) {
+      scene.sphere = clothsoc::kernel::SphereCollider{};
+    }
+    scene.cull_collision = (a.flags & reg::kFlagCull) != 0;
+    scene.tolerance = a.tolerance;
+    // The counters live in the design's buffers across frames; new arguments clear them.
+    scene.sleep_speed = a.sleep_speed;
+    scene.sleep_steps = a.sleep_speed > 0.0f ? static_cast<int>(a.sleep_steps) : scene.sleep_steps;
+    const clothsoc::kernel::RestLengths rest{a.constraint_two, 2.0f * a.constraint_two, a.constraint_dia};
+    kernel_ = clothsoc::kernel::make_kernel(cfg_.kernel, scene, rest);
+    kernel_args_ = a;
+  }
+  return *kernel_;
+}
+
+void Accelerator::run() {
+  for (;;) {
+    enter(hls::Phase::Idle);
+    if (!regs.start_pending()) {
+      wait(regs.start_event());
+    }
+    const KernelArgs args = regs.take_start();
+    last_args_ = args;
+    // The kernel samples ap_start on its own clock's edge (the host's writes
+    // arrive on the bus clock, which need not share the kernel's period).
+    const sc_dt::uint64 off = sc_core::sc_time_stamp().value() % clock_.period().value();
+    if (off != 0) {
+      wait(clock_.period() - sc_core::sc_time::from_value(off));
+    }
+    const sc_core::sc_time t0 = sc_core::sc_time_stamp();
+    ap_start_port.write(true);
+    ap_idle_port.write(false);
+    ++runs_;
+    last_phases_.clear();
+    std::uint32_t err = check(args);
+    if (err == 0) {
+      const std::uint64_t n = args.resolution;
+      const std::uint64_t bytes = n * n * kVertexBytes;
+      image_.resize(bytes);
+      std::map<std::string, std::uint64_t> fine;
+      std::vector<std::string> fine_order;
+      // The finer rows of the report, a row per loop with the numbers of repeated
+      // loops dropped (validate.relax1..6 as validate.relax, stream.pass1..K as
+      // stream.pass), in the order they first ran.
+      const auto account_row = [&](const std::string& name, std::uint64_t cycles) {
+        const std::string row = name.substr(0, name.find_last_not_of("0123456789") + 1);
+        if (fine.find(row) == fine.end()) {
+          fine_order.push_back(row);
+        }
+        fine[row] += cycles;
+      };
+      // What the frame runs: everything, unless the kernel skipped work (the
+      // hardware then skips the same, FrameWork).
+      hls::FrameWork work{
+          args.iterations, {}, (args.flags & reg::kFlagCull) != 0, (args.flags & reg::kFlagNoCollider) != 0};
+      work.sleep = args.sleep_speed > 0.0f;
+      const bool data_dependent = work.cull || args.tolerance > 0.0f || work.sleep;
+      if (cfg_.timing_only && data_dependent) {
+        SC_REPORT_ERROR(kMsgType, "timing-only: this frame's latency depends on its data (collision culling, "
+                                  "an early-exit tolerance or sleeping): it needs the physics computed");
+      }
+      // A copy phase: the DMA over the AXI port and the copy loop that consumes
+      // (produces) its burst stream; the phase lasts as long as the slower one.
+      const auto dma = [&](bool write, std::uint64_t address) {
+        const sc_core::sc_time start = sc_core::sc_time_stamp();
+        AxiTransferResult r;
+        const auto transfer = [&] {
+          sc_core::sc_time local = sc_core::SC_ZERO_TIME;
+          r = write ? m_axi.write(address, image_.data(), bytes, local)
+                    : m_axi.read(address, image_.data(), bytes, local);
+          wait(local); // LT: the annotated completion; AT: already there (local is zero)
+        };
+        std::uint64_t phase = 0;
+        show_loop_ports(write ? schedule_->copy_out_loop(args.resolution)
+                              : schedule_->copy_in_loop(args.resolution, work.sleep));
+        if (cfg_.cycle_accurate) {
+          // The DMA runs in a process of its own while the copy loop is stepped.
+          sc_core::sc_event dma_done;
+          bool finished = false;
+          sc_core::sc_spawn([&] {
+            transfer();
+            finished = true;
+            dma_done.notify();
+          });
+          const hls::LoopSpec loop =
+              write ? schedule_->copy_out_loop(args.resolution) : schedule_->copy_in_loop(args.resolution, work.sleep);
+          stepper_.run(loop, schedule_->operator_table());
+          if (!finished) {
+            wait(dma_done);
+          }
+          phase = clock_.to_cycles(sc_core::sc_time_stamp() - start);
+        } else {
+          transfer();
+          const std::uint64_t loop = write ? schedule_->copy_out_cycles(args.resolution)
+                                           : schedule_->copy_in_cycles(args.resolution, work.sleep);
+          const std::uint64_t bus = clock_.to_cycles(sc_core::sc_time_stamp() - start);
+          if (loop > bus) {
+            wait(clock_.to_time(loop - bus));
+          }
+          phase = std::max(loop, bus);
+        }
+        show_ports({});
+        last_phases_.push_back({write ? "copy_out" : "copy_in", phase});
+        bytes_moved.write(m_axi.bytes_moved());
+        if (!r.ok()) {
+          err |= r.status == tlm::TLM_ADDRESS_ERROR_RESPONSE ? kErrBadPointer : kErrDma;
+        }
+        return r.ok();
+      };
+      // The functional result: the frame the variant computes, on the loaded image.
+      const auto compute_frame = [&] {
+        if (cfg_.timing_only) {
+          return; // the latency does not depend on the data (checked above)
+        }
+        auto* v = reinterpret_cast<const clothsoc::kernel::PackedVertex*>(image_.data());
+        clothsoc::kernel::State s = clothsoc::kernel::unpack(static_cast<int>(n), v, n * n);
+        clothsoc::kernel::ClothKernel& k = kernel_for(args);
+        k.frame(s);
+        const auto out = clothsoc::kernel::pack(s);
+        std::memcpy(image_.data(), out.data(), bytes);
+        if (data_dependent) {
+          const clothsoc::kernel::FrameStats& st = k.last_stats();
+          work.iterations = 0;
+          for (int i : st.iterations) {
+            work.iterations += static_cast<std::uint32_t>(i);
+          }
+          work.collided = st.collided;
+          work.integrated_rows = st.integrated_rows;
+        }
+      };
+      // The cycles each skip saved against the design that skips nothing (the
+      // culling test can cost more than it saves: then the saving is negative).
+      const auto record_savings = [&](std::uint64_t spent) {
+        last_savings_.clear();
+        if (!data_dependent && !work.no_collider) {
+          return;
+        }
+        const auto total = [&](const hls::FrameWork& w) {
+          std::uint64_t c = 0;
+          for (const hls::PhaseStep& st : schedule_->compute_steps(args.resolution, w)) {
+            c += st.cycles;
+          }
+          return static_cast<std::int64_t>(c);
+        };
+        // Each skip against the frame with the ones before it: nothing skipped,
+        // then the early exit, then sleeping (its update against a full one, less
+        // what the classifying copy-in loop adds), then culling (the rest).
+        const std::int64_t all = total(hls::FrameWork{args.iterations, {}, false, false});
+        const std::int64_t run = total(hls::FrameWork{work.iterations, {}, false, false});
+        last_savings_.push_back({"early_exit", all - run});
+        std::int64_t slept = run;
+        if (work.sleep) {
+          hls::FrameWork w{work.iterations, {}, false, false};
+          w.sleep = true;
+          w.integrated_rows = work.integrated_rows;
+          slept = total(w);
+          const auto classify = static_cast<std::int64_t>(schedule_->copy_in_cycles(args.resolution, true)) -
+                                static_cast<std::int64_t>(schedule_->copy_in_cycles(args.resolution, false));
+          last_savings_.push_back({"sleep", run - slept - classify});
+        }
+        last_savings_.push_back({"collision", slept - static_cast<std::int64_t>(spent)});
+      };
+      if (schedule_->streams()) {
+        // Every pass streams the mesh in and out while its loop runs: the data of
+        // the first read and of the last write are real, the others timing only.
+        // The data arrive with the first pass; a skip decided by the kernel is
+        // known once the first pass has computed the frame.
+        std::vector<hls::PlannedStep> steps = schedule_->plan(args.resolution, args.iterations);
+        std::uint64_t total = 0;
+        for (std::size_t k = 0; k < steps.size() && err == 0; ++k) {
+          const hls::PlannedStep& step = steps[k];
+          enter(step.phase, step.iteration);
+          show_loop_ports(step.loop);
+          const sc_core::sc_time start = sc_core::sc_time_stamp();
+          sc_core::sc_time rd = sc_core::SC_ZERO_TIME;
+          sc_core::sc_time wr = sc_core::SC_ZERO_TIME;
+          const AxiTransferResult r = m_axi.read(args.vertices_in, k == 0 ? image_.data() : nullptr, bytes, rd);
+          if (r.ok() && k == 0) {
+            compute_frame();
+            if (data_dependent) {
+              steps = schedule_->plan(args.resolution, work);
+            }
+          }
+          const AxiTransferResult w =
+              r.ok() ? m_axi.write(args.vertices_out, k + 1 == steps.size() ? image_.data() : nullptr, bytes, wr) : r;
+          if (!r.ok() || !w.ok()) {
+            const auto status = r.ok() ? w.status : r.status;
+            err |= status == tlm::TLM_ADDRESS_ERROR_RESPONSE ? kErrBadPointer : kErrDma;
+          }
+          if (cfg_.cycle_accurate) {
+            stepper_.run(step.loop, schedule_->operator_table());
+          } else {
+            wait(clock_.to_time(hls::time_loop(step.loop, schedule_->operator_table()).cycles));
+          }
+          const sc_core::sc_time bus = std::max(rd, wr); // both streams started with the pass
+          if (sc_core::sc_time_stamp() < start + bus) {
+            wait(start + bus - sc_core::sc_time_stamp());
+          }
+          const std::uint64_t c = clock_.to_cycles(sc_core::sc_time_stamp() - start);
+          total += c;
+          account_row(step.name, c);
+        }
+        show_ports({});
+        record_savings(total);
+        last_phases_.push_back({"copy_in", 0});
+        last_phases_.push_back({"update", 0});
+        last_phases_.push_back({"validate", total});
+        last_phases_.push_back({"copy_out", 0});
+        for (const std::string& name : fine_order) {
+          last_phases_.push_back({name, fine[name]});
+        }
+      } else if (enter(hls::Phase::Load), dma(false, args.vertices_in)) {
+        compute_frame();
+        // Its cycles: the schedule's steps, in order; timed from the loops' closed
+        // form, or stepped cycle by cycle.
+        std::uint64_t update = 0, validate = 0;
+        const auto account = [&](hls::Phase phase, const std::string& name, std::uint64_t cycles) {
+          (phase == hls::Phase::Update ? update : validate) += cycles;
+          if (phase != hls::Phase::Update) {
+            account_row(name, cycles);
+          }
+        };
+        if (cfg_.cycle_accurate) {
+          for (const hls::PlannedStep& step : schedule_->plan(args.resolution, work)) {
+            enter(step.phase, step.iteration);
+            const std::uint64_t c = step.is_loop ? stepper_.run(step.loop, schedule_->operator_table())
+                                                 : (stepper_.idle(step.fixed_cycles), step.fixed_cycles);
+            account(step.phase, step.name, c);
+          }
+        } else {
+          for (const hls::PhaseStep& step : schedule_->compute_steps(args.resolution, work)) {
+            enter(step.phase, step.iteration);
+            show_ports(step.ports_busy);
+            wait(clock_.to_time(step.cycles));
+            account(step.phase, step.name, step.cycles);
+          }
+        }
+        show_ports({});
+        record_savings(update + validate);
+        last_phases_.push_back({"update", update});
+        last_phases_.push_back({"validate", validate});
+        enter(hls::Phase::Store);
+        dma(true, args.vertices_out);
+        for (const std::string& name : fine_order) {
+          last_phases_.push_back({name, fine[name]});
+        }
+      }
+    }
+    enter(hls::Phase::Done);
+    last_cycles_ = clock_.to_cycles(sc_core::sc_time_stamp() - t0);
+    bytes_moved.write(m_axi.bytes_moved());
+    ap_start_port.write(false);
+    ap_done_port.write(true);
+    ap_ready_port.write(true);
+    ap_idle_port.write(true);
+    pulse_end_.notify(clock_.period());
+    regs.finish(err, last_cycles_);
+  }
+}
+
+} // namespace clothsoc::model

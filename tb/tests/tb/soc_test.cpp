@@ -1,0 +1,429 @@
+// The SoC end to end: the host drives the accelerator frame by frame; the
+// positions it reads back are those of the native kernel, bit for bit; the
+// kernel latency is the sum of its phases; every timing style gives the same
+// times; bad input ends with an error the host can read, never a hang.
+#include "hls/registry.hpp"
+#include "kernel/grid.hpp"
+#include "kernel/variants.hpp"
+#include "model/accel/control_regs.hpp"
+#include "tb/native_run.hpp"
+#include "tb/soc.hpp"
+#include "tb/soc_run.hpp"
+
+#include <gtest/gtest-spi.h>
+#include <gtest/gtest.h>
+#include <systemc>
+#include <tlm_utils/simple_initiator_socket.h>
+
+#include <cstring>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <sstream>
+#include <unistd.h>
+
+namespace {
+
+using namespace clothsoc;
+
+const std::string kScenesDir = CLOTHSOC_SCENES_DIR;
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+
+std::string temp_path(const std::string& name) {
+  return ::testing::TempDir() + "soc_test_" + name + "_" + std::to_string(::getpid()) + ".csv";
+}
+
+TEST(Soc, SixtyPaperFramesMatchTheNativeKernelBitForBit) {
+  const kernel::Scene scene = kernel::load_scene("paper", kScenesDir);
+  const std::set<int> frames{0, 1, 10, 50, 60};
+  tb::NativeRunOptions native;
+  native.scene = scene;
+  native.frames = 60;
+  native.dump_path = temp_path("native");
+  native.dump_frames = frames;
+  tb::run_native(native);
+
+  tb::SocRunOptions soc;
+  soc.scene = scene;
+  soc.frames = 60;
+  soc.dump_path = temp_path("soc");
+  soc.dump_frames = frames;
+  const tb::SocRunResult r = tb::run_soc(soc);
+  ASSERT_EQ(r.frames.size(), 60u);
+  const std::string a = slurp(*native.dump_path);
+  const std::string b = slurp(*soc.dump_path);
+  EXPECT_GT(a.size(), 5u * 1024u * 20u);
+  EXPECT_TRUE(a == b) << "the SoC's read-back positions differ from the native kernel's";
+  // The kernel latency is the same every frame (it does not depend on the data),
+  // and is the sum of its phases (load, update, validate, store).
+  std::uint64_t sum = 0;
+  for (const auto& p : r.phases) {
+    if (p.name == "copy_in" || p.name == "update" || p.name == "validate" || p.name == "copy_out") {
+      sum += p.cycles;
+    }
+  }
+  for (const auto& f : r.frames) {
+    EXPECT_EQ(f.kernel_cycles, r.frames.front().kernel_cycles);
+    EXPECT_EQ(f.error, 0u);
+  }
+  EXPECT_EQ(r.frames.back().kernel_cycles, sum);
+  // The host sees the kernel a little later than it ran (register and interrupt
+  // latency), and the frame with its transfers later still.
+  const auto& last = r.frames.back();
+  EXPECT_GE(last.kernel_seen, sc_core::sc_time(10.0 * double(last.kernel_cycles), sc_core::SC_NS));
+  EXPECT_GT(last.frame_time, last.kernel_seen);
+  std::remove(native.dump_path->c_str());
+  std::remove(soc.dump_path->c_str());
+}
+
+// A small job for the side-by-side tests: 3 frames of a 16x16 paper mesh, 4 iterations.
+host::HostJob small_job(std::set<int> read_back = {3}) {
+  kernel::Scene scene = kernel::load_scene("paper", kScenesDir);
+  scene.n = 16;
+  scene.iterations = 4;
+  const kernel::State s = kernel::make_grid(scene);
+  const auto packed = kernel::pack(s);
+  host::HostJob job;
+  job.resolution = 16;
+  job.initial_image.resize(packed.size() * sizeof(kernel::PackedVertex));
+  std::memcpy(job.initial_image.data(), packed.data(), job.initial_image.size());
+  job.time_step = scene.dt;
+  job.iterations = 4;
+  job.bias = scene.relaxation;
+  job.constraint_two = kernel::rest_lengths(s).edge;
+  job.constraint_dia = kernel::rest_lengths(s).diagonal;
+  job.frames = 3;
+  job.read_back = std::move(read_back);
+  return job;
+}
+
+void expect_same_times(const host::HostCpu& a, const host::HostCpu& b) {
+  ASSERT_TRUE(a.finished()) << a.failure();
+  ASSERT_TRUE(b.finished()) << b.failure();
+  ASSERT_EQ(a.frames().size(), b.frames().size());
+  for (std::size_t i = 0; i < a.frames().size(); ++i) {
+    EXPECT_EQ(a.frames()[i].kernel_cycles, b.frames()[i].kernel_cycles) << "frame " << i + 1;
+    EXPECT_EQ(a.frames()[i].kernel_seen, b.frames()[i].kernel_seen) << "frame " << i + 1;
+    EXPECT_EQ(a.frames()[i].frame_time, b.frames()[i].frame_time) << "frame " << i + 1;
+  }
+}
+
+// Two SoCs side by side in one simulation (SystemC elaborates once per process):
+// the same traffic loosely timed with temporal decoupling and approximately
+// timed ends at exactly the same times.
+TEST(Soc, ApproximatelyTimedGivesTheLooselyTimedTimes) {
+  tb::SocConfig lt;
+  tb::SocConfig at = lt;
+  at.accelerator.style = model::TimingStyle::ApproximatelyTimed;
+  at.host.style = model::TimingStyle::ApproximatelyTimed;
+  tb::Soc a("lt", lt, hls::make_variant("paper-fixed"), small_job());
+  tb::Soc b("at", at, hls::make_variant("paper-fixed"), small_job());
+  sc_core::sc_start();
+  expect_same_times(a.host, b.host);
+  EXPECT_EQ(a.ddr.bytes_read(), b.ddr.bytes_read());
+  EXPECT_EQ(a.ddr.bytes_written(), b.ddr.bytes_written());
+}
+
+// DMI moves the host's data by pointer; its timing-only bursts keep the times
+// of real bursts, and any quantum gives the same times.
+TEST(Soc, DmiAndQuantumDoNotChangeTheTimes) {
+  tb::SocConfig dmi;
+  tb::SocConfig bursts = dmi;
+  bursts.host.use_dmi = false;
+  tb::SocConfig tiny_quantum = dmi;
+  tiny_quantum.host.quantum = sc_core::sc_time(10, sc_core::SC_NS);
+  tb::Soc a("dmi", dmi, hls::make_variant("paper-fixed"), small_job());
+  tb::Soc b("bursts", bursts, hls::make_variant("paper-fixed"), small_job());
+  tb::Soc c("tiny_quantum", tiny_quantum, hls::make_variant("paper-fixed"), small_job());
+  sc_core::sc_start();
+  expect_same_times(a.host, b.host);
+  expect_same_times(a.host, c.host);
+}
+
+// Polling instead of the interrupt: the same kernel and the same positions.
+TEST(Soc, PollingGivesTheSameKernelCycles) {
+  tb::SocConfig irq;
+  tb::SocConfig poll = irq;
+  poll.host.use_interrupt = false;
+  std::vector<std::uint8_t> img_a, img_b;
+  auto ja = small_job();
+  ja.on_frame = [&](int, const std::vector<std::uint8_t>& img) { img_a = img; };
+  auto jb = small_job();
+  jb.on_frame = [&](int, const std::vector<std::uint8_t>& img) { img_b = img; };
+  tb::Soc a("irq", irq, hls::make_variant("paper-fixed"), std::move(ja));
+  tb::Soc b("poll", poll, hls::make_variant("paper-fixed"), std::move(jb));
+  sc_core::sc_start();
+  ASSERT_TRUE(a.host.finished()) << a.host.failure();
+  ASSERT_TRUE(b.host.finished()) << b.host.failure();
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(a.host.frames()[i].kernel_cycles, b.host.frames()[i].kernel_cycles);
+  }
+  EXPECT_FALSE(img_a.empty());
+  EXPECT_EQ(img_a, img_b);
+}
+
+// --- bad input: an error status, an error bit the host reads, a clear message, no hang
+
+void simulate_expecting_error() {
+  try {
+    sc_core::sc_start();
+  } catch (const sc_core::sc_report&) {
+  }
+}
+
+TEST(Soc, BadPointerIsReportedNotHung) {
+  auto job = small_job();
+  job.vertices_in_override = 0x4000'0000'0000ull; // nothing decodes it
+  tb::Soc soc("soc", tb::SocConfig{}, hls::make_variant("paper-fixed"), std::move(job));
+  EXPECT_NONFATAL_FAILURE(simulate_expecting_error(), "bad pointer");
+  EXPECT_FALSE(soc.host.finished());
+  ASSERT_EQ(soc.host.frames().size(), 1u);
+  EXPECT_NE(soc.host.frames()[0].error & model::kErrBadPointer, 0u);
+  EXPECT_NE(soc.host.failure().find("frame 1: the accelerator reports an error: bad pointer"), std::string::npos)
+      << soc.host.failure();
+}
+
+// SLEEP_SPEED asks for hardware the design must be built with: on a design
+// without it, or with a count the 8-bit counters cannot hold, the start is a
+// bad argument.
+TEST(Soc, SleepingWithoutItsHardwareIsRefused) {
+  auto job = small_job();
+  job.sleep_speed = 0.01f;
+  job.sleep_steps = 10;
+  tb::Soc soc("soc", tb::SocConfig{}, hls::make_variant("paper-fixed"), std::move(job));
+  EXPECT_NONFATAL_FAILURE(simulate_expecting_error(), "bad argument");
+  ASSERT_EQ(soc.host.frames().size(), 1u);
+  EXPECT_NE(soc.host.frames()[0].error & model::kErrBadArgument, 0u);
+}
+
+TEST(Soc, SleepStepsBeyondTheCountersAreRefused) {
+  auto job = small_job();
+  job.sleep_speed = 0.01f;
+  job.sleep_steps = 256;
+  tb::SocConfig cfg;
+  cfg.accelerator.sleep = true;
+  tb::Soc soc("soc", cfg, hls::make_variant("paper-fixed"), std::move(job));
+  EXPECT_NONFATAL_FAILURE(simulate_expecting_error(), "bad argument");
+  EXPECT_NE(soc.host.frames().at(0).error & model::kErrBadArgument, 0u);
+}
+
+TEST(Soc, MeshTooLargeForTheBuffersIsRefused) {
+  tb::SocConfig cfg;
+  cfg.accelerator.max_resolution = 8;
+  tb::Soc soc("soc", cfg, hls::make_variant("paper-fixed"), small_job());
+  EXPECT_NONFATAL_FAILURE(simulate_expecting_error(), "mesh too large for the on-chip buffers");
+  ASSERT_EQ(soc.host.frames().size(), 1u);
+  EXPECT_NE(soc.host.frames()[0].error & model::kErrTooLarge, 0u);
+}
+
+TEST(Soc, BadRangeArgumentIsRefused) {
+  auto job = small_job();
+  job.range_override = 17;
+  tb::Soc soc("soc", tb::SocConfig{}, hls::make_variant("paper-fixed"), std::move(job));
+  EXPECT_NONFATAL_FAILURE(simulate_expecting_error(), "bad argument");
+  ASSERT_EQ(soc.host.frames().size(), 1u);
+  EXPECT_NE(soc.host.frames()[0].error & model::kErrBadArgument, 0u);
+}
+
+TEST(Soc, WatchdogEndsAWaitThatIsTooLong) {
+  tb::SocConfig cfg;
+  cfg.host.watchdog = sc_core::sc_time(1, sc_core::SC_US); // shorter than one frame
+  tb::Soc soc("soc", cfg, hls::make_variant("paper-fixed"), small_job());
+  EXPECT_NONFATAL_FAILURE(simulate_expecting_error(), "watchdog: no interrupt from the accelerator within 1 us");
+  EXPECT_FALSE(soc.host.finished());
+}
+
+// A second ap_start while the kernel runs, and a register write past the map,
+// from an initiator of the test's own on the interconnect.
+SC_MODULE(RogueInitiator) {
+  tlm_utils::simple_initiator_socket<RogueInitiator> socket{"socket"};
+  tlm::tlm_response_status second_start = tlm::TLM_INCOMPLETE_RESPONSE;
+  tlm::tlm_response_status out_of_range = tlm::TLM_INCOMPLETE_RESPONSE;
+  std::uint32_t error_after = 0;
+
+  SC_CTOR(RogueInitiator) {
+    SC_THREAD(run);
+  }
+
+  tlm::tlm_response_status access(tlm::tlm_command cmd, std::uint64_t addr, std::uint32_t & v) {
+    tlm::tlm_generic_payload p;
+    p.set_command(cmd);
+    p.set_address(addr);
+    p.set_data_ptr(reinterpret_cast<unsigned char*>(&v));
+    p.set_data_length(4);
+    p.set_streaming_width(4);
+    p.set_response_status(tlm::TLM_INCOMPLETE_RESPONSE);
+    sc_core::sc_time d = sc_core::SC_ZERO_TIME;
+    socket->b_transport(p, d);
+    wait(d);
+    return p.get_response_status();
+  }
+
+  void run() {
+    using namespace model::reg;
+    const std::uint64_t base = tb::kRegsBase;
+    // Wait until the kernel is busy (ap_idle low), polling CTRL.
+    for (std::uint32_t ctrl = kApIdle; ctrl & kApIdle;) {
+      wait(sc_core::sc_time(100, sc_core::SC_NS));
+      access(tlm::TLM_READ_COMMAND, base + kCtrl, ctrl);
+    }
+    std::uint32_t start = kApStart;
+    second_start = access(tlm::TLM_WRITE_COMMAND, base + kCtrl, start);
+    std::uint32_t junk = 0xdead;
+    out_of_range = access(tlm::TLM_WRITE_COMMAND, base + 0x100, junk);
+    access(tlm::TLM_READ_COMMAND, base + kError, error_after);
+  }
+};
+
+TEST(Soc, StartWhileBusyAndOutOfRangeWriteAnswerErrors) {
+  auto job = small_job();
+  job.frames = 1;
+  tb::Soc soc("soc", tb::SocConfig{}, hls::make_variant("paper-fixed"), std::move(job));
+  RogueInitiator rogue("rogue");
+  rogue.socket.bind(soc.bus.target);
+  // The host then finds the error bits at the end of its frame and stops.
+  EXPECT_NONFATAL_FAILURE(simulate_expecting_error(), "start while busy");
+  EXPECT_EQ(rogue.second_start, tlm::TLM_COMMAND_ERROR_RESPONSE);
+  EXPECT_EQ(rogue.out_of_range, tlm::TLM_ADDRESS_ERROR_RESPONSE);
+  EXPECT_NE(rogue.error_after & model::kErrStartWhileBusy, 0u);
+  EXPECT_NE(rogue.error_after & model::kErrRegisterAccess, 0u);
+}
+
+} // namespace
+
+namespace {
+
+// Through the SoC, the paper variant's kernel latency is its structure's: the
+// DMA hides under the copy loops, and the phases are those of the cycle model.
+TEST(Soc, PaperVariantKernelCyclesAreTheCycleModels) {
+  tb::SocRunOptions opt;
+  opt.scene = kernel::load_scene("paper", kScenesDir);
+  opt.scene.iterations = 1;
+  opt.frames = 2;
+  opt.variant = "paper";
+  const tb::SocRunResult r = tb::run_soc(opt);
+  ASSERT_EQ(r.frames.size(), 2u);
+  EXPECT_EQ(r.frames.back().kernel_cycles, 1026u + 1042u + 45715u + 2050u);
+  std::map<std::string, std::uint64_t> got;
+  for (const auto& p : r.phases) {
+    got[p.name] = p.cycles;
+  }
+  EXPECT_EQ(got["copy_in"], 1026u);
+  EXPECT_EQ(got["update"], 1042u);
+  EXPECT_EQ(got["validate"], 45715u);
+  EXPECT_EQ(got["copy_out"], 2050u);
+  EXPECT_EQ(got["validate.collision"], 31744u);
+}
+
+} // namespace
+
+namespace {
+
+// The cycle-stepped mode steps every pipeline cycle by cycle with the ports
+// arbitrated per cycle; its totals equal the closed-form model's exactly, for
+// every variant, at 8x8 and 32x32 with one iteration and 16x16 with four.
+TEST(Soc, CycleSteppedTotalsEqualTheFastModel) {
+  struct Case {
+    std::uint32_t n, iterations;
+  };
+  const Case cases[] = {{8, 1}, {32, 1}, {16, 4}};
+  std::vector<std::unique_ptr<tb::Soc>> fast, stepped;
+  std::vector<std::string> labels;
+  for (const auto& v : hls::variant_list()) {
+    for (const Case& c : cases) {
+      kernel::Scene scene = kernel::load_scene("paper", kScenesDir);
+      scene.n = static_cast<int>(c.n);
+      scene.iterations = static_cast<int>(c.iterations);
+      const kernel::State s = kernel::make_grid(scene);
+      const auto packed = kernel::pack(s);
+      host::HostJob job;
+      job.resolution = c.n;
+      job.initial_image.resize(packed.size() * sizeof(kernel::PackedVertex));
+      std::memcpy(job.initial_image.data(), packed.data(), job.initial_image.size());
+      job.time_step = scene.dt;
+      job.iterations = c.iterations;
+      job.bias = scene.relaxation;
+      job.constraint_two = kernel::rest_lengths(s).edge;
+      job.constraint_dia = kernel::rest_lengths(s).diagonal;
+      job.frames = 1;
+      const std::string label = v.name + "_" + std::to_string(c.n) + "_" + std::to_string(c.iterations);
+      tb::SocConfig cfg;
+      cfg.accelerator.kernel = hls::make_variant(v.name)->functional_kernel();
+      fast.push_back(std::make_unique<tb::Soc>(("fast_" + label).c_str(), cfg, hls::make_variant(v.name), job));
+      cfg.accelerator.cycle_accurate = true;
+      stepped.push_back(
+          std::make_unique<tb::Soc>(("stepped_" + label).c_str(), cfg, hls::make_variant(v.name), std::move(job)));
+      labels.push_back(label);
+    }
+  }
+  sc_core::sc_start();
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    ASSERT_TRUE(fast[i]->host.finished()) << labels[i] << ": " << fast[i]->host.failure();
+    ASSERT_TRUE(stepped[i]->host.finished()) << labels[i] << ": " << stepped[i]->host.failure();
+    EXPECT_EQ(stepped[i]->host.frames().at(0).kernel_cycles, fast[i]->host.frames().at(0).kernel_cycles) << labels[i];
+    const auto& a = fast[i]->accelerator.last_phases();
+    const auto& b = stepped[i]->accelerator.last_phases();
+    ASSERT_EQ(a.size(), b.size()) << labels[i];
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      EXPECT_EQ(a[k].name, b[k].name) << labels[i];
+      EXPECT_EQ(a[k].cycles, b[k].cycles) << labels[i] << " " << a[k].name;
+    }
+    EXPECT_GT(stepped[i]->accelerator.stepped_cycles(), 0u) << labels[i];
+  }
+}
+
+} // namespace
+
+namespace {
+
+// The streaming variant through the SoC: no copy phases, its passes stream the
+// mesh over the AXI port, and the positions read back are the reference's.
+TEST(Soc, StreamingVariantReadsBackTheReference) {
+  const kernel::Scene scene = kernel::load_scene("paper", kScenesDir);
+  tb::NativeRunOptions native;
+  native.scene = scene;
+  native.frames = 12;
+  native.dump_path = temp_path("native_stream");
+  native.dump_frames = {12};
+  tb::run_native(native);
+  tb::SocRunOptions soc;
+  soc.scene = scene;
+  soc.frames = 12;
+  soc.variant = "streaming";
+  soc.soc.accelerator.kernel = "reference";
+  soc.dump_path = temp_path("soc_stream");
+  soc.dump_frames = {12};
+  const tb::SocRunResult r = tb::run_soc(soc);
+  EXPECT_TRUE(slurp(*native.dump_path) == slurp(*soc.dump_path));
+  std::map<std::string, std::uint64_t> got;
+  for (const auto& p : r.phases) {
+    got[p.name] = p.cycles;
+  }
+  EXPECT_EQ(got["copy_in"], 0u);
+  EXPECT_EQ(got["copy_out"], 0u);
+  EXPECT_EQ(got["validate"], r.frames.back().kernel_cycles);
+  EXPECT_EQ(got["stream.pass"], r.frames.back().kernel_cycles);
+  std::remove(native.dump_path->c_str());
+  std::remove(soc.dump_path->c_str());
+}
+
+TEST(Soc, StreamingRefusesApproximateTiming) {
+  tb::SocConfig cfg;
+  cfg.accelerator.style = model::TimingStyle::ApproximatelyTimed;
+  EXPECT_NONFATAL_FAILURE(
+      {
+        try {
+          tb::Soc soc("soc", cfg, hls::make_variant("streaming"), host::HostJob{});
+        } catch (const sc_core::sc_report&) {
+        }
+      },
+      "modelled loosely timed only");
+}
+
+} // namespace
