@@ -333,7 +333,8 @@ void Accelerator::run() {
         std::vector<hls::PlannedStep> steps = schedule_->plan(args.resolution, args.iterations);
         std::uint64_t total = 0;
         for (std::size_t k = 0; k < steps.size() && err == 0; ++k) {
-          const hls::PlannedStep& step = steps[k];
+          // A copy: a data-dependent frame re-plans `steps` after the first pass.
+          const hls::PlannedStep step = steps[k];
           enter(step.phase, step.iteration);
           show_loop_ports(step.loop);
           const sc_core::sc_time start = sc_core::sc_time_stamp();

@@ -413,6 +413,44 @@ TEST(Soc, StreamingVariantReadsBackTheReference) {
   std::remove(soc.dump_path->c_str());
 }
 
+// A frame whose early exit the kernel reports re-plans the streaming design's
+// passes after the first one (a copy of each step is run: the re-plan once
+// freed the step being run). Same positions as native; shorter frames.
+TEST(Soc, StreamingEarlyExitReplansItsPasses) {
+  kernel::Scene scene = kernel::load_scene("paper", kScenesDir);
+  scene.iterations = 12;
+  scene.tolerance = 1e-3f;
+  scene.cull_collision = true;
+  tb::NativeRunOptions native;
+  native.scene = scene;
+  native.frames = 6;
+  native.dump_path = temp_path("native_stream_exit");
+  native.dump_frames = {6};
+  tb::run_native(native);
+  tb::SocRunOptions soc;
+  soc.scene = scene;
+  soc.frames = 6;
+  soc.variant = "streaming";
+  soc.soc.accelerator.kernel = "reference";
+  soc.dump_path = temp_path("soc_stream_exit");
+  soc.dump_frames = {6};
+  soc.per_frame = true;
+  const tb::SocRunResult r = tb::run_soc(soc);
+  EXPECT_TRUE(slurp(*native.dump_path) == slurp(*soc.dump_path));
+  scene.tolerance = 0.0f;
+  soc.scene = scene;
+  soc.dump_path.reset();
+  const tb::SocRunResult full = tb::run_soc(soc);
+  ASSERT_EQ(r.frames.size(), full.frames.size());
+  bool shorter = false;
+  for (std::size_t f = 0; f < r.frames.size(); ++f) {
+    EXPECT_LE(r.frames[f].kernel_cycles, full.frames[f].kernel_cycles) << "frame " << f;
+    shorter = shorter || r.frames[f].kernel_cycles < full.frames[f].kernel_cycles;
+  }
+  EXPECT_TRUE(shorter) << "no frame exited early";
+  std::remove(native.dump_path->c_str());
+}
+
 TEST(Soc, StreamingRefusesApproximateTiming) {
   tb::SocConfig cfg;
   cfg.accelerator.style = model::TimingStyle::ApproximatelyTimed;
