@@ -4,6 +4,7 @@
 # and the tests.
 add_library(clothsoc_tb STATIC
   dump.cpp
+  messages.cpp
   native_run.cpp
   output.cpp
   process.cpp

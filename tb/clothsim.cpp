@@ -1,11 +1,14 @@
 // clothsim: the simulation binary.
 //   clothsim run --native --scene paper --frames 1000 --dump out.csv --dump-frames 1,10,100,1000
 // Bad options and values print a message and the usage and exit with status 2;
-// failures while running exit with status 1.
+// failures while running exit with status 1. An error is one line
+// (tb/messages.hpp); --verbose adds SystemC's full report (file, process,
+// simulated time).
 #include "kernel/scene.hpp"
 #include "kernel/variants.hpp"
 #include "model/variants.hpp"
 #include "tb/dump.hpp"
+#include "tb/messages.hpp"
 #include "tb/native_run.hpp"
 #include "tb/output.hpp"
 #include "tb/process.hpp"
@@ -68,6 +71,7 @@ struct RunArgs {
   std::string report;
   std::string out; // DIR: the report as DIR/run.csv (+ -phases, .json)
   bool timing_only = false;
+  bool verbose = false;
 };
 
 int usage_error(const CLI::App& app, const std::string& message);
@@ -100,6 +104,7 @@ struct SweepArgs {
   std::vector<std::string> ops;
   bool quiet = false;
   double clock_ns = 10.0;
+  bool verbose = false;
 };
 
 std::string scripts_dir() {
@@ -209,6 +214,7 @@ int sweep(const CLI::App& app, const SweepArgs& a) {
     opt.trace_mesh = a.trace_mesh;
     opt.progress = !a.quiet;
     opt.timing_only = a.timing_only;
+    opt.verbose = a.verbose;
   } catch (const std::invalid_argument& e) {
     return usage_error(app, e.what());
   }
@@ -255,7 +261,7 @@ int sweep(const CLI::App& app, const SweepArgs& a) {
       }
     }
   } catch (const std::exception& e) {
-    std::cerr << "clothsim: error: " << e.what() << "\n";
+    clothsoc::tb::print_error(e);
     return 1;
   }
   try {
@@ -308,7 +314,7 @@ int sweep(const CLI::App& app, const SweepArgs& a) {
                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count());
     }
   } catch (const std::exception& e) {
-    std::cerr << "clothsim: error: " << e.what() << "\n";
+    clothsoc::tb::print_error(e);
     return 1;
   }
   return 0;
@@ -481,7 +487,7 @@ int run(const CLI::App& app, const RunArgs& a) {
       }
       check_report_paths(report_path);
     } catch (const std::exception& e) {
-      std::cerr << "clothsim: error: " << e.what() << "\n";
+      clothsoc::tb::print_error(e);
       return 1;
     }
   }
@@ -560,7 +566,7 @@ int run(const CLI::App& app, const RunArgs& a) {
   } catch (const std::invalid_argument& e) {
     return usage_error(app, e.what());
   } catch (const std::exception& e) {
-    std::cerr << "clothsim: error: " << e.what() << "\n";
+    clothsoc::tb::print_error(e);
     return 1;
   }
   return 0;
@@ -631,6 +637,9 @@ int sc_main(int argc, char* argv[]) {
                     "depends on the data: cull_collision, tolerance, sleep_speed)");
   run_cmd->add_flag("--cycle-accurate", a.cycle_accurate,
                     "SoC: step the pipelines cycle by cycle (slow; same totals as the default closed form)");
+  run_cmd->add_flag("--verbose,-v", a.verbose,
+                    "on an error or warning, print SystemC's full report (source file, process, simulated time) "
+                    "after its one-line message");
 
   SweepArgs sw;
   CLI::App* sweep_cmd = app.add_subcommand(
@@ -660,6 +669,9 @@ int sc_main(int argc, char* argv[]) {
   sweep_cmd->add_option("--clock", sw.clock_ns, "the accelerator's clock period in ns (the paper's 10 = 100 MHz)")
       ->check(CLI::Range(0.1, 1000.0))
       ->capture_default_str();
+  sweep_cmd->add_flag("--verbose,-v", sw.verbose,
+                      "on an error or warning, print SystemC's full report (source file, process, simulated time) "
+                      "after its one-line message; the points' processes too");
   app.footer("With no subcommand, clothsim runs the paper's sweep: every variant from 32x32 to 1024x1024 at one "
              "iteration and at the paper's 96 iterations at 32x32, with the reference kernel timed natively, the "
              "reports and the plot in out/ and a trace of every variant at 32x32 in traces/ (the same as: "
@@ -677,6 +689,9 @@ int sc_main(int argc, char* argv[]) {
   } catch (const CLI::ParseError& e) {
     return usage_error(app, e.what());
   }
+  // One line per SystemC error or warning; the full report with --verbose.
+  clothsoc::tb::install_report_handler("clothsim",
+                                       (run_cmd->parsed() && a.verbose) || (sweep_cmd->parsed() && sw.verbose));
 
   if (list_scenes || list_kernels || list_variants) {
     if (list_variants) {

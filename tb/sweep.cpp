@@ -5,6 +5,7 @@
 #include "kernel/scene.hpp"
 #include "kernel/variants.hpp"
 #include "model/variants.hpp"
+#include "tb/messages.hpp"
 #include "tb/output.hpp"
 #include "tb/progress.hpp"
 #include "tb/report.hpp"
@@ -72,7 +73,14 @@ namespace {
       out << "phase " << p.name << " " << p.cycles << "\n";
     }
   } catch (const std::exception& e) {
-    out << "error " << e.what() << "\n";
+    // One line for the sweep's message; with verbose, the full report here.
+    out << "error " << short_message(e) << "\n";
+    if (opt.verbose) {
+      const std::string full = full_report(e);
+      if (!full.empty()) {
+        std::fprintf(stderr, "sweep point %s at %ux%u:\n%s\n", variant.c_str(), mesh, mesh, full.c_str());
+      }
+    }
     status = 1;
   }
   const std::string text = out.str();

@@ -73,6 +73,9 @@ struct SweepOptions {
   // latency does not depend on the data); the distance to the reference is then
   // not known (NaN, empty in the CSV, null in the JSON).
   bool timing_only = false;
+  // A failing point's process prints SystemC's full report (file, process,
+  // time) on stderr; its one-line message is in run_sweep's exception either way.
+  bool verbose = false;
 };
 
 // "32:1024" (powers of two from 32 to 1024) or "32,64,100". Throws std::invalid_argument.

@@ -129,6 +129,66 @@ soc_matches_native)
   grep -q "does not fit the VU9P: .*short by" <<<"$out" || fail "no shortfall message: $out"
   pass "SoC dumps identical to native (LT+DMI+interrupt and AT+bursts+polling); textbook scene, oversize mesh and oversize design refused"
   ;;
+one_line_errors)
+  # cs2 ARGS...: clothsim with stdout in out.txt and stderr in err.txt; exit status in $rc.
+  cs2() {
+    timeout 300 "$clothsim" "$@" >out.txt 2>err.txt
+    rc=$?
+  }
+  # one_line FILE PATTERN: FILE is exactly one line, matching PATTERN, with no SystemC
+  # report details (source file, process, time).
+  one_line() {
+    (($(wc -l <"$1") == 1)) || fail "$1 is not one line: $(cat "$1")"
+    grep -Eq -- "$2" "$1" || fail "$1 does not match '$2': $(cat "$1")"
+    ! grep -Eq 'In file:|In process:|\.(cpp|hpp):[0-9]|/clothsoc/|^(Error|Warning):' "$1" ||
+      fail "$1 has SystemC's report details: $(cat "$1")"
+  }
+  # full_report FILE PATTERN...: FILE has SystemC's report with each PATTERN.
+  full_report() {
+    local file=$1
+    shift
+    for p in "$@"; do
+      grep -Eq -- "$p" "$file" || fail "$file has no '$p': $(cat "$file")"
+    done
+  }
+  # The host's watchdog (a frame of 1300 iterations at 1 MHz takes over an hour
+  # of simulated time), raised in its process during the simulation.
+  watchdog=(run --scene paper --mesh 256 --iterations 1300 --clock 1000 --frames 1 --timing-only --report r.csv)
+  cs2 "${watchdog[@]}"
+  ((rc == 1)) || fail "the watchdog run exited with $rc, expected 1"
+  one_line err.txt "^clothsim: error: watchdog: no interrupt from the accelerator within 3600 s$"
+  ! grep -q "Error" out.txt || fail "an error on stdout: $(cat out.txt)"
+  no_files_like r.csv
+  cs2 "${watchdog[@]}" --verbose
+  ((rc == 1)) || fail "the watchdog run with --verbose exited with $rc, expected 1"
+  [[ $(head -n 1 err.txt) == "clothsim: error: watchdog: no interrupt from the accelerator within 3600 s" ]] ||
+    fail "--verbose changed the error line: $(cat err.txt)"
+  full_report err.txt "^Error: /clothsoc/host: watchdog" "^In file: .*host_cpu\.cpp:[0-9]+$" "^In process: soc\.host\.run @ [0-9]"
+  # The accelerator refusing its configuration while it is elaborated (no process).
+  cs2 run --scene paper --variant streaming --at --frames 1
+  ((rc == 1)) || fail "streaming with --at exited with $rc, expected 1"
+  one_line err.txt "^clothsim: error: the streaming variants are modelled loosely timed only"
+  cs2 run --scene paper --variant streaming --at --frames 1 -v
+  full_report err.txt "^Error: /clothsoc/model/accelerator: the streaming" "^In file: .*accelerator\.cpp:[0-9]+$"
+  # A warning: one line on stderr, the run goes on; the full report with --verbose.
+  cs2 run --scene paper --mesh 64 --iterations 1 --frames 8 --vcd-limit 0.2 --vcd lim.vcd
+  ((rc == 0)) || fail "the size-limited trace exited with $rc"
+  one_line err.txt "^clothsim: warning: bus detail stopped at [0-9]+ ns"
+  ! grep -q "Warning" out.txt || fail "a warning on stdout: $(cat out.txt)"
+  cs2 run --scene paper --mesh 64 --iterations 1 --frames 8 --vcd-limit 0.2 --vcd lim.vcd --verbose
+  full_report err.txt "^clothsim: warning: bus detail stopped" "^Warning: /clothsoc/tb/trace: bus detail stopped" \
+    "^In file: .*trace\.cpp:[0-9]+$" "^In process: .* @ [0-9]"
+  # A sweep point failing in its own process: one line; --verbose passed on to it.
+  sweep=(sweep --variants paper --mesh 256 --iterations 1300 --clock 1000 --timing-only --no-native)
+  cs2 "${sweep[@]}"
+  ((rc == 1)) || fail "the failing sweep exited with $rc, expected 1"
+  one_line err.txt "^clothsim: error: sweep point paper at 256x256 failed: watchdog: no interrupt"
+  cs2 "${sweep[@]}" --verbose
+  ((rc == 1)) || fail "the failing sweep with --verbose exited with $rc, expected 1"
+  full_report err.txt "^clothsim: error: sweep point paper at 256x256 failed: watchdog" \
+    "^Error: /clothsoc/host: watchdog" "^In file: .*host_cpu\.cpp:[0-9]+$" "^In process: soc\.host\.run @ [0-9]"
+  pass "errors (in a process, at elaboration, in a sweep point) and warnings: one line; --verbose: SystemC's report"
+  ;;
 sweep_report)
   # The latency sweep: one row per variant and point, the phases and the native
   # timings beside it, the same numbers in the JSON.
