@@ -1,9 +1,10 @@
 // clothsim: the simulation binary.
 //   clothsim run --native --scene paper --frames 1000 --dump out.csv --dump-frames 1,10,100,1000
 // Bad options and values print a message and the usage and exit with status 2;
-// failures while running exit with status 1. An error is one line
-// (tb/messages.hpp); --verbose adds SystemC's full report (file, process,
-// simulated time).
+// so does (without the usage) a design that does not fit the device, refused
+// before simulating with the variants that do fit; failures while running exit
+// with status 1. An error is one line (tb/messages.hpp); --verbose adds
+// SystemC's full report (file, process, simulated time).
 #include "kernel/scene.hpp"
 #include "kernel/variants.hpp"
 #include "model/variants.hpp"
@@ -59,7 +60,7 @@ struct RunArgs {
   // The SoC path.
   bool poll = false, no_dmi = false, at = false;
   double quantum_ns = 1000.0;
-  int max_mesh = 256;
+  std::optional<int> max_mesh; // default: the run's mesh
   std::string variant = "paper";
   std::vector<std::string> ops;
   bool cycle_accurate = false;
@@ -409,6 +410,54 @@ void print_soc_summary(const clothsoc::kernel::Scene& scene, const std::string& 
   }
 }
 
+// Why the accelerator `variant` built for `size`x`size` cannot be placed on the
+// VU9P (BRAM, URAM, DSP: model::Resources), with the variants (their default
+// parameters) that can at that size; empty when it fits. `mesh` is the run's.
+std::string fit_refusal(const std::string& variant, int mesh, int size, bool sleep,
+                        const std::vector<std::string>& op_overrides) {
+  auto ops = clothsoc::model::OperatorTable::vitis_ultrascale_plus();
+  for (const std::string& o : op_overrides) {
+    ops.apply_override(o);
+  }
+  const clothsoc::model::Device device = clothsoc::model::vu9p();
+  const auto fits = [&](const std::string& name, int n) {
+    const auto v = clothsoc::model::make_variant(name, ops);
+    return (!sleep || v->can_sleep()) && v->resources(static_cast<std::uint32_t>(n), device, sleep).fits(device);
+  };
+  const auto chosen = clothsoc::model::make_variant(variant, ops);
+  // A design without sleeping hardware is the accelerator's to refuse (it says why).
+  const bool chosen_sleeps = sleep && chosen->can_sleep();
+  const clothsoc::model::Resources r = chosen->resources(static_cast<std::uint32_t>(size), device, chosen_sleeps);
+  if (r.fits(device)) {
+    return {};
+  }
+  const std::string at = std::to_string(size) + "x" + std::to_string(size);
+  std::string s = "variant " + chosen->name() + " built for " + at +
+                  (chosen_sleeps ? " with its sleeping hardware" : "") + " does not fit the " + device.name + ": " +
+                  r.shortfall(device);
+  if (size > mesh && fits(variant, mesh)) {
+    s += "; built for the run's " + std::to_string(mesh) + "x" + std::to_string(mesh) +
+         " it fits: drop --max-mesh or lower it";
+    return s;
+  }
+  std::vector<std::string> others;
+  for (const auto& v : clothsoc::model::variant_list()) {
+    if (fits(v.name, size)) {
+      others.push_back(v.name);
+    }
+  }
+  if (others.empty()) {
+    s += "; no variant fits at " + at + ": run a smaller --mesh";
+  } else {
+    s += "; at " + at + " these fit (default parameters):";
+    for (const std::string& o : others) {
+      s += " " + o;
+    }
+    s += "; choose one with --variant, or run a smaller --mesh";
+  }
+  return s;
+}
+
 int run(const CLI::App& app, const RunArgs& a) {
   clothsoc::kernel::Scene scene;
   std::set<int> dump_frames;
@@ -476,6 +525,23 @@ int run(const CLI::App& app, const RunArgs& a) {
   } catch (const std::invalid_argument& e) {
     return usage_error(app, e.what());
   }
+  // The accelerator is built for the run's mesh unless --max-mesh says more;
+  // a design that does not fit the device is refused before anything is
+  // elaborated or written.
+  const int max_mesh = a.max_mesh.value_or(scene.n);
+  if (!a.native) {
+    if (max_mesh < scene.n) {
+      return usage_error(app, "--max-mesh " + std::to_string(max_mesh) + " is smaller than the mesh (" +
+                                  std::to_string(scene.n) +
+                                  "): the accelerator's buffers must hold it; give --max-mesh " +
+                                  std::to_string(scene.n) + " or more, or leave it out");
+    }
+    const std::string refusal = fit_refusal(a.variant, scene.n, max_mesh, scene.sleeps(), a.ops);
+    if (!refusal.empty()) {
+      std::cerr << "clothsim: error: " << refusal << "\n";
+      return kUsageError;
+    }
+  }
   std::string report_path = a.report;
   if (!a.out.empty() && report_path.empty()) {
     report_path = a.out + "/run.csv";
@@ -526,7 +592,7 @@ int run(const CLI::App& app, const RunArgs& a) {
       opt.dump_frames = dump_frames;
       opt.soc.accelerator.kernel =
           a.kernel.empty() ? clothsoc::model::make_variant(a.variant)->functional_kernel() : a.kernel;
-      opt.soc.accelerator.max_resolution = static_cast<std::uint32_t>(a.max_mesh);
+      opt.soc.accelerator.max_resolution = static_cast<std::uint32_t>(max_mesh);
       opt.soc.accelerator.cycle_accurate = a.cycle_accurate;
       opt.soc.accelerator.timing_only = a.timing_only;
       opt.soc.accelerator.clock = sc_core::sc_time(a.clock_ns, sc_core::SC_NS);
@@ -610,9 +676,11 @@ int sc_main(int argc, char* argv[]) {
   run_cmd->add_option("--quantum", a.quantum_ns, "SoC: the host's temporal-decoupling quantum in ns")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  run_cmd->add_option("--max-mesh", a.max_mesh, "SoC: the largest N the accelerator's buffers are built for")
-      ->check(CLI::Range(2, 46340))
-      ->capture_default_str();
+  run_cmd
+      ->add_option("--max-mesh", a.max_mesh,
+                   "SoC: the largest N the accelerator's buffers are built for (default: the run's mesh); a "
+                   "design that does not fit the VU9P is refused before simulating")
+      ->check(CLI::Range(2, 46340));
   run_cmd->add_option("--variant", a.variant, "SoC: the accelerator's kernel variant (see --list-variants)")
       ->capture_default_str();
   run_cmd->add_option("--op", a.ops, "SoC: an operator latency, e.g. --op fdiv=12 (repeatable)");

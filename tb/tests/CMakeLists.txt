@@ -47,7 +47,7 @@ set_tests_properties(render_frames.smoke PROPERTIES TIMEOUT 120)
 # The clothsim command line (tests/clothsim_cli_test.sh), one test per case, each in
 # its own work folder.
 foreach(case dump_format soc_matches_native sweep_report default_job run_report progress sigint_report skip_latency sleep_latency timing_only non_finite_report drape_targets vcd_trace vcd_levels threads_identical default_dump_frame bad_options unwritable_dump no_partial_dump
-             list_scenes textbook_scenes render one_line_errors)
+             list_scenes textbook_scenes render mesh_builds_accelerator one_line_errors)
   add_test(NAME clothsim_cli.${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/clothsim_cli_test.sh ${case} $<TARGET_FILE:clothsim>
                    ${CMAKE_CURRENT_BINARY_DIR}/cli_${case} ${PROJECT_SOURCE_DIR}/scripts)

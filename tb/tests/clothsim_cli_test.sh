@@ -117,17 +117,60 @@ soc_matches_native)
   cs run --scene drape --frames 2
   ((rc == 2)) || fail "a textbook scene through the SoC exited with $rc, expected 2"
   grep -q -- "--native" <<<"$out" || fail "the refusal of a textbook scene does not point to --native: $out"
-  # A mesh larger than the accelerator's buffers: the kernel answers with an
-  # error bit, the host stops with a clear message, exit 1, no dump left.
+  # Buffers smaller than the mesh are refused up front (the kernel's
+  # mesh-too-large error bit is soc_test's), no dump left.
   cs run --scene paper --mesh 32 --max-mesh 16 --frames 3 --dump big.csv
-  ((rc == 1)) || fail "a mesh beyond the buffers exited with $rc, expected 1"
-  grep -q "mesh too large for the on-chip buffers" <<<"$out" || fail "no clear message for a mesh beyond the buffers: $out"
+  ((rc == 2)) || fail "a mesh beyond the buffers exited with $rc, expected 2"
+  grep -q "max-mesh 16 is smaller than the mesh (32)" <<<"$out" || fail "no clear message for a mesh beyond the buffers: $out"
   no_files_like big.csv
   # A design whose buffers do not fit the device is refused with the shortfall.
   cs run --scene paper --max-mesh 1024 --frames 1
-  ((rc == 1)) || fail "a design that does not fit exited with $rc, expected 1"
+  ((rc == 2)) || fail "a design that does not fit exited with $rc, expected 2"
   grep -q "does not fit the VU9P: .*short by" <<<"$out" || fail "no shortfall message: $out"
   pass "SoC dumps identical to native (LT+DMI+interrupt and AT+bursts+polling); textbook scene, oversize mesh and oversize design refused"
+  ;;
+mesh_builds_accelerator)
+  # The accelerator is built for the run's mesh: no --max-mesh needed beyond
+  # the old default of 256.
+  expect_ok run --scene paper --mesh 512 --variant pipelined --frames 1 --timing-only
+  grep -q "^kernel latency (ap_start to ap_done): [0-9]* cycles" <<<"$out" || fail "pipelined at 512x512: $out"
+  expect_ok run --scene paper --mesh 1024 --variant streaming --frames 1 --timing-only
+  grep -q "^scene paper through the SoC, 1024x1024" <<<"$out" || fail "streaming at 1024x1024: $out"
+  # --max-mesh may say more than the mesh, never less (refused with the usage).
+  expect_ok run --scene paper --mesh 32 --max-mesh 64 --frames 1 --timing-only
+  cs run --scene paper --mesh 64 --max-mesh 32 --frames 1 --dump d.csv
+  ((rc == 2)) || fail "--max-mesh 32 below --mesh 64 exited with $rc, expected 2"
+  grep -q "^clothsim: error: --max-mesh 32 is smaller than the mesh (64).*--max-mesh 64 or more" <<<"$out" ||
+    fail "no clear message for --max-mesh below the mesh: $out"
+  grep -q "Usage" <<<"$out" || fail "--max-mesh below the mesh: no usage"
+  no_files_like d.csv
+  # A design that does not fit the VU9P (the paper's buffers at 1024x1024 take
+  # 36,864 BRAM_18K of its 4,320) is refused before anything is simulated or
+  # written, with the shortfall and the variants that fit there.
+  cs run --scene paper --mesh 1024 --frames 1 --dump d.csv --report r.csv --vcd t.vcd --out o
+  ((rc == 2)) || fail "paper at 1024x1024 exited with $rc, expected 2"
+  (($(wc -l <<<"$out") == 1)) || fail "the refusal is not one line: $out"
+  grep -q "^clothsim: error: variant paper built for 1024x1024 does not fit the VU9P: needs 36,864 BRAM_18K, the VU9P has 4,320: short by 32,544" <<<"$out" ||
+    fail "the refusal does not name the shortfall: $out"
+  grep -q "these fit (default parameters): streaming:4; choose one with --variant" <<<"$out" ||
+    fail "the refusal does not list the variants that fit: $out"
+  ! grep -q "kernel latency\|Usage" <<<"$out" || fail "simulated, or printed the usage: $out"
+  [[ ! -e o ]] || fail "the refused run created --out o"
+  no_files_like d.csv
+  no_files_like r.csv
+  no_files_like t.vcd
+  # The list is the resource model's: the variants the sweep reports as fitting at 512x512.
+  cs run --scene paper --mesh 512 --frames 1 --timing-only
+  ((rc == 2)) || fail "paper at 512x512 exited with $rc, expected 2"
+  listed=$(sed -n 's/.*these fit (default parameters): \([^;]*\);.*/\1/p' <<<"$out")
+  expect_ok sweep --mesh 512 --timing-only --no-native --report s.csv
+  fitting=$(awk -F, 'NR > 1 && $9 == "yes" { printf "%s%s", sep, $1; sep = " " }' s.csv)
+  [[ -n $listed && $listed == "$fitting" ]] || fail "at 512x512 the refusal lists '$listed', the sweep fits '$fitting'"
+  # Too much --max-mesh for a design that fits the run's mesh: says so.
+  cs run --scene paper --mesh 64 --max-mesh 1024 --frames 1
+  ((rc == 2)) && grep -q "built for the run's 64x64 it fits: drop --max-mesh" <<<"$out" ||
+    fail "--max-mesh 1024 for a 64x64 run: rc $rc: $out"
+  pass "built for the run's mesh up to 1024x1024; --max-mesh below the mesh and unfit designs ($fitting fit at 512) refused up front"
   ;;
 one_line_errors)
   # cs2 ARGS...: clothsim with stdout in out.txt and stderr in err.txt; exit status in $rc.
