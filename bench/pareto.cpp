@@ -441,13 +441,19 @@ struct Variant {
 };
 
 std::vector<Variant> make_variants(const std::vector<std::string>& filter) {
-  std::vector<std::string> known;
+  // Known: every design by its default name; the default grid: those of the
+  // default sweep (the registry's in_default_sweep), then the CPU kernels.
+  std::vector<std::string> known, grid;
   for (const h::VariantInfo& info : h::variant_list()) {
     known.push_back(info.name);
+    if (info.in_default_sweep) {
+      grid.push_back(info.name);
+    }
   }
   known.insert(known.end(), kCpuKernels.begin(), kCpuKernels.end());
+  grid.insert(grid.end(), kCpuKernels.begin(), kCpuKernels.end());
   std::vector<std::string> names;
-  for (const std::string& name : filter.empty() ? known : filter) {
+  for (const std::string& name : filter.empty() ? grid : filter) {
     if (std::find(known.begin(), known.end(), name) == known.end()) {
       std::string list;
       for (const std::string& k : known) {
@@ -756,7 +762,7 @@ int main(int argc, char* argv[]) {
       ->check(CLI::Range(1, 100000));
   app.add_option("--out", opt.out, "output folder for pareto-SCENE.csv, .json and .png")->capture_default_str();
   app.add_flag("--quick", opt.quick, "a tiny grid, a small converged budget and few frames (for the tests)");
-  app.add_option("--variants", opt.variants, "variants to run, a comma list (default: all; see docs/pareto.md)");
+  app.add_option("--variants", opt.variants, "variants to run, a comma list (default: those of the default sweep and the CPU kernels; see docs/pareto.md)");
   app.add_option("--budgets", opt.budgets, "SUBSTEPSxITERATIONS budgets, a comma list (replaces the grid)");
   app.add_option("--rsqrt", opt.rsqrt, "run every budget with each of these rsqrt (exact, quake0, quake1, quake2)");
   app.add_option("--converged", opt.converged,

@@ -5,6 +5,7 @@
 # bench/ links too, and the SoC side (the wired SoC, its runs, traces, the sweep).
 add_library(clothsoc_tb_io STATIC
   dump.cpp
+  messages.cpp
   native_run.cpp
   output.cpp
   process.cpp

@@ -1,11 +1,15 @@
 // clothsim: the simulation binary.
 //   clothsim run --native --scene paper --frames 1000 --dump out.csv --dump-frames 1,10,100,1000
 // Bad options and values print a message and the usage and exit with status 2;
-// failures while running exit with status 1.
+// so does (without the usage) a design that does not fit the device, refused
+// before simulating with the variants that do fit; failures while running exit
+// with status 1. An error is one line (tb/messages.hpp); --verbose adds
+// SystemC's full report (file, process, simulated time).
 #include "hls/registry.hpp"
 #include "kernel/scene.hpp"
 #include "kernel/variants.hpp"
 #include "tb/dump.hpp"
+#include "tb/messages.hpp"
 #include "tb/native_run.hpp"
 #include "tb/output.hpp"
 #include "tb/process.hpp"
@@ -56,7 +60,7 @@ struct RunArgs {
   // The SoC path.
   bool poll = false, no_dmi = false, at = false;
   double quantum_ns = 1000.0;
-  int max_mesh = 256;
+  std::optional<int> max_mesh; // default: the run's mesh
   std::string variant = "paper";
   std::vector<std::string> ops;
   bool cycle_accurate = false;
@@ -68,6 +72,7 @@ struct RunArgs {
   std::string report;
   std::string out; // DIR: the report as DIR/run.csv (+ -phases, .json)
   bool timing_only = false;
+  bool verbose = false;
 };
 
 int usage_error(const CLI::App& app, const std::string& message);
@@ -100,6 +105,7 @@ struct SweepArgs {
   std::vector<std::string> ops;
   bool quiet = false;
   double clock_ns = 10.0;
+  bool verbose = false;
 };
 
 std::string scripts_dir() {
@@ -211,6 +217,7 @@ int sweep(const CLI::App& app, const SweepArgs& a) {
     opt.trace_mesh = a.trace_mesh;
     opt.progress = !a.quiet;
     opt.timing_only = a.timing_only;
+    opt.verbose = a.verbose;
   } catch (const std::invalid_argument& e) {
     return usage_error(app, e.what());
   }
@@ -257,7 +264,7 @@ int sweep(const CLI::App& app, const SweepArgs& a) {
       }
     }
   } catch (const std::exception& e) {
-    std::cerr << "clothsim: error: " << e.what() << "\n";
+    clothsoc::tb::print_error(e);
     return 1;
   }
   try {
@@ -310,7 +317,7 @@ int sweep(const CLI::App& app, const SweepArgs& a) {
                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count());
     }
   } catch (const std::exception& e) {
-    std::cerr << "clothsim: error: " << e.what() << "\n";
+    clothsoc::tb::print_error(e);
     return 1;
   }
   return 0;
@@ -405,6 +412,54 @@ void print_soc_summary(const clothsoc::kernel::Scene& scene, const std::string& 
   }
 }
 
+// Why the accelerator `variant` built for `size`x`size` cannot be placed on the
+// VU9P (BRAM, URAM, DSP: hls::Resources), with the variants (their default
+// parameters) that can at that size; empty when it fits. `mesh` is the run's.
+std::string fit_refusal(const std::string& variant, int mesh, int size, bool sleep,
+                        const std::vector<std::string>& op_overrides) {
+  auto ops = clothsoc::hls::OperatorTable::vitis_ultrascale_plus();
+  for (const std::string& o : op_overrides) {
+    ops.apply_override(o);
+  }
+  const clothsoc::hls::Device device = clothsoc::hls::vu9p();
+  const auto fits = [&](const std::string& name, int n) {
+    const auto v = clothsoc::hls::make_variant(name, ops);
+    return (!sleep || v->can_sleep()) && v->resources(static_cast<std::uint32_t>(n), device, sleep).fits(device);
+  };
+  const auto chosen = clothsoc::hls::make_variant(variant, ops);
+  // A design without sleeping hardware is the accelerator's to refuse (it says why).
+  const bool chosen_sleeps = sleep && chosen->can_sleep();
+  const clothsoc::hls::Resources r = chosen->resources(static_cast<std::uint32_t>(size), device, chosen_sleeps);
+  if (r.fits(device)) {
+    return {};
+  }
+  const std::string at = std::to_string(size) + "x" + std::to_string(size);
+  std::string s = "variant " + chosen->name() + " built for " + at +
+                  (chosen_sleeps ? " with its sleeping hardware" : "") + " does not fit the " + device.name + ": " +
+                  r.shortfall(device);
+  if (size > mesh && fits(variant, mesh)) {
+    s += "; built for the run's " + std::to_string(mesh) + "x" + std::to_string(mesh) +
+         " it fits: drop --max-mesh or lower it";
+    return s;
+  }
+  std::vector<std::string> others;
+  for (const auto& v : clothsoc::hls::variant_list()) {
+    if (fits(v.name, size)) {
+      others.push_back(v.name);
+    }
+  }
+  if (others.empty()) {
+    s += "; no variant fits at " + at + ": run a smaller --mesh";
+  } else {
+    s += "; at " + at + " these fit (default parameters):";
+    for (const std::string& o : others) {
+      s += " " + o;
+    }
+    s += "; choose one with --variant, or run a smaller --mesh";
+  }
+  return s;
+}
+
 int run(const CLI::App& app, const RunArgs& a) {
   clothsoc::kernel::Scene scene;
   std::set<int> dump_frames;
@@ -472,6 +527,23 @@ int run(const CLI::App& app, const RunArgs& a) {
   } catch (const std::invalid_argument& e) {
     return usage_error(app, e.what());
   }
+  // The accelerator is built for the run's mesh unless --max-mesh says more;
+  // a design that does not fit the device is refused before anything is
+  // elaborated or written.
+  const int max_mesh = a.max_mesh.value_or(scene.n);
+  if (!a.native) {
+    if (max_mesh < scene.n) {
+      return usage_error(app, "--max-mesh " + std::to_string(max_mesh) + " is smaller than the mesh (" +
+                                  std::to_string(scene.n) +
+                                  "): the accelerator's buffers must hold it; give --max-mesh " +
+                                  std::to_string(scene.n) + " or more, or leave it out");
+    }
+    const std::string refusal = fit_refusal(a.variant, scene.n, max_mesh, scene.sleeps(), a.ops);
+    if (!refusal.empty()) {
+      std::cerr << "clothsim: error: " << refusal << "\n";
+      return kUsageError;
+    }
+  }
   std::string report_path = a.report;
   if (!a.out.empty() && report_path.empty()) {
     report_path = a.out + "/run.csv";
@@ -483,7 +555,7 @@ int run(const CLI::App& app, const RunArgs& a) {
       }
       check_report_paths(report_path);
     } catch (const std::exception& e) {
-      std::cerr << "clothsim: error: " << e.what() << "\n";
+      clothsoc::tb::print_error(e);
       return 1;
     }
   }
@@ -522,7 +594,7 @@ int run(const CLI::App& app, const RunArgs& a) {
       opt.dump_frames = dump_frames;
       opt.soc.accelerator.kernel =
           a.kernel.empty() ? clothsoc::hls::make_variant(a.variant)->functional_kernel() : a.kernel;
-      opt.soc.accelerator.max_resolution = static_cast<std::uint32_t>(a.max_mesh);
+      opt.soc.accelerator.max_resolution = static_cast<std::uint32_t>(max_mesh);
       opt.soc.accelerator.cycle_accurate = a.cycle_accurate;
       opt.soc.accelerator.timing_only = a.timing_only;
       opt.soc.accelerator.clock = sc_core::sc_time(a.clock_ns, sc_core::SC_NS);
@@ -562,7 +634,7 @@ int run(const CLI::App& app, const RunArgs& a) {
   } catch (const std::invalid_argument& e) {
     return usage_error(app, e.what());
   } catch (const std::exception& e) {
-    std::cerr << "clothsim: error: " << e.what() << "\n";
+    clothsoc::tb::print_error(e);
     return 1;
   }
   return 0;
@@ -606,9 +678,11 @@ int sc_main(int argc, char* argv[]) {
   run_cmd->add_option("--quantum", a.quantum_ns, "SoC: the host's temporal-decoupling quantum in ns")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  run_cmd->add_option("--max-mesh", a.max_mesh, "SoC: the largest N the accelerator's buffers are built for")
-      ->check(CLI::Range(2, 46340))
-      ->capture_default_str();
+  run_cmd
+      ->add_option("--max-mesh", a.max_mesh,
+                   "SoC: the largest N the accelerator's buffers are built for (default: the run's mesh); a "
+                   "design that does not fit the VU9P is refused before simulating")
+      ->check(CLI::Range(2, 46340));
   run_cmd->add_option("--variant", a.variant, "SoC: the accelerator's kernel variant (see --list-variants)")
       ->capture_default_str();
   run_cmd->add_option("--op", a.ops, "SoC: an operator latency, e.g. --op fdiv=12 (repeatable)");
@@ -633,6 +707,9 @@ int sc_main(int argc, char* argv[]) {
                     "depends on the data: cull_collision, tolerance, sleep_speed)");
   run_cmd->add_flag("--cycle-accurate", a.cycle_accurate,
                     "SoC: step the pipelines cycle by cycle (slow; same totals as the default closed form)");
+  run_cmd->add_flag("--verbose,-v", a.verbose,
+                    "on an error or warning, print SystemC's full report (source file, process, simulated time) "
+                    "after its one-line message");
 
   SweepArgs sw;
   CLI::App* sweep_cmd = app.add_subcommand(
@@ -663,6 +740,9 @@ int sc_main(int argc, char* argv[]) {
   sweep_cmd->add_option("--clock", sw.clock_ns, "the accelerator's clock period in ns (the paper's 10 = 100 MHz)")
       ->check(CLI::Range(0.1, 1000.0))
       ->capture_default_str();
+  sweep_cmd->add_flag("--verbose,-v", sw.verbose,
+                      "on an error or warning, print SystemC's full report (source file, process, simulated time) "
+                      "after its one-line message; the points' processes too");
   app.footer("With no subcommand, clothsim runs the paper's sweep: every variant from 32x32 to 1024x1024 at one "
              "iteration and at the paper's 96 iterations at 32x32, with the reference kernel timed natively, the "
              "reports and the plot in out/ and a trace of every variant at 32x32 in traces/ (the same as: "
@@ -680,6 +760,9 @@ int sc_main(int argc, char* argv[]) {
   } catch (const CLI::ParseError& e) {
     return usage_error(app, e.what());
   }
+  // One line per SystemC error or warning; the full report with --verbose.
+  clothsoc::tb::install_report_handler("clothsim",
+                                       (run_cmd->parsed() && a.verbose) || (sweep_cmd->parsed() && sw.verbose));
 
   if (list_scenes || list_kernels || list_variants) {
     if (list_variants) {
