@@ -8,6 +8,7 @@ add_library(clothsoc_kernel
   reference.cpp
   variants.cpp
   scene.cpp
+  scene_keys.cpp
   skip.cpp
   state.cpp
 )
