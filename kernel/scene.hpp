@@ -123,6 +123,11 @@ float sleep_speed_limit(const Scene& s);
 // The scene's JSON form (round-trips through parse_scene).
 std::string scene_to_json(const Scene& s);
 
+// The table of scene keys in markdown (key, type, default, valid range, models
+// that accept it, meaning), as scenes/README.md holds it between its
+// scene-keys markers; rendered from the same table parsing uses.
+std::string scene_keys_markdown();
+
 std::string to_string(Model m);
 std::string to_string(Solver s);
 std::string to_string(Rsqrt r);

@@ -1,4 +1,5 @@
-// The table of scene keys (kernel/scene_keys.hpp says how it is used).
+// The table of scene keys (kernel/scene_keys.hpp says how it is used) and the
+// markdown table of scenes/README.md rendered from it.
 #include "kernel/scene_keys.hpp"
 
 #include <unistd.h>
@@ -686,6 +687,50 @@ std::vector<const Key*> in_order(const std::array<std::string_view, kKeys.size()
   return keys;
 }
 
+// ---------------------------------------------------------------- the README table
+
+// A default as documentation writes it: "`[0, 0, -1]`", "`0.025`", "none".
+std::string doc_value(const Json& j) {
+  if (j.is_array()) {
+    std::string text = "[";
+    for (std::size_t k = 0; k < j.size(); ++k) {
+      text += (k ? ", " : "") + doc_value(j[k]);
+    }
+    return text + "]";
+  }
+  if (j.is_number_float()) { // written by float_json: the shortest double is the shortest float
+    char buf[64];
+    const auto res = std::to_chars(buf, buf + sizeof buf, j.get<double>());
+    return std::string(buf, res.ptr);
+  }
+  return dump(j);
+}
+
+std::string default_cell(const Key& key, const Scene& defaults) {
+  if (!key.default_text.empty()) {
+    return std::string(key.default_text);
+  }
+  const Json value = key.write(defaults);
+  return value.is_null() ? "none" : "`" + doc_value(value) + "`";
+}
+
+// A table cell: a '|' would end the cell early.
+std::string cell(std::string_view text) {
+  std::string out;
+  for (const char ch : text) {
+    if (ch == '|') {
+      out += '\\';
+    }
+    out += ch;
+  }
+  return out;
+}
+
+std::string markdown_row(const std::string& name, const Key& key, const Scene& defaults) {
+  return "| `" + name + "` | " + cell(key.type) + " | " + cell(default_cell(key, defaults)) + " | " + cell(key.range) +
+         " | " + cell(key.models) + " | " + cell(key.meaning) + " |\n";
+}
+
 } // namespace
 
 bool pin_inside(const std::array<int, 2>& pin, int n) {
@@ -722,5 +767,23 @@ std::vector<std::string_view> names(std::span<const Key> table) {
 }
 
 } // namespace scene_keys
+
+std::string scene_keys_markdown() {
+  using scene_keys::Key;
+  const Scene defaults;
+  Scene collider_defaults; // an object's keys default to the collider's own defaults
+  collider_defaults.sphere.emplace();
+  collider_defaults.plane.emplace();
+  std::string table = "| key | type | default | valid range | models | meaning |\n"
+                      "| --- | --- | --- | --- | --- | --- |\n";
+  for (const Key& key : scene_keys::keys()) {
+    table += scene_keys::markdown_row(std::string(key.name), key, defaults);
+    for (const Key& field : key.fields) {
+      table +=
+          scene_keys::markdown_row(std::string(key.name) + "." + std::string(field.name), field, collider_defaults);
+    }
+  }
+  return table;
+}
 
 } // namespace clothsoc::kernel
