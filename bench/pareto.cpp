@@ -762,7 +762,9 @@ int main(int argc, char* argv[]) {
       ->check(CLI::Range(1, 100000));
   app.add_option("--out", opt.out, "output folder for pareto-SCENE.csv, .json and .png")->capture_default_str();
   app.add_flag("--quick", opt.quick, "a tiny grid, a small converged budget and few frames (for the tests)");
-  app.add_option("--variants", opt.variants, "variants to run, a comma list (default: those of the default sweep and the CPU kernels; see docs/pareto.md)");
+  app.add_option(
+      "--variants", opt.variants,
+      "variants to run, a comma list (default: those of the default sweep and the CPU kernels; see docs/pareto.md)");
   app.add_option("--budgets", opt.budgets, "SUBSTEPSxITERATIONS budgets, a comma list (replaces the grid)");
   app.add_option("--rsqrt", opt.rsqrt, "run every budget with each of these rsqrt (exact, quake0, quake1, quake2)");
   app.add_option("--converged", opt.converged,

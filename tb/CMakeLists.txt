@@ -5,7 +5,6 @@
 # bench/ links too, and the SoC side (the wired SoC, its runs, traces, the sweep).
 add_library(clothsoc_tb_io STATIC
   dump.cpp
-  messages.cpp
   native_run.cpp
   output.cpp
   process.cpp
@@ -17,6 +16,7 @@ target_link_libraries(clothsoc_tb_io PUBLIC clothsoc_kernel PRIVATE nlohmann_jso
 clothsoc_warnings(clothsoc_tb_io)
 
 add_library(clothsoc_tb STATIC
+  messages.cpp
   soc.cpp
   soc_run.cpp
   sweep.cpp

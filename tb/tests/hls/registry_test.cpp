@@ -60,10 +60,9 @@ TEST(HlsRegistry, ParametersOutOfRangeNameTheParameter) {
 }
 
 TEST(HlsRegistry, TheDocsTableIsTheRegistrys) {
-  const std::string doc = CLOTHSOC_SOURCE_DIR "/docs/variants.md";
-  EXPECT_EQ(clothsoc::testing::marked_block(doc, "variants-table"), variants_markdown())
-      << "docs/variants.md's table differs from the registry; the table should read:\n"
-      << variants_markdown();
+  const std::string why =
+      clothsoc::testing::check_marked_block(CLOTHSOC_SOURCE_DIR "/docs/variants.md", "variants", variants_markdown());
+  EXPECT_TRUE(why.empty()) << why;
 }
 
 } // namespace

@@ -3,17 +3,16 @@
 // scene_to_json round-trips.
 #include "kernel/scene.hpp"
 
+#include "tb/testing/docs.hpp"
+
 #include <gtest/gtest.h>
 
-#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
-#include <iostream>
 #include <limits>
 #include <sstream>
 #include <string>
@@ -487,81 +486,13 @@ TEST(KernelScene, EnumNames) {
 
 // ---------------------------------------------------------------- the README's key table
 
-std::vector<std::string> lines_of(const std::string& text) {
-  std::vector<std::string> lines;
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);) {
-    lines.push_back(line);
-  }
-  return lines;
-}
-
-// A line diff (longest common subsequence; the tables are a few dozen lines):
-// "-" lines are in `have` only, "+" lines in `want` only.
-std::string line_diff(const std::vector<std::string>& have, const std::vector<std::string>& want) {
-  const std::size_t n = have.size(), m = want.size();
-  std::vector<std::vector<std::size_t>> common(n + 1, std::vector<std::size_t>(m + 1, 0));
-  for (std::size_t i = n; i-- > 0;) {
-    for (std::size_t j = m; j-- > 0;) {
-      common[i][j] = have[i] == want[j] ? common[i + 1][j + 1] + 1 : std::max(common[i + 1][j], common[i][j + 1]);
-    }
-  }
-  std::string diff;
-  std::size_t i = 0, j = 0;
-  while (i < n || j < m) {
-    if (i < n && j < m && have[i] == want[j]) {
-      ++i, ++j;
-    } else if (i < n && (j == m || common[i + 1][j] >= common[i][j + 1])) {
-      diff += "- " + have[i++] + "\n";
-    } else {
-      diff += "+ " + want[j++] + "\n";
-    }
-  }
-  return diff;
-}
-
 // scenes/README.md's key table, between its markers, is the one the code
 // renders from its table of keys, so the documentation cannot drift from the
-// parser. With CLOTHSOC_UPDATE_SCENES_README=1 the test rewrites it instead.
+// parser (CLOTHSOC_UPDATE_DOCS=1 rewrites it: tb/testing/docs.hpp).
 TEST(KernelScene, ReadmeKeyTableIsTheRenderedTable) {
-  const std::string path = kScenesDir + "/README.md";
-  std::string readme;
-  {
-    std::ifstream in(path, std::ios::binary);
-    ASSERT_TRUE(in) << "cannot read " << path;
-    std::ostringstream text;
-    text << in.rdbuf();
-    readme = text.str();
-  }
-  const std::string begin_marker = "<!-- scene-keys begin";
-  const std::string end_marker = "<!-- scene-keys end -->";
-  const auto begin = readme.find(begin_marker);
-  ASSERT_NE(begin, std::string::npos) << path << " has no line starting " << begin_marker;
-  const auto table_start = readme.find('\n', begin);
-  const auto end = readme.find(end_marker, begin);
-  ASSERT_NE(end, std::string::npos) << path << " has no " << end_marker << " after " << begin_marker;
-  ASSERT_NE(table_start, std::string::npos);
-  ASSERT_LT(table_start, end);
-
-  const std::string want = scene_keys_markdown();
-  // The table stands between blank lines, so that markdown sees a table.
-  const std::string region = "\n\n" + want + "\n";
-  const std::string have = readme.substr(table_start, end - table_start);
-  if (have == region) {
-    return;
-  }
-  if (const char* update = std::getenv("CLOTHSOC_UPDATE_SCENES_README"); update && std::string(update) == "1") {
-    std::ofstream out(path, std::ios::binary);
-    out << readme.substr(0, table_start) << region << readme.substr(end);
-    ASSERT_TRUE(out.good()) << "cannot write " << path;
-    std::cout << "rewrote the key table of " << path << "\n";
-    return;
-  }
-  ADD_FAILURE() << path << ": the key table differs from scene_keys_markdown() (kernel/scene_keys.cpp).\n"
-                << "Lines with - are in the README only, lines with + in the code's table only:\n"
-                << line_diff(lines_of(have), lines_of(region)) << "\nThe table the code renders, to paste between "
-                << "the markers (or run this test with CLOTHSOC_UPDATE_SCENES_README=1 to rewrite it):\n"
-                << want;
+  const std::string why =
+      clothsoc::testing::check_marked_block(kScenesDir + "/README.md", "scene-keys", scene_keys_markdown());
+  EXPECT_TRUE(why.empty()) << why;
 }
 
 } // namespace
