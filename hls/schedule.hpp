@@ -53,6 +53,11 @@ struct FrameWork {
   // (kernel::FrameStats); empty: every vertex.
   bool sleep = false;
   std::vector<std::uint32_t> integrated_rows = {};
+  // The iterations the frame was started with (the argument; 0: `iterations`).
+  // A design that fuses iterations into passes runs a started pass to its end,
+  // so an early exit saves only the passes after it (streaming).
+  std::uint32_t started = 0;
+  std::uint32_t started_iterations() const { return started != 0 ? started : iterations; }
   // The vertices the update integrates, in rows [r0, r1) of an n x n mesh.
   std::uint64_t integrated(std::uint32_t n, std::uint32_t r0, std::uint32_t r1) const {
     std::uint64_t k = 0;

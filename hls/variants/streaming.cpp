@@ -48,9 +48,11 @@ public:
   std::vector<PlannedStep> plan(std::uint32_t n, const FrameWork& work) const override {
     std::vector<PlannedStep> steps;
     const std::uint32_t iterations = work.iterations;
+    const std::uint32_t started = std::max(work.started_iterations(), iterations);
     const std::uint32_t passes = iterations == 0 ? 1 : (iterations + depth_ - 1) / depth_;
     for (std::uint32_t p = 0; p < passes; ++p) {
-      const std::uint32_t stages = iterations == 0 ? 0 : std::min(depth_, iterations - p * depth_);
+      // A pass runs its stages to the end: those the started frame gave it.
+      const std::uint32_t stages = iterations == 0 ? 0 : std::min(depth_, started - p * depth_);
       steps.push_back({Phase::Validate, "stream.pass" + std::to_string(p + 1), static_cast<int>(p * depth_), true,
                        pass(n, stages, p == 0), 0});
     }

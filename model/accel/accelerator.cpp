@@ -219,6 +219,7 @@ void Accelerator::run() {
       hls::FrameWork work{
           args.iterations, {}, (args.flags & reg::kFlagCull) != 0, (args.flags & reg::kFlagNoCollider) != 0};
       work.sleep = args.sleep_speed > 0.0f;
+      work.started = args.iterations;
       const bool data_dependent = work.cull || args.tolerance > 0.0f || work.sleep;
       if (cfg_.timing_only && data_dependent) {
         SC_REPORT_ERROR(kMsgType, "timing-only: this frame's latency depends on its data (collision culling, "
@@ -295,7 +296,9 @@ void Accelerator::run() {
       };
       // The cycles each skip saved against the design that skips nothing (the
       // culling test can cost more than it saves: then the saving is negative).
-      const auto record_savings = [&](std::uint64_t spent) {
+      // `floor`: the cycles a step lasts at least (a streaming pass lasts as long
+      // as its DMA when the bus binds, whatever the skips; 0: the loops alone).
+      const auto record_savings = [&](std::uint64_t spent, std::uint64_t floor) {
         last_savings_.clear();
         if (!data_dependent && !work.no_collider) {
           return;
@@ -303,7 +306,7 @@ void Accelerator::run() {
         const auto total = [&](const hls::FrameWork& w) {
           std::uint64_t c = 0;
           for (const hls::PhaseStep& st : schedule_->compute_steps(args.resolution, w)) {
-            c += st.cycles;
+            c += std::max(st.cycles, floor);
           }
           return static_cast<std::int64_t>(c);
         };
@@ -311,11 +314,13 @@ void Accelerator::run() {
         // then the early exit, then sleeping (its update against a full one, less
         // what the classifying copy-in loop adds), then culling (the rest).
         const std::int64_t all = total(hls::FrameWork{args.iterations, {}, false, false});
-        const std::int64_t run = total(hls::FrameWork{work.iterations, {}, false, false});
+        hls::FrameWork ran{work.iterations, {}, false, false};
+        ran.started = args.iterations;
+        const std::int64_t run = total(ran);
         last_savings_.push_back({"early_exit", all - run});
         std::int64_t slept = run;
         if (work.sleep) {
-          hls::FrameWork w{work.iterations, {}, false, false};
+          hls::FrameWork w = ran;
           w.sleep = true;
           w.integrated_rows = work.integrated_rows;
           slept = total(w);
@@ -331,7 +336,7 @@ void Accelerator::run() {
         // The data arrive with the first pass; a skip decided by the kernel is
         // known once the first pass has computed the frame.
         std::vector<hls::PlannedStep> steps = schedule_->plan(args.resolution, args.iterations);
-        std::uint64_t total = 0;
+        std::uint64_t total = 0, bus_floor = 0;
         for (std::size_t k = 0; k < steps.size() && err == 0; ++k) {
           // A copy: a data-dependent frame re-plans `steps` after the first pass.
           const hls::PlannedStep step = steps[k];
@@ -363,11 +368,12 @@ void Accelerator::run() {
             wait(start + bus - sc_core::sc_time_stamp());
           }
           const std::uint64_t c = clock_.to_cycles(sc_core::sc_time_stamp() - start);
+          bus_floor = std::max(bus_floor, clock_.to_cycles(bus));
           total += c;
           account_row(step.name, c);
         }
         show_ports({});
-        record_savings(total);
+        record_savings(total, bus_floor);
         last_phases_.push_back({"copy_in", 0});
         last_phases_.push_back({"update", 0});
         last_phases_.push_back({"validate", total});
@@ -402,7 +408,7 @@ void Accelerator::run() {
           }
         }
         show_ports({});
-        record_savings(update + validate);
+        record_savings(update + validate, 0);
         last_phases_.push_back({"update", update});
         last_phases_.push_back({"validate", validate});
         enter(hls::Phase::Store);

@@ -415,7 +415,9 @@ TEST(Soc, StreamingVariantReadsBackTheReference) {
 
 // A frame whose early exit the kernel reports re-plans the streaming design's
 // passes after the first one (a copy of each step is run: the re-plan once
-// freed the step being run). Same positions as native; shorter frames.
+// freed the step being run). Same positions as native; the exit saves the
+// passes after the one it falls in (which runs its stages to the end), and
+// culling saves nothing.
 TEST(Soc, StreamingEarlyExitReplansItsPasses) {
   kernel::Scene scene = kernel::load_scene("paper", kScenesDir);
   scene.iterations = 12;
@@ -437,18 +439,21 @@ TEST(Soc, StreamingEarlyExitReplansItsPasses) {
   soc.per_frame = true;
   const tb::SocRunResult r = tb::run_soc(soc);
   EXPECT_TRUE(slurp(*native.dump_path) == slurp(*soc.dump_path));
-  scene.tolerance = 0.0f;
-  soc.scene = scene;
-  soc.dump_path.reset();
-  const tb::SocRunResult full = tb::run_soc(soc);
-  ASSERT_EQ(r.frames.size(), full.frames.size());
+  // The early exit saves whole passes (streaming:4 fuses 4 iterations a pass).
+  ASSERT_EQ(r.per_frame.size(), 6u);
   bool shorter = false;
-  for (std::size_t f = 0; f < r.frames.size(); ++f) {
-    EXPECT_LE(r.frames[f].kernel_cycles, full.frames[f].kernel_cycles) << "frame " << f;
-    shorter = shorter || r.frames[f].kernel_cycles < full.frames[f].kernel_cycles;
+  for (const tb::FrameReport& f : r.per_frame) {
+    for (const auto& [what, cycles] : f.savings) {
+      EXPECT_GE(cycles, 0) << what << " in frame " << f.frame << " of " << f.kernel_cycles;
+      if (what == "collision") {
+        EXPECT_EQ(cycles, 0) << "culling saves nothing on a design whose collision is a pipeline stage";
+      }
+      shorter = shorter || (what == "early_exit" && cycles > 0);
+    }
   }
   EXPECT_TRUE(shorter) << "no frame exited early";
   std::remove(native.dump_path->c_str());
+  std::remove(soc.dump_path->c_str());
 }
 
 TEST(Soc, StreamingRefusesApproximateTiming) {
