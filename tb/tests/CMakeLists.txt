@@ -43,6 +43,8 @@ clothsoc_test(kernel_stress_test NO_SYSTEMC SCENES SOURCES kernel/stress_test.cp
 clothsoc_test(hls_memory_test NO_SYSTEMC SOURCES hls/memory_test.cpp LIBS clothsoc_hls)
 clothsoc_test(hls_variants_test NO_SYSTEMC SOURCES hls/variants_test.cpp LIBS clothsoc_hls)
 clothsoc_test(hls_registry_test NO_SYSTEMC SOURCES hls/registry_test.cpp LIBS clothsoc_hls)
+# docs/new-variant.md: its code is the tree's, its tables the model's.
+clothsoc_test(hls_new_variant_test NO_SYSTEMC SOURCES hls/new_variant_test.cpp LIBS clothsoc_hls)
 
 # ---- model/: the SystemC modules
 clothsoc_test(systemc_smoke_test SOURCES model/systemc_smoke_test.cpp LIBS clothsoc_model)
@@ -83,7 +85,7 @@ set_tests_properties(plot_sweep.smoke PROPERTIES TIMEOUT 120)
 # ---- cli/: the clothsim command line (cli/clothsim_cli_test.sh), one test per case,
 # each in its own work folder.
 foreach(case dump_format soc_matches_native sweep_report default_job run_report progress sigint_report skip_latency sleep_latency timing_only non_finite_report drape_targets vcd_trace vcd_levels threads_identical default_dump_frame bad_options unwritable_dump no_partial_dump
-             list_scenes textbook_scenes render mesh_builds_accelerator one_line_errors)
+             list_scenes textbook_scenes render mesh_builds_accelerator one_line_errors new_variant_tutorial)
   add_test(NAME clothsim_cli.${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/clothsim_cli_test.sh ${case} $<TARGET_FILE:clothsim>
                    ${CMAKE_CURRENT_BINARY_DIR}/cli_${case} ${PROJECT_SOURCE_DIR}/scripts)

@@ -735,6 +735,58 @@ render)
   done
   pass "3 PNGs rendered from a 3-frame dump"
   ;;
+new_variant_tutorial)
+  # docs/new-variant.md's commands (the ```sh blocks after a "<!-- run -->" line),
+  # run as a reader runs them, clothsim on the PATH; then the SoC's kernel cycles
+  # in the sweep they wrote are the tutorial's table's.
+  doc=$scripts/../docs/new-variant.md
+  [[ -f $doc ]] || fail "no $doc"
+  mkdir -p bin && ln -s "$clothsim" bin/clothsim
+  /usr/bin/python3 - "$doc" >commands.sh <<'PY' || fail "cannot read the tutorial's commands"
+import sys
+lines = open(sys.argv[1]).read().split("\n")
+run = False
+inside = False
+for line in lines:
+    if inside:
+        if line == "```":
+            inside = False
+        else:
+            print(line)
+    elif line.strip() == "<!-- run -->":
+        run = True
+    elif line == "```sh" and run:
+        inside, run = True, False
+    elif line.strip():
+        run = False
+PY
+  n=$(grep -c . commands.sh)
+  ((n >= 7)) || fail "only $n command(s) found in the tutorial"
+  PATH=$PWD/bin:$PATH bash -e -o pipefail commands.sh >commands.out 2>&1 || {
+    cat commands.out
+    fail "a command of the tutorial failed"
+  }
+  [[ -s banked/sweep.csv ]] || fail "the tutorial's sweep wrote no banked/sweep.csv"
+  /usr/bin/python3 - "$doc" banked/sweep.csv <<'PY' || fail "the tutorial's figures are not the SoC's"
+import csv, re, sys
+doc = open(sys.argv[1]).read()
+block = doc[doc.index("<!-- new-variant-figures:begin"):doc.index("<!-- new-variant-figures:end")]
+want = {}
+for row in block.split("\n"):
+    cells = [c.strip() for c in row.strip().strip("|").split("|")]
+    if len(cells) == 8 and cells[0].startswith("`"):
+        want[(cells[0].strip("`"), int(cells[1].split("x")[0]), int(cells[2]))] = int(cells[3].replace(",", ""))
+got = {(r["variant"], int(r["mesh"]), int(r["iterations"])): int(r["kernel_cycles"]) for r in csv.DictReader(open(sys.argv[2]))}
+bad = [(k, v, got.get(k)) for k, v in want.items() if got.get(k) != v]
+if len(want) < 12 or bad:
+    print("rows", len(want), "mismatches", bad)
+    sys.exit(1)
+for r in csv.DictReader(open(sys.argv[2])):
+    assert float(r["ref_max_distance"]) == 0.0, r
+print(len(want), "rows agree")
+PY
+  pass "the tutorial's $n commands ran; its figures are the SoC's"
+  ;;
 *)
   echo "unknown case $case_name" >&2
   exit 2
