@@ -152,6 +152,16 @@ LoopSpec copy_loop(const char* name, LoopRole role, std::uint32_t n, const char*
   return l;
 }
 
+LoopSpec update_loop(std::uint32_t n, std::vector<ArrayUse> arrays) {
+  LoopSpec l;
+  l.name = "update";
+  l.role = LoopRole::Update;
+  l.trips = std::uint64_t{n} * n;
+  l.body = update_body();
+  l.arrays = std::move(arrays);
+  return l;
+}
+
 LoopSpec bounds_loop(std::uint32_t n, std::vector<std::string> positions) {
   LoopSpec l;
   l.name = "validate.bounds";

@@ -57,6 +57,10 @@ std::vector<std::uint64_t> relax_index_distances(std::uint32_t n);
 LoopSpec copy_loop(const char* name, LoopRole role, std::uint32_t n, const char* load_op,
                    std::vector<ArrayUse> arrays = {});
 
+// update_positions over the whole mesh: one vertex a trip (update_body), its
+// accesses through `arrays`.
+LoopSpec update_loop(std::uint32_t n, std::vector<ArrayUse> arrays);
+
 // The culling test before an iteration's collision loop: one vertex a cycle,
 // "is any |p|^2 < 1" carried as a one-bit OR. `positions` names the buffers it
 // reads (for traces).

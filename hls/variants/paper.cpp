@@ -28,14 +28,8 @@ LoopSpec PaperVariant::copy_in(std::uint32_t n) const {
 }
 
 LoopSpec PaperVariant::update(std::uint32_t n) const {
-  LoopSpec l;
-  l.name = "update";
-  l.role = LoopRole::Update;
-  l.trips = std::uint64_t{n} * n;
-  l.body = library::update_body();
   // A read and a write of each field array.
-  l.arrays = {{"vertices_local.<field>", 2, 2, fields_of("vertices_local")}};
-  return l;
+  return library::update_loop(n, {{"vertices_local.<field>", 2, 2, fields_of("vertices_local")}});
 }
 
 std::vector<LoopSpec> PaperVariant::validate_prologue(std::uint32_t n) const {

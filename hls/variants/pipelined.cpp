@@ -23,16 +23,10 @@ LoopSpec PipelinedVariant::copy_in(std::uint32_t n) const {
 }
 
 LoopSpec PipelinedVariant::update(std::uint32_t n) const {
-  LoopSpec l;
-  l.name = "update";
-  l.role = LoopRole::Update;
-  l.trips = std::uint64_t{n} * n;
-  l.body = library::update_body();
-  l.arrays = {{"x/y/z bank (read port)", 1, 1, {"x", "y", "z"}},
-              {"x/y/z bank (write port)", 1, 1, {"x", "y", "z"}},
-              {"vz", 2, 2, {"vz"}},
-              {"vx/vy (read)", 1, 2, {"vx", "vy"}}};
-  return l;
+  return library::update_loop(n, {{"x/y/z bank (read port)", 1, 1, {"x", "y", "z"}},
+                                  {"x/y/z bank (write port)", 1, 1, {"x", "y", "z"}},
+                                  {"vz", 2, 2, {"vz"}},
+                                  {"vx/vy (read)", 1, 2, {"vx", "vy"}}});
 }
 
 LoopSpec PipelinedVariant::relax_loop() const {

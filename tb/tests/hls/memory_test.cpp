@@ -3,6 +3,8 @@
 #include "hls/buffer_allocator.hpp"
 #include "hls/device.hpp"
 
+#include "tb/testing/helpers.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -15,20 +17,10 @@ namespace {
 
 using namespace clothsoc::hls;
 
-BufferSpec spec(std::uint64_t depth, unsigned width, unsigned partitions = 1, MemoryKind kind = MemoryKind::Bram,
-                bool one_read_one_write = false) {
-  BufferSpec s;
-  s.name = "buf";
-  s.depth = depth;
-  s.width_bits = width;
-  s.partitions = partitions;
-  s.kind = kind;
-  s.one_read_one_write = one_read_one_write;
-  return s;
-}
+using clothsoc::testing::buffer_spec;
 
 std::uint64_t bram(std::uint64_t depth, unsigned width, unsigned partitions = 1, bool sdp = false) {
-  return count_blocks(spec(depth, width, partitions, MemoryKind::Bram, sdp)).blocks;
+  return count_blocks(buffer_spec(depth, width, partitions, MemoryKind::Bram, sdp)).blocks;
 }
 
 // ---- geometry
@@ -46,7 +38,7 @@ TEST(HlsMemory, BlockShapesHoldTheirBits) {
 
 TEST(HlsMemory, BramCountsOfKnownShapes) {
   // 1024 x 32: two 1K x18 side by side (or two 512 x36 deep; TDP wins the tie).
-  const BlockCount c = count_blocks(spec(1024, 32));
+  const BlockCount c = count_blocks(buffer_spec(1024, 32));
   EXPECT_EQ(c.kind, MemoryKind::Bram);
   EXPECT_EQ(c.blocks, 2u);
   EXPECT_EQ(c.bank.aspect.depth, 1024u);
@@ -54,7 +46,7 @@ TEST(HlsMemory, BramCountsOfKnownShapes) {
   EXPECT_EQ(c.bank.blocks_deep, 1u);
   EXPECT_EQ(c.bank.blocks_wide, 2u);
   EXPECT_EQ(bram(1024, 32, 1, true), 2u);
-  EXPECT_FALSE(count_blocks(spec(1024, 32, 1, MemoryKind::Bram, true)).bank.aspect.simple_dual_port);
+  EXPECT_FALSE(count_blocks(buffer_spec(1024, 32, 1, MemoryKind::Bram, true)).bank.aspect.simple_dual_port);
 
   // 1024 x 192 (a 24-byte vertex): ceil(192/18) = 11 in 1K x18. SDP 512 x36 would
   // take 2 x 6 = 12, so it stays 11 when SDP is allowed.
@@ -64,7 +56,7 @@ TEST(HlsMemory, BramCountsOfKnownShapes) {
   // 512 x 32: two 1K x18 in TDP, one 512 x36 in SDP.
   EXPECT_EQ(bram(512, 32), 2u);
   EXPECT_EQ(bram(512, 32, 1, true), 1u);
-  EXPECT_TRUE(count_blocks(spec(512, 32, 1, MemoryKind::Bram, true)).bank.aspect.simple_dual_port);
+  EXPECT_TRUE(count_blocks(buffer_spec(512, 32, 1, MemoryKind::Bram, true)).bank.aspect.simple_dual_port);
 
   // Depth-limited shapes.
   EXPECT_EQ(bram(16384, 1), 1u);
@@ -75,7 +67,7 @@ TEST(HlsMemory, BramCountsOfKnownShapes) {
 
   // 262,144 x 192 (a 512 x 512 mesh): 2K x9 and 1K x18 both give 2,816; the shallower
   // grid (2K x9: 128 deep) is kept.
-  const BlockCount big = count_blocks(spec(262144, 192));
+  const BlockCount big = count_blocks(buffer_spec(262144, 192));
   EXPECT_EQ(big.blocks, 2816u);
   EXPECT_EQ(big.bank.aspect.depth, 2048u);
   EXPECT_EQ(big.bank.blocks_deep, 128u);
@@ -83,13 +75,13 @@ TEST(HlsMemory, BramCountsOfKnownShapes) {
 
 TEST(HlsMemory, PartitionedBuffersCountPerBank) {
   // 1024 x 32 cyclic by 4: banks of 256 x 32. TDP: two 1K x18 each; SDP: one 512 x36.
-  const BlockCount tdp = count_blocks(spec(1024, 32, 4));
+  const BlockCount tdp = count_blocks(buffer_spec(1024, 32, 4));
   EXPECT_EQ(tdp.banks, 4u);
   EXPECT_EQ(tdp.bank_depth, 256u);
   EXPECT_EQ(tdp.blocks, 8u);
   EXPECT_EQ(bram(1024, 32, 4, true), 4u);
   // Uneven: 2049 x 18 by 2 -> banks of 1025 (2 blocks) and 1024 (1 block).
-  const BlockCount uneven = count_blocks(spec(2049, 18, 2));
+  const BlockCount uneven = count_blocks(buffer_spec(2049, 18, 2));
   EXPECT_EQ(uneven.blocks, 3u);
   EXPECT_EQ(uneven.bank_depth, 1025u);
   // Complete partitioning into registers-sized banks still costs one block each.
@@ -97,14 +89,14 @@ TEST(HlsMemory, PartitionedBuffersCountPerBank) {
 }
 
 TEST(HlsMemory, UramCounts) {
-  EXPECT_EQ(count_blocks(spec(4096, 72, 1, MemoryKind::Uram)).blocks, 1u);
-  EXPECT_EQ(count_blocks(spec(4097, 72, 1, MemoryKind::Uram)).blocks, 2u);
-  EXPECT_EQ(count_blocks(spec(4096, 73, 1, MemoryKind::Uram)).blocks, 2u);
-  EXPECT_EQ(count_blocks(spec(1024, 32, 1, MemoryKind::Uram)).blocks, 1u);
-  EXPECT_EQ(count_blocks(spec(262144, 192, 1, MemoryKind::Uram)).blocks, 64u * 3u);
-  EXPECT_EQ(count_blocks(spec(4096, 72, 4, MemoryKind::Uram)).blocks, 4u); // 4 banks of 1024 words
+  EXPECT_EQ(count_blocks(buffer_spec(4096, 72, 1, MemoryKind::Uram)).blocks, 1u);
+  EXPECT_EQ(count_blocks(buffer_spec(4097, 72, 1, MemoryKind::Uram)).blocks, 2u);
+  EXPECT_EQ(count_blocks(buffer_spec(4096, 73, 1, MemoryKind::Uram)).blocks, 2u);
+  EXPECT_EQ(count_blocks(buffer_spec(1024, 32, 1, MemoryKind::Uram)).blocks, 1u);
+  EXPECT_EQ(count_blocks(buffer_spec(262144, 192, 1, MemoryKind::Uram)).blocks, 64u * 3u);
+  EXPECT_EQ(count_blocks(buffer_spec(4096, 72, 4, MemoryKind::Uram)).blocks, 4u); // 4 banks of 1024 words
   // The same spec counted as the other kind.
-  EXPECT_EQ(count_blocks(spec(4096, 72, 1, MemoryKind::Uram), MemoryKind::Bram).blocks, 16u);
+  EXPECT_EQ(count_blocks(buffer_spec(4096, 72, 1, MemoryKind::Uram), MemoryKind::Bram).blocks, 16u);
 }
 
 TEST(HlsMemory, BlocksAlwaysHoldTheData) {
@@ -115,7 +107,7 @@ TEST(HlsMemory, BlocksAlwaysHoldTheData) {
     const auto parts = static_cast<unsigned>(1 + rng() % std::min<std::uint64_t>(depth, 16));
     const bool sdp = rng() % 2 == 0;
     for (MemoryKind k : {MemoryKind::Bram, MemoryKind::Uram}) {
-      const BlockCount c = count_blocks(spec(depth, width, parts, k, sdp));
+      const BlockCount c = count_blocks(buffer_spec(depth, width, parts, k, sdp));
       EXPECT_GE(c.bits(), depth * width) << depth << "x" << width << "/" << parts;
       // Never more than the naive one-aspect tiling.
       if (k == MemoryKind::Bram) {
@@ -132,43 +124,43 @@ TEST(HlsMemory, BlocksAlwaysHoldTheData) {
 
 TEST(HlsMemory, AutoPicksTheSmallerShareOfTheDevice) {
   // 1024 x 32: 2 of 4,320 BRAM_18K (0.05%) vs 1 of 960 URAM (0.10%) -> BRAM.
-  EXPECT_EQ(resolve_kind(spec(1024, 32, 1, MemoryKind::Auto)), MemoryKind::Bram);
+  EXPECT_EQ(resolve_kind(buffer_spec(1024, 32, 1, MemoryKind::Auto)), MemoryKind::Bram);
   // 4096 x 72: 16 BRAM_18K (0.37%) vs 1 URAM (0.10%) -> URAM.
-  EXPECT_EQ(resolve_kind(spec(4096, 72, 1, MemoryKind::Auto)), MemoryKind::Uram);
-  EXPECT_EQ(count_blocks(spec(4096, 72, 1, MemoryKind::Auto)).kind, MemoryKind::Uram);
+  EXPECT_EQ(resolve_kind(buffer_spec(4096, 72, 1, MemoryKind::Auto)), MemoryKind::Uram);
+  EXPECT_EQ(count_blocks(buffer_spec(4096, 72, 1, MemoryKind::Auto)).kind, MemoryKind::Uram);
   // 1024 x 72: 4 BRAM_18K vs 1 URAM = 4.5 BRAM_18K's share -> BRAM.
-  EXPECT_EQ(resolve_kind(spec(1024, 72, 1, MemoryKind::Auto)), MemoryKind::Bram);
+  EXPECT_EQ(resolve_kind(buffer_spec(1024, 72, 1, MemoryKind::Auto)), MemoryKind::Bram);
   // A device without URAM.
   Device no_uram = vu9p();
   no_uram.uram = 0;
-  EXPECT_EQ(resolve_kind(spec(4096, 72, 1, MemoryKind::Auto), no_uram), MemoryKind::Bram);
+  EXPECT_EQ(resolve_kind(buffer_spec(4096, 72, 1, MemoryKind::Auto), no_uram), MemoryKind::Bram);
   // Fixed kinds are kept.
-  EXPECT_EQ(resolve_kind(spec(4096, 72, 1, MemoryKind::Bram)), MemoryKind::Bram);
+  EXPECT_EQ(resolve_kind(buffer_spec(4096, 72, 1, MemoryKind::Bram)), MemoryKind::Bram);
   // In bits BRAM never loses.
   for (std::uint64_t d : {1u, 100u, 1024u, 4096u, 5000u, 65536u}) {
     for (unsigned w : {1u, 8u, 32u, 72u, 96u, 192u}) {
-      EXPECT_LE(count_blocks(spec(d, w)).bits(), count_blocks(spec(d, w, 1, MemoryKind::Uram)).bits());
+      EXPECT_LE(count_blocks(buffer_spec(d, w)).bits(), count_blocks(buffer_spec(d, w, 1, MemoryKind::Uram)).bits());
     }
   }
 }
 
 TEST(HlsMemory, ReadLatencyDefaultsAndOverride) {
-  EXPECT_EQ(read_latency(spec(1024, 32)), kBramReadLatency);
-  EXPECT_EQ(read_latency(spec(4096, 72, 1, MemoryKind::Uram)), kUramReadLatency);
-  EXPECT_EQ(read_latency(spec(4096, 72, 1, MemoryKind::Auto)), kUramReadLatency);
-  BufferSpec s = spec(1024, 32);
+  EXPECT_EQ(read_latency(buffer_spec(1024, 32)), kBramReadLatency);
+  EXPECT_EQ(read_latency(buffer_spec(4096, 72, 1, MemoryKind::Uram)), kUramReadLatency);
+  EXPECT_EQ(read_latency(buffer_spec(4096, 72, 1, MemoryKind::Auto)), kUramReadLatency);
+  BufferSpec s = buffer_spec(1024, 32);
   s.read_latency_cycles = 2;
   EXPECT_EQ(read_latency(s), 2u);
 }
 
 TEST(HlsMemory, InvalidSpecsAreRefused) {
-  EXPECT_NE(validate(spec(0, 32)), "");
-  EXPECT_NE(validate(spec(16, 0)), "");
-  EXPECT_NE(validate(spec(16, 32, 0)), "");
-  EXPECT_NE(validate(spec(16, 32, 17)), "");
-  EXPECT_EQ(validate(spec(16, 32, 16)), "");
-  EXPECT_THROW(count_blocks(spec(0, 32)), std::invalid_argument);
-  EXPECT_THROW(allocate({spec(16, 0)}, vu9p()), std::invalid_argument);
+  EXPECT_NE(validate(buffer_spec(0, 32)), "");
+  EXPECT_NE(validate(buffer_spec(16, 0)), "");
+  EXPECT_NE(validate(buffer_spec(16, 32, 0)), "");
+  EXPECT_NE(validate(buffer_spec(16, 32, 17)), "");
+  EXPECT_EQ(validate(buffer_spec(16, 32, 16)), "");
+  EXPECT_THROW(count_blocks(buffer_spec(0, 32)), std::invalid_argument);
+  EXPECT_THROW(allocate({buffer_spec(16, 0)}, vu9p()), std::invalid_argument);
   EXPECT_THROW(layout_bank(16, 32, MemoryKind::Auto, false), std::invalid_argument);
 }
 
@@ -217,8 +209,8 @@ TEST(HlsMemory, ThousandsSeparators) {
 
 TEST(HlsMemory, SmallDesignFits) {
   // Three 32 x 32 vertex buffers of 24 bytes, plus a partitioned scratch.
-  std::vector<BufferSpec> bufs = {spec(1024, 192), spec(1024, 192), spec(1024, 192),
-                                  spec(1024, 32, 4, MemoryKind::Bram, true)};
+  std::vector<BufferSpec> bufs = {buffer_spec(1024, 192), buffer_spec(1024, 192), buffer_spec(1024, 192),
+                                  buffer_spec(1024, 32, 4, MemoryKind::Bram, true)};
   bufs[0].name = "vertices_in";
   bufs[1].name = "vertices_work";
   bufs[2].name = "vertices_out";
@@ -240,7 +232,8 @@ TEST(HlsMemory, SmallDesignFits) {
 }
 
 std::vector<BufferSpec> three_vertex_buffers(std::uint64_t vertices, MemoryKind kind) {
-  return {spec(vertices, 192, 1, kind), spec(vertices, 192, 1, kind), spec(vertices, 192, 1, kind)};
+  return {buffer_spec(vertices, 192, 1, kind), buffer_spec(vertices, 192, 1, kind),
+          buffer_spec(vertices, 192, 1, kind)};
 }
 
 TEST(HlsMemory, DesignThatDoesNotFitSaysByHowMuch) {
@@ -254,7 +247,7 @@ TEST(HlsMemory, DesignThatDoesNotFitSaysByHowMuch) {
   EXPECT_NE(a.report().find("does not fit: needs 8,448 BRAM_18K"), std::string::npos) << a.report();
 
   // 13,824 BRAM_18K (three 262,144 x 324-bit buffers: 4,608 each).
-  const Allocation b = allocate({spec(262144, 324), spec(262144, 324), spec(262144, 324)}, vu9p());
+  const Allocation b = allocate({buffer_spec(262144, 324), buffer_spec(262144, 324), buffer_spec(262144, 324)}, vu9p());
   EXPECT_EQ(b.shortfall(), "needs 13,824 BRAM_18K, the VU9P has 4,320: short by 9,504 (x3.2)");
 
   // Refusing: the message names the design and the shortfall.
@@ -271,7 +264,7 @@ TEST(HlsMemory, DesignThatDoesNotFitSaysByHowMuch) {
 TEST(HlsMemory, BothResourcesShort) {
   // 1024 x 1024 in the published structure, fixed kinds: far over both.
   std::vector<BufferSpec> bufs = three_vertex_buffers(1048576, MemoryKind::Bram);
-  bufs.push_back(spec(1048576 * 4, 192, 1, MemoryKind::Uram)); // 1,024 x 3 URAM
+  bufs.push_back(buffer_spec(1048576 * 4, 192, 1, MemoryKind::Uram)); // 1,024 x 3 URAM
   const Allocation a = allocate(bufs, vu9p());
   EXPECT_EQ(a.uram, 3072u);
   EXPECT_EQ(a.shortfall(), "needs 33,792 BRAM_18K, the VU9P has 4,320: short by 29,472 (x7.8); needs 3,072 URAM, "
@@ -279,7 +272,8 @@ TEST(HlsMemory, BothResourcesShort) {
   Device tiny = vu9p();
   tiny.name = "tiny";
   tiny.uram = 0;
-  EXPECT_EQ(allocate({spec(4096, 72, 1, MemoryKind::Uram)}, tiny).shortfall(), "needs 1 URAM, the tiny has none");
+  EXPECT_EQ(allocate({buffer_spec(4096, 72, 1, MemoryKind::Uram)}, tiny).shortfall(),
+            "needs 1 URAM, the tiny has none");
 }
 
 TEST(HlsMemory, AutoBuffersGoToUramAndFit) {
@@ -302,7 +296,7 @@ TEST(HlsMemory, AutoBuffersGoToUramAndFit) {
 TEST(HlsMemory, UramFallbackWhenBramRunsOut) {
   // 1,200 buffers of 1024 x 72, Auto: each 4 BRAM_18K (first choice) or 1 URAM.
   // 4,800 BRAM_18K is 480 too many: 120 move to URAM.
-  const std::vector<BufferSpec> bufs(1200, spec(1024, 72, 1, MemoryKind::Auto));
+  const std::vector<BufferSpec> bufs(1200, buffer_spec(1024, 72, 1, MemoryKind::Auto));
   const Allocation a = allocate(bufs, vu9p());
   EXPECT_TRUE(a.fits()) << a.shortfall();
   EXPECT_EQ(a.bram18k, 4320u);
@@ -314,14 +308,14 @@ TEST(HlsMemory, UramFallbackWhenBramRunsOut) {
   }
   EXPECT_EQ(moved, 120);
   // The same buffers fixed in BRAM do not move.
-  const Allocation fixed = allocate(std::vector<BufferSpec>(1200, spec(1024, 72)), vu9p());
+  const Allocation fixed = allocate(std::vector<BufferSpec>(1200, buffer_spec(1024, 72)), vu9p());
   EXPECT_EQ(fixed.shortfall(), "needs 4,800 BRAM_18K, the VU9P has 4,320: short by 480 (x1.1)");
 }
 
 TEST(HlsMemory, BramFallbackWhenUramRunsOut) {
   // 1,000 buffers of 4096 x 72, Auto: each 1 URAM (first choice) or 16 BRAM_18K.
   // 40 too many URAM: 40 move to BRAM (640 BRAM_18K).
-  const Allocation a = allocate(std::vector<BufferSpec>(1000, spec(4096, 72, 1, MemoryKind::Auto)), vu9p());
+  const Allocation a = allocate(std::vector<BufferSpec>(1000, buffer_spec(4096, 72, 1, MemoryKind::Auto)), vu9p());
   EXPECT_TRUE(a.fits()) << a.shortfall();
   EXPECT_EQ(a.uram, 960u);
   EXPECT_EQ(a.bram18k, 640u);

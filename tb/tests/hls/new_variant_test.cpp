@@ -6,6 +6,7 @@
 #include "hls/library.hpp"
 #include "hls/registry.hpp"
 #include "tb/testing/docs.hpp"
+#include "tb/testing/helpers.hpp"
 
 #include <gtest/gtest.h>
 
@@ -21,12 +22,7 @@ using namespace clothsoc::hls;
 
 const std::string kDoc = CLOTHSOC_SOURCE_DIR "/docs/new-variant.md";
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
+const auto& slurp = clothsoc::testing::read_file;
 
 std::string thousands(std::uint64_t v) {
   return with_thousands(v);

@@ -4,6 +4,7 @@
 #include "kernel/scene.hpp"
 
 #include "tb/testing/docs.hpp"
+#include "tb/testing/helpers.hpp"
 
 #include <gtest/gtest.h>
 
@@ -24,18 +25,7 @@
 
 namespace {
 
-using clothsoc::kernel::load_scene;
-using clothsoc::kernel::Model;
-using clothsoc::kernel::parse_scene;
-using clothsoc::kernel::PlaneCollider;
-using clothsoc::kernel::Rsqrt;
-using clothsoc::kernel::Scene;
-using clothsoc::kernel::scene_keys_markdown;
-using clothsoc::kernel::scene_to_json;
-using clothsoc::kernel::SceneError;
-using clothsoc::kernel::Solver;
-using clothsoc::kernel::SphereCollider;
-using clothsoc::kernel::validate_scene;
+using namespace clothsoc::kernel;
 
 const std::string kScenesDir = CLOTHSOC_SCENES_DIR;
 
@@ -74,13 +64,7 @@ std::vector<std::filesystem::path> scene_files() {
   return files;
 }
 
-bool same_bits(float a, float b) {
-  return std::bit_cast<std::uint32_t>(a) == std::bit_cast<std::uint32_t>(b);
-}
-
-bool same_bits(const std::array<float, 3>& a, const std::array<float, 3>& b) {
-  return same_bits(a[0], b[0]) && same_bits(a[1], b[1]) && same_bits(a[2], b[2]);
-}
+using clothsoc::testing::same_bits;
 
 // Every field equal, floats bit for bit.
 void expect_same_scene(const Scene& a, const Scene& b) {

@@ -9,6 +9,8 @@
 #include "kernel/skip.hpp"
 #include "kernel/variants.hpp"
 
+#include "tb/testing/helpers.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -24,12 +26,7 @@ using namespace clothsoc::kernel;
 
 const std::string kScenesDir = CLOTHSOC_SCENES_DIR;
 
-bool same_bits(const State& a, const State& b) {
-  const auto eq = [](const Array& x, const Array& y) {
-    return x.size() == y.size() && std::memcmp(x.data(), y.data(), sizeof(float) * x.size()) == 0;
-  };
-  return eq(a.x, b.x) && eq(a.y, b.y) && eq(a.z, b.z) && eq(a.vx, b.vx) && eq(a.vy, b.vy) && eq(a.vz, b.vz);
-}
+using clothsoc::testing::same_bits;
 
 // Runs `frames` frames and returns the state; stats of every frame appended.
 State run(const Scene& scene, const std::string& kernel, int frames, std::vector<FrameStats>* stats = nullptr,

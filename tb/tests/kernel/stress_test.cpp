@@ -12,6 +12,8 @@
 #include "kernel/topology.hpp"
 #include "kernel/variants.hpp"
 
+#include "tb/testing/helpers.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -51,9 +53,7 @@ Scene scene_at(const std::string& name, int n) {
   return s;
 }
 
-bool same_bits(float a, float b) {
-  return std::bit_cast<std::uint32_t>(a) == std::bit_cast<std::uint32_t>(b);
-}
+using clothsoc::testing::same_bits;
 
 // One run: the metrics of every frame, frame 0 being the input state.
 struct Trace {

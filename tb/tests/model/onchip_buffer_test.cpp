@@ -3,7 +3,9 @@
 #include "hls/memory.hpp"
 #include "model/mem/onchip_buffer.hpp"
 
+#include "tb/testing/helpers.hpp"
 #include <gtest/gtest-spi.h>
+
 #include <gtest/gtest.h>
 #include <systemc>
 
@@ -17,31 +19,21 @@ namespace {
 using namespace clothsoc::model;
 using namespace clothsoc::hls;
 
-BufferSpec spec(std::uint64_t depth, unsigned width, unsigned partitions = 1, MemoryKind kind = MemoryKind::Bram,
-                bool one_read_one_write = false) {
-  BufferSpec s;
-  s.name = "buf";
-  s.depth = depth;
-  s.width_bits = width;
-  s.partitions = partitions;
-  s.kind = kind;
-  s.one_read_one_write = one_read_one_write;
-  return s;
-}
+using clothsoc::testing::buffer_spec;
 
 // The buffer takes its geometry from the estimator (hls/memory.hpp): the
 // spec's latency and its refusals.
 TEST(ModelOnChipBuffer, TakesTheSpecsLatencyAndRefusesBadSpecs) {
-  BufferSpec s = spec(1024, 32);
+  BufferSpec s = buffer_spec(1024, 32);
   s.read_latency_cycles = 2;
   EXPECT_EQ(OnChipBuffer(s).read_latency(), 2u);
-  EXPECT_THROW(OnChipBuffer(spec(16, 32, 17)), std::invalid_argument);
+  EXPECT_THROW(OnChipBuffer(buffer_spec(16, 32, 17)), std::invalid_argument);
 }
 
 // ---- the port model
 
 TEST(ModelOnChipBuffer, ThreeAccessesToOneBankCostOneCycle) {
-  OnChipBuffer b(spec(1024, 32));
+  OnChipBuffer b(buffer_spec(1024, 32));
   EXPECT_EQ(b.banks(), 1u);
   EXPECT_EQ(b.read(0, 10), 10u);
   EXPECT_EQ(b.read(1, 10), 10u);
@@ -60,7 +52,7 @@ TEST(ModelOnChipBuffer, ThreeAccessesToOneBankCostOneCycle) {
 }
 
 TEST(ModelOnChipBuffer, DifferentBanksOfAPartitionedBufferDoNotStall) {
-  OnChipBuffer b(spec(1024, 32, 4));
+  OnChipBuffer b(buffer_spec(1024, 32, 4));
   EXPECT_EQ(b.banks(), 4u);
   EXPECT_EQ(b.bank_of(5), 1u);
   for (std::uint64_t w = 0; w < 8; ++w) { // two accesses per bank
@@ -80,7 +72,7 @@ TEST(ModelOnChipBuffer, ManyAccessesInOneCycleAreServedOverHalfAsManyCycles) {
   // 2N accesses at cycle 7 to one bank: served two a cycle over N cycles, far past
   // the reservation window (the fully booked stretch is remembered exactly).
   constexpr std::uint64_t n = 5000;
-  OnChipBuffer b(spec(4096, 32), 64);
+  OnChipBuffer b(buffer_spec(4096, 32), 64);
   std::uint64_t last = 0;
   for (std::uint64_t i = 0; i < 2 * n; ++i) {
     last = b.access(i % 4096, 7, i % 3 == 0);
@@ -97,7 +89,7 @@ TEST(ModelOnChipBuffer, ManyAccessesInOneCycleAreServedOverHalfAsManyCycles) {
 }
 
 TEST(ModelOnChipBuffer, SimpleDualPortBankHasOneReadAndOneWritePort) {
-  OnChipBuffer b(spec(512, 32, 1, MemoryKind::Bram, true));
+  OnChipBuffer b(buffer_spec(512, 32, 1, MemoryKind::Bram, true));
   ASSERT_TRUE(b.simple_dual_port(0));
   EXPECT_EQ(b.blocks().blocks, 1u);
   EXPECT_EQ(b.read(0, 0), 0u);
@@ -108,7 +100,7 @@ TEST(ModelOnChipBuffer, SimpleDualPortBankHasOneReadAndOneWritePort) {
   EXPECT_EQ(b.busy_ports(1), 2u);
   EXPECT_EQ(b.stall_cycles(), 2u);
   // TDP when SDP is not allowed: any two accesses a cycle.
-  OnChipBuffer t(spec(512, 32));
+  OnChipBuffer t(buffer_spec(512, 32));
   EXPECT_FALSE(t.simple_dual_port(0));
   EXPECT_EQ(t.read(0, 0), 0u);
   EXPECT_EQ(t.read(2, 0), 0u);
@@ -116,7 +108,7 @@ TEST(ModelOnChipBuffer, SimpleDualPortBankHasOneReadAndOneWritePort) {
 }
 
 TEST(ModelOnChipBuffer, UramHasTwoPortsAndLongerLatency) {
-  OnChipBuffer u(spec(4096, 72, 1, MemoryKind::Uram));
+  OnChipBuffer u(buffer_spec(4096, 72, 1, MemoryKind::Uram));
   EXPECT_EQ(u.kind(), MemoryKind::Uram);
   EXPECT_EQ(u.read_latency(), kUramReadLatency);
   EXPECT_EQ(u.read(0, 3), 3u);
@@ -128,7 +120,7 @@ TEST(ModelOnChipBuffer, UramHasTwoPortsAndLongerLatency) {
 TEST(ModelOnChipBuffer, PipelinedStreamHasNoStalls) {
   // A copy loop at II=1: one read and one write a cycle on one dual-port bank, two
   // million accesses.
-  OnChipBuffer b(spec(1 << 20, 32));
+  OnChipBuffer b(buffer_spec(1 << 20, 32));
   for (std::uint64_t c = 0; c < (1u << 20); ++c) {
     ASSERT_EQ(b.read(c, c), c);
     ASSERT_EQ(b.write(c, c + 2), c + 2);
@@ -141,20 +133,20 @@ TEST(ModelOnChipBuffer, PipelinedStreamHasNoStalls) {
 }
 
 TEST(ModelOnChipBuffer, SlightlyOutOfOrderAccessesWithinTheWindow) {
-  OnChipBuffer b(spec(1024, 32), 16);
+  OnChipBuffer b(buffer_spec(1024, 32), 16);
   EXPECT_EQ(b.window_cycles(), 16u);
   EXPECT_EQ(b.read(0, 100), 100u);
   EXPECT_EQ(b.read(0, 90), 90u);
   EXPECT_EQ(b.read(0, 90), 90u);
   EXPECT_EQ(b.read(0, 90), 91u);
   EXPECT_EQ(b.stall_cycles(), 1u);
-  EXPECT_EQ(OnChipBuffer(spec(8, 8), 10).window_cycles(), 16u); // rounded up to a power of two
+  EXPECT_EQ(OnChipBuffer(buffer_spec(8, 8), 10).window_cycles(), 16u); // rounded up to a power of two
 }
 
 // An access older than the window: reported (the harness turns the report into a
 // failure and an exception).
 void access_older_than_the_window() {
-  OnChipBuffer b(spec(1024, 32), 4);
+  OnChipBuffer b(buffer_spec(1024, 32), 4);
   (void)b.read(0, 100);
   (void)b.read(0, 97); // still known
   try {
@@ -168,7 +160,7 @@ TEST(ModelOnChipBuffer, AccessOlderThanTheWindowIsAnError) {
 }
 
 void access_outside_the_buffer() {
-  OnChipBuffer b(spec(16, 32));
+  OnChipBuffer b(buffer_spec(16, 32));
   try {
     (void)b.read(16, 0);
   } catch (const sc_core::sc_report&) {

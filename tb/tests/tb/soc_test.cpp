@@ -10,6 +10,8 @@
 #include "tb/soc.hpp"
 #include "tb/soc_run.hpp"
 
+#include "tb/testing/helpers.hpp"
+
 #include <gtest/gtest-spi.h>
 #include <gtest/gtest.h>
 #include <systemc>
@@ -28,15 +30,10 @@ using namespace clothsoc;
 
 const std::string kScenesDir = CLOTHSOC_SCENES_DIR;
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
-}
+const auto& slurp = clothsoc::testing::read_file;
 
 std::string temp_path(const std::string& name) {
-  return ::testing::TempDir() + "soc_test_" + name + "_" + std::to_string(::getpid()) + ".csv";
+  return clothsoc::testing::temp_path("soc_test", name);
 }
 
 TEST(Soc, SixtyPaperFramesMatchTheNativeKernelBitForBit) {
@@ -384,23 +381,32 @@ namespace {
 
 // The streaming variant through the SoC: no copy phases, its passes stream the
 // mesh over the AXI port, and the positions read back are the reference's.
-TEST(Soc, StreamingVariantReadsBackTheReference) {
-  const kernel::Scene scene = kernel::load_scene("paper", kScenesDir);
+// `frames` frames of `scene` natively and through streaming:4 (reports per
+// frame); the two final states must be the same bytes.
+tb::SocRunResult streaming_matches_native(const kernel::Scene& scene, int frames, const std::string& label) {
   tb::NativeRunOptions native;
   native.scene = scene;
-  native.frames = 12;
-  native.dump_path = temp_path("native_stream");
-  native.dump_frames = {12};
+  native.frames = frames;
+  native.dump_path = temp_path("native_" + label);
+  native.dump_frames = {frames};
   tb::run_native(native);
   tb::SocRunOptions soc;
   soc.scene = scene;
-  soc.frames = 12;
+  soc.frames = frames;
   soc.variant = "streaming";
   soc.soc.accelerator.kernel = "reference";
-  soc.dump_path = temp_path("soc_stream");
-  soc.dump_frames = {12};
-  const tb::SocRunResult r = tb::run_soc(soc);
+  soc.dump_path = temp_path("soc_" + label);
+  soc.dump_frames = {frames};
+  soc.per_frame = true;
+  tb::SocRunResult r = tb::run_soc(soc);
   EXPECT_TRUE(slurp(*native.dump_path) == slurp(*soc.dump_path));
+  std::remove(native.dump_path->c_str());
+  std::remove(soc.dump_path->c_str());
+  return r;
+}
+
+TEST(Soc, StreamingVariantReadsBackTheReference) {
+  const tb::SocRunResult r = streaming_matches_native(kernel::load_scene("paper", kScenesDir), 12, "stream");
   std::map<std::string, std::uint64_t> got;
   for (const auto& p : r.phases) {
     got[p.name] = p.cycles;
@@ -409,8 +415,6 @@ TEST(Soc, StreamingVariantReadsBackTheReference) {
   EXPECT_EQ(got["copy_out"], 0u);
   EXPECT_EQ(got["validate"], r.frames.back().kernel_cycles);
   EXPECT_EQ(got["stream.pass"], r.frames.back().kernel_cycles);
-  std::remove(native.dump_path->c_str());
-  std::remove(soc.dump_path->c_str());
 }
 
 // A frame whose early exit the kernel reports re-plans the streaming design's
@@ -423,22 +427,7 @@ TEST(Soc, StreamingEarlyExitReplansItsPasses) {
   scene.iterations = 12;
   scene.tolerance = 1e-3f;
   scene.cull_collision = true;
-  tb::NativeRunOptions native;
-  native.scene = scene;
-  native.frames = 6;
-  native.dump_path = temp_path("native_stream_exit");
-  native.dump_frames = {6};
-  tb::run_native(native);
-  tb::SocRunOptions soc;
-  soc.scene = scene;
-  soc.frames = 6;
-  soc.variant = "streaming";
-  soc.soc.accelerator.kernel = "reference";
-  soc.dump_path = temp_path("soc_stream_exit");
-  soc.dump_frames = {6};
-  soc.per_frame = true;
-  const tb::SocRunResult r = tb::run_soc(soc);
-  EXPECT_TRUE(slurp(*native.dump_path) == slurp(*soc.dump_path));
+  const tb::SocRunResult r = streaming_matches_native(scene, 6, "stream_exit");
   // The early exit saves whole passes (streaming:4 fuses 4 iterations a pass).
   ASSERT_EQ(r.per_frame.size(), 6u);
   bool shorter = false;
@@ -452,8 +441,6 @@ TEST(Soc, StreamingEarlyExitReplansItsPasses) {
     }
   }
   EXPECT_TRUE(shorter) << "no frame exited early";
-  std::remove(native.dump_path->c_str());
-  std::remove(soc.dump_path->c_str());
 }
 
 TEST(Soc, StreamingRefusesApproximateTiming) {
