@@ -279,12 +279,14 @@ default_job)
   [[ $(head -c 8 out/latency.png | od -An -tx1 | tr -d ' \n') == 89504e470d0a1a0a ]] || fail "out/latency.png is not a PNG"
   /usr/bin/python3 "$here/report_check.py" sweep out/sweep.csv || fail "the default run's CSV and JSON disagree"
   expect_ok --list-variants
-  for v in $(awk '{print $1}' <<<"$out"); do
+  # Every variant of the default sweep (a design the registry keeps out of it says so).
+  for v in $(grep -v '(not in the default sweep)$' <<<"$out" | awk '{print $1}'); do
     n=${v//:/-}
     [[ -s traces/$n-32x32.vcd && -s traces/$n-32x32.gtkw ]] || fail "no trace of $v at 32x32 in traces/"
     grep -q "^$v,1024,1," out/sweep.csv || fail "no $v at 1024x1024 in the report"
     grep -q "^$v,32,96," out/sweep.csv || fail "no $v at 32x32 x 96 in the report"
   done
+  ! grep -q '^paper-banked' out/sweep.csv || fail "the default sweep ran paper-banked, which its registry row keeps out"
   ! compgen -G "out/*.tmp.*" >/dev/null && ! compgen -G "traces/*.tmp.*" >/dev/null || fail "temporary files left"
   pass "the default run wrote the reports, the plot and a trace per variant"
   ;;
