@@ -236,7 +236,7 @@ private:
       stopped_at_ = sc_core::sc_time_stamp();
       std::ostringstream os;
       os << "bus detail stopped at " << stopped_at_ << ": the trace reached its size limit of "
-         << opt_.limit_bytes / 1000000 << " MB (--vcd-limit; --vcd-window picks the part to see)";
+         << static_cast<double>(opt_.limit_bytes) / 1e6 << " MB (--vcd-limit; --vcd-window picks the part to see)";
       tf_->write_comment(os.str());
       SC_REPORT_WARNING("/clothsoc/tb/trace", os.str().c_str());
     }

@@ -395,6 +395,7 @@ vcd_levels)
   [[ ! -e bad.vcd ]] || fail "a refused run left a trace"
   expect_ok run --scene paper --mesh 64 --iterations 1 --frames 8 --vcd-limit 0.2 --vcd lim.vcd
   grep -q "bus detail stopped" <<<"$out" || fail "no warning when the size limit stopped the bus detail: $out"
+  grep -q "size limit of 0.2 MB" <<<"$out" || fail "the warning does not say the 0.2 MB limit: $out"
   grep -q "bus detail stopped" lim.vcd || fail "no comment in the trace where the bus detail stopped"
   size=$(stat -c %s lim.vcd)
   ((size < 400000)) || fail "the limited trace is $size bytes"
