@@ -503,6 +503,13 @@ int run(const CLI::App& app, const RunArgs& a) {
   if (a.native && !a.vcd.empty()) {
     return usage_error(app, "--vcd traces the SoC model: it does not go with --native");
   }
+  // Every other option of the SoC model, refused rather than ignored.
+  for (const char* soc_only : {"--variant", "--op", "--clock", "--cycle-accurate", "--at", "--poll", "--no-dmi",
+                               "--quantum", "--max-mesh", "--vcd-level", "--vcd-window", "--vcd-limit"}) {
+    if (a.native && app.get_subcommand("run")->count(soc_only) > 0) {
+      return usage_error(app, std::string(soc_only) + " is an option of the SoC model: it does not go with --native");
+    }
+  }
   if (a.timing_only && a.native) {
     return usage_error(app, "--timing-only times the SoC model without the physics: it does not go with --native");
   }

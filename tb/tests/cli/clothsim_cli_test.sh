@@ -366,6 +366,16 @@ vcd_trace)
     fail "traces/clothsoc.gtkw names signals a paper trace does not have"
   cs run --native --scene paper --frames 1 --vcd native.vcd
   ((rc == 2)) || fail "--vcd with --native exited with $rc, expected 2"
+  # Every other SoC option is refused with --native too, not ignored, and nothing is written.
+  for o in "--variant pipelined" "--op fdiv=12" "--clock 5" --cycle-accurate --at --poll --no-dmi "--quantum 100" \
+    "--max-mesh 64" "--vcd-level bus" "--vcd-window 0:1" "--vcd-limit 1"; do
+    # shellcheck disable=SC2086
+    cs run --native --scene paper --frames 1 --dump never.csv $o
+    ((rc == 2)) || fail "$o with --native exited with $rc, expected 2"
+    grep -q -- "${o%% *} is an option of the SoC model: it does not go with --native" <<<"$out" ||
+      fail "$o with --native: $out"
+    [[ ! -e never.csv ]] || fail "$o with --native wrote a dump"
+  done
   cs run --scene paper --frames 1 --vcd /nonexistent-dir/t.vcd
   ((rc == 1)) || fail "an unwritable trace exited with $rc, expected 1"
   grep -q "/nonexistent-dir/t.vcd" <<<"$out" || fail "the refusal does not name the trace path: $out"
