@@ -174,8 +174,12 @@ mesh_builds_accelerator)
   ;;
 one_line_errors)
   # cs2 ARGS...: clothsim with stdout in out.txt and stderr in err.txt; exit status in $rc.
+  # Under the sanitizers, no leak report: a run ended by a model error leaves the
+  # SystemC threads it stopped un-unwound, and LeakSanitizer would list their
+  # locals at exit on stderr (not a leak of a run that finishes; the other cases
+  # keep leak detection).
   cs2() {
-    timeout 300 "$clothsim" "$@" >out.txt 2>err.txt
+    ASAN_OPTIONS=${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0 timeout 300 "$clothsim" "$@" >out.txt 2>err.txt
     rc=$?
   }
   # one_line FILE PATTERN: FILE is exactly one line, matching PATTERN, with no SystemC
