@@ -28,7 +28,7 @@ Phases phases(const TimedVariant& v, std::uint32_t n, std::uint32_t iterations) 
   return p;
 }
 
-TEST(ModelVariants, PipelinedLoopRuleMatchesTheSpecsExample) {
+TEST(HlsVariants, PipelinedLoopRuleMatchesTheSpecsExample) {
   EXPECT_EQ(pipelined_cycles(1024, 1, 7), 1029u); // a 1031-cycle instance with the +2
   EXPECT_EQ(pipelined_cycles(0, 1, 7), 0u);
   EXPECT_EQ(pipelined_cycles(10, 2, 1), 19u); // max(IL-1, 1)
@@ -37,7 +37,7 @@ TEST(ModelVariants, PipelinedLoopRuleMatchesTheSpecsExample) {
 // Table 2 of the paper at 32x32, one iteration: 1026, 1038, 45741, 2050.
 // copy_in and copy_out come out exactly; update is 4 cycles longer and validate
 // 26 cycles shorter than published (docs/variants.md explains both).
-TEST(ModelVariants, PaperTableTwoFromStructure) {
+TEST(HlsVariants, PaperTableTwoFromStructure) {
   const auto v = make_variant("paper");
   const Phases p = phases(*v, 32, 1);
   EXPECT_EQ(p.copy_in, 1026u);
@@ -62,7 +62,7 @@ TEST(ModelVariants, PaperTableTwoFromStructure) {
 }
 
 // The sweep within 0.5 % of the published milliseconds at 100 MHz.
-TEST(ModelVariants, PaperSweepWithinHalfAPercentOfThePublishedLatencies) {
+TEST(HlsVariants, PaperSweepWithinHalfAPercentOfThePublishedLatencies) {
   const auto v = make_variant("paper");
   const std::map<std::uint32_t, double> published{
       {64, 1.998}, {128, 8.006}, {256, 32.065}, {512, 128.0}, {1024, 514.0}};
@@ -75,7 +75,7 @@ TEST(ModelVariants, PaperSweepWithinHalfAPercentOfThePublishedLatencies) {
   EXPECT_LT(std::fabs(got96 - 42.004) / 42.004, 0.005) << got96;
 }
 
-TEST(ModelVariants, PaperResourcesAndFit) {
+TEST(HlsVariants, PaperResourcesAndFit) {
   const auto v = make_variant("paper");
   const Resources r32 = v->resources(32);
   EXPECT_EQ(r32.dsp, 203u); // update 30 + six relax loops 28 each + collision 5
@@ -91,7 +91,7 @@ TEST(ModelVariants, PaperResourcesAndFit) {
   }
 }
 
-TEST(ModelVariants, FixedCollisionRunsAtIiOne) {
+TEST(HlsVariants, FixedCollisionRunsAtIiOne) {
   const auto fixed = make_variant("paper-fixed");
   const auto paper = make_variant("paper");
   std::map<std::string, LoopTiming> loops;
@@ -111,7 +111,7 @@ TEST(ModelVariants, FixedCollisionRunsAtIiOne) {
 
 // The operator table is a parameter: a slower fdiv lengthens the relax chain and
 // the collision recurrence by exactly the difference.
-TEST(ModelVariants, OperatorOverrideChangesTheCycles) {
+TEST(HlsVariants, OperatorOverrideChangesTheCycles) {
   OperatorTable slow = OperatorTable::vitis_ultrascale_plus();
   slow.apply_override("fdiv=12");
   const auto base = make_variant("paper");
@@ -131,7 +131,7 @@ TEST(ModelVariants, OperatorOverrideChangesTheCycles) {
   EXPECT_THROW(slow.apply_override("fdiv=0"), std::invalid_argument);
 }
 
-TEST(ModelVariants, UnknownVariantIsNamed) {
+TEST(HlsVariants, UnknownVariantIsNamed) {
   try {
     (void)make_variant("warp");
     FAIL();
@@ -147,7 +147,7 @@ namespace {
 // One processing element at II=1 in coloured order: twelve colour loops (one
 // pipeline fill each), about 6 cycles per vertex and iteration at large N, one
 // set of operators however many loops.
-TEST(ModelVariants, PipelinedRunsEachColourAtIiOne) {
+TEST(HlsVariants, PipelinedRunsEachColourAtIiOne) {
   const auto v = make_variant("pipelined");
   EXPECT_EQ(v->functional_kernel(), "colored-gs");
   int colours = 0;
@@ -176,7 +176,7 @@ namespace {
 
 // P processing elements over row strips: the relax work per vertex and iteration
 // drops to about 6/P plus the seams, the operators grow by P.
-TEST(ModelVariants, MultiPeScalesWithItsElements) {
+TEST(HlsVariants, MultiPeScalesWithItsElements) {
   const auto one = make_variant("pipelined");
   const auto four = make_variant("multi-pe");
   const auto eight = make_variant("multi-pe:8");
@@ -200,7 +200,7 @@ namespace {
 // structure that holds 1024x1024 on the device; about 1/D cycles per vertex and
 // iteration; the reference's result, bit for bit (it is the reference's Jacobi
 // step per stage).
-TEST(ModelVariants, StreamingFitsTheLargeMeshAndFusesIterations) {
+TEST(HlsVariants, StreamingFitsTheLargeMeshAndFusesIterations) {
   const auto v = make_variant("streaming");
   EXPECT_EQ(v->name(), "streaming:4");
   EXPECT_EQ(v->functional_kernel(), "reference");
@@ -230,7 +230,7 @@ TEST(ModelVariants, StreamingFitsTheLargeMeshAndFusesIterations) {
 // The busy ports a trace shows: every buffer a loop names is one the variant
 // declares, no buffer is shown busier than its ports allow, and the paper's
 // relax loops keep two of each position array's two ports busy.
-TEST(ModelVariants, BusyPortsNameDeclaredBuffersWithinTheirPorts) {
+TEST(HlsVariants, BusyPortsNameDeclaredBuffersWithinTheirPorts) {
   for (const auto& info : variant_list()) {
     const auto v = make_variant(info.name);
     std::map<std::string, double> ports;
@@ -267,7 +267,7 @@ TEST(ModelVariants, BusyPortsNameDeclaredBuffersWithinTheirPorts) {
 
 // What the kernel skipped, the hardware skips: the modelled latency drops by
 // exactly the skipped loops' cycles (and the culling test costs its own loop).
-TEST(ModelVariants, SkippedStagesCostNothingAndTheTestCostsItsLoop) {
+TEST(HlsVariants, SkippedStagesCostNothingAndTheTestCostsItsLoop) {
   const auto paper = make_variant("paper");
   const auto total = [&](const FrameWork& w) {
     std::uint64_t c = 0;
@@ -318,7 +318,7 @@ namespace {
 // (a deeper pipeline: the compare chain, the counter's read-modify-write), and
 // the update walks the awake list: one trip per integrated vertex, the list
 // read in front. Its buffers are real ones, allocated with the design's.
-TEST(ModelVariants, SleepingUpdatesTheAwakeVerticesOnly) {
+TEST(HlsVariants, SleepingUpdatesTheAwakeVerticesOnly) {
   const std::uint32_t n = 32;
   for (const char* name : {"paper", "paper-fixed", "pipelined", "multi-pe:4"}) {
     const auto v = make_variant(name);
