@@ -41,6 +41,8 @@ AxiMaster::AxiMaster(sc_core::sc_module_name name, const AxiPortConfig& port, sc
     os << this->name() << ": invalid AXI port: " << why;
     SC_REPORT_ERROR(kMsgType, os.str().c_str());
   }
+  // A burst stays within one 4 KB page (split_bursts), so never longer than that.
+  ignore_data_.assign(std::min<std::size_t>(4096, std::size_t{port_.max_burst_beats} * port_.beat_bytes()), 0);
   if (cycle_ == sc_core::SC_ZERO_TIME) {
     SC_REPORT_ERROR(kMsgType, "AXI master clock period must be greater than zero");
     cycle_ = sc_core::sc_get_time_resolution();
@@ -98,7 +100,10 @@ void AxiMaster::prepare(tlm::tlm_generic_payload& p, bool write, std::uint8_t* d
                         const AxiBurst& b) const {
   p.set_command(data == nullptr ? tlm::TLM_IGNORE_COMMAND : (write ? tlm::TLM_WRITE_COMMAND : tlm::TLM_READ_COMMAND));
   p.set_address(b.address);
-  p.set_data_ptr(data == nullptr ? nullptr : data + offset);
+  if (data == nullptr && ignore_data_.size() < b.bytes) {
+    ignore_data_.resize(b.bytes, 0); // not reached: split_bursts keeps a burst within 4 KB
+  }
+  p.set_data_ptr(data == nullptr ? ignore_data_.data() : data + offset);
   p.set_data_length(b.bytes);
   p.set_streaming_width(b.bytes);
   p.set_byte_enable_ptr(nullptr);

@@ -113,6 +113,12 @@ private:
   AxiPortConfig port_;
   sc_core::sc_time cycle_;
   TimingStyle style_;
+  // The data pointer of a timing-only burst (TLM_IGNORE_COMMAND): a valid,
+  // zeroed buffer as long as the longest burst, so a component that reads or
+  // copies the payload's data (a protocol checker, a monitor) never follows a
+  // null pointer. Targets do not write an IGNORE payload's data; should one, it
+  // writes here and nowhere that matters.
+  mutable std::vector<std::uint8_t> ignore_data_;
   std::uint64_t bytes_ = 0, bursts_ = 0;
   ActivityObserver observer_;
   void report(Activity::Kind kind, bool write, const AxiBurst& b, const sc_core::sc_time& issue,

@@ -591,6 +591,55 @@ TEST(ModelBus, DmiThroughTheInterconnect) {
   EXPECT_EQ(bus.ddr.bytes_read(), 2 * src.size()); // the IGNORE bursts count as the traffic they stand for
 }
 
+// A target that reads every byte of every payload's data, as a protocol checker
+// or a monitor may, and records what it saw.
+struct DataReader : sc_core::sc_module {
+  tlm_utils::simple_target_socket<DataReader> socket{"socket"};
+  unsigned ignored = 0, null_data = 0;
+  std::uint64_t sum = 0;
+  explicit DataReader(const sc_core::sc_module_name& n) : sc_core::sc_module(n) {
+    socket.register_b_transport(this, &DataReader::b_transport);
+  }
+  void b_transport(tlm::tlm_generic_payload& p, sc_time&) {
+    ignored += p.get_command() == tlm::TLM_IGNORE_COMMAND ? 1 : 0;
+    if (p.get_data_ptr() == nullptr) {
+      ++null_data;
+    } else {
+      for (unsigned i = 0; i < p.get_data_length(); ++i) {
+        sum += p.get_data_ptr()[i];
+      }
+    }
+    p.set_response_status(tlm::TLM_OK_RESPONSE);
+  }
+};
+
+// Timing-only bursts (a DMI user's, a streaming pass's) are TLM_IGNORE_COMMAND
+// with a valid data pointer as long as the burst, on every port width.
+TEST(ModelBus, TimingOnlyBurstsCarryAValidDataPointer) {
+  const std::vector<unsigned> widths = {32, 256, 1024};
+  std::vector<std::unique_ptr<AxiMaster>> masters;
+  std::vector<std::unique_ptr<DataReader>> readers;
+  std::vector<std::unique_ptr<Script>> scripts;
+  for (const unsigned bits : widths) {
+    const std::string n = std::to_string(bits);
+    masters.push_back(std::make_unique<AxiMaster>(("m" + n).c_str(), port(bits, 16, 256), cycle()));
+    readers.push_back(std::make_unique<DataReader>(("r" + n).c_str()));
+    masters.back()->socket.bind(readers.back()->socket);
+    AxiMaster* m = masters.back().get();
+    scripts.push_back(std::make_unique<Script>(("s" + n).c_str(), [m] {
+      sc_time local;
+      EXPECT_TRUE(m->read(0x1003, nullptr, 70000, local).ok());
+      EXPECT_TRUE(m->write(0x20000, nullptr, 9000, local).ok());
+    }));
+  }
+  sc_core::sc_start();
+  for (std::size_t k = 0; k < widths.size(); ++k) {
+    EXPECT_GT(readers[k]->ignored, 2u) << widths[k];
+    EXPECT_EQ(readers[k]->null_data, 0u) << widths[k];
+    EXPECT_EQ(readers[k]->sum, 0u) << widths[k]; // the zeroed buffer
+  }
+}
+
 // A target that invalidates DMI for a local range when told to.
 struct Invalidator : sc_core::sc_module {
   tlm_utils::simple_target_socket<Invalidator> socket{"socket"};
