@@ -4,7 +4,7 @@
 # Knows buses, memories and time, not physics: it runs kernels through
 # kernel/'s interface and times them with hls/'s schedules.
 add_library(clothsoc_model
-  bus/axi.cpp bus/axi_master.cpp bus/interconnect.cpp
+  bus/axi.cpp bus/axi_master.cpp bus/interconnect.cpp bus/protocol_checker.cpp
   mem/ddr.cpp mem/onchip_buffer.cpp
   accel/accelerator.cpp accel/clock.cpp accel/control_regs.cpp accel/cycle_stepper.cpp
 )

@@ -14,10 +14,25 @@ Soc::Soc(sc_core::sc_module_name name, const SocConfig& cfg, std::unique_ptr<hls
     : sc_core::sc_module(name), ddr("ddr", cfg.ddr), bus("bus"),
       accelerator("accelerator", cfg.accelerator, std::move(schedule)),
       host("host", with_map(cfg.host), std::move(job)) {
-  host.bus.socket.bind(bus.target);
-  accelerator.m_axi.socket.bind(bus.target);
-  bus.initiator.bind(ddr.socket);              // target 0
-  bus.initiator.bind(accelerator.regs.socket); // target 1
+  if (cfg.protocol_checkers) {
+    using Mode = model::ProtocolChecker::Mode;
+    for (const char* where : {"check_host", "check_m_axi", "check_ddr", "check_regs"}) {
+      checkers.push_back(std::make_unique<model::ProtocolChecker>(where, true, Mode::Record));
+    }
+    host.bus.socket.bind(checkers[0]->target);
+    checkers[0]->initiator.bind(bus.target);
+    accelerator.m_axi.socket.bind(checkers[1]->target);
+    checkers[1]->initiator.bind(bus.target);
+    bus.initiator.bind(checkers[2]->target); // target 0
+    checkers[2]->initiator.bind(ddr.socket);
+    bus.initiator.bind(checkers[3]->target); // target 1
+    checkers[3]->initiator.bind(accelerator.regs.socket);
+  } else {
+    host.bus.socket.bind(bus.target);
+    accelerator.m_axi.socket.bind(bus.target);
+    bus.initiator.bind(ddr.socket);              // target 0
+    bus.initiator.bind(accelerator.regs.socket); // target 1
+  }
   bus.map(0, {"ddr", kDdrBase, cfg.ddr.capacity_bytes});
   bus.map(1, {"accelerator.regs", kRegsBase, kRegsWindow});
   accelerator.interrupt(irq);

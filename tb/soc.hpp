@@ -9,9 +9,13 @@
 #include "host/host_cpu.hpp"
 #include "model/accel/accelerator.hpp"
 #include "model/bus/interconnect.hpp"
+#include "model/bus/protocol_checker.hpp"
 #include "model/mem/ddr.hpp"
 
 #include <systemc>
+
+#include <memory>
+#include <vector>
 
 namespace clothsoc::tb {
 
@@ -23,6 +27,10 @@ struct SocConfig {
   model::DdrConfig ddr;
   model::AcceleratorConfig accelerator;
   host::HostConfig host;
+  // A ProtocolChecker on each of the four connections (host and accelerator to
+  // the interconnect, the interconnect to DDR and to the registers), recording
+  // what it finds (Soc::checkers); for the tests.
+  bool protocol_checkers = false;
 };
 
 class Soc : public sc_core::sc_module {
@@ -32,6 +40,8 @@ public:
   model::Accelerator accelerator;
   host::HostCpu host;
   sc_core::sc_signal<bool> irq{"irq", false};
+  // With SocConfig::protocol_checkers: host, accelerator m_axi, ddr, regs.
+  std::vector<std::unique_ptr<model::ProtocolChecker>> checkers;
 
   Soc(sc_core::sc_module_name name, const SocConfig& cfg, std::unique_ptr<hls::Schedule> schedule, host::HostJob job);
 };

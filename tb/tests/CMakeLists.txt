@@ -51,6 +51,7 @@ clothsoc_test(systemc_smoke_test SOURCES model/systemc_smoke_test.cpp LIBS cloth
 clothsoc_test(model_regs_test SOURCES model/regs_test.cpp LIBS clothsoc_model)
 clothsoc_test(model_onchip_buffer_test SOURCES model/onchip_buffer_test.cpp LIBS clothsoc_model)
 clothsoc_test(model_bus_test SOURCES model/bus_test.cpp LIBS clothsoc_model)
+clothsoc_test(model_protocol_checker_test SOURCES model/protocol_checker_test.cpp LIBS clothsoc_model)
 
 # ---- tb/: the SoC end to end (host, interconnect, DDR, accelerator)
 clothsoc_test(soc_test SCENES SOURCES tb/soc_test.cpp LIBS clothsoc_tb)

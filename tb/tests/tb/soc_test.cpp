@@ -17,6 +17,7 @@
 #include <systemc>
 #include <tlm_utils/simple_initiator_socket.h>
 
+#include <cctype>
 #include <cstring>
 #include <fstream>
 #include <functional>
@@ -455,5 +456,67 @@ TEST(Soc, StreamingRefusesApproximateTiming) {
       },
       "modelled loosely timed only");
 }
+
+// Every connection of the SoC under a protocol checker (model/bus/protocol_checker.hpp):
+// loosely and approximately timed, with and without DMI, by interrupt and by
+// polling, for each variant (streaming is loosely timed only): no rule broken,
+// and every checker saw traffic (the DDR and register connections, the host's
+// and the accelerator's). One process per variant.
+class SocProtocol : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(SocProtocol, EveryConnectionFollowsTheProtocol) {
+  const std::string variant = GetParam();
+  std::vector<std::unique_ptr<tb::Soc>> socs;
+  std::vector<std::string> labels;
+  for (const bool at : {false, true}) {
+    if (at && hls::make_variant(variant)->streams()) {
+      continue;
+    }
+    for (const bool dmi : {false, true}) {
+      for (const bool irq : {false, true}) {
+        tb::SocConfig cfg;
+        cfg.protocol_checkers = true;
+        const auto style = at ? model::TimingStyle::ApproximatelyTimed : model::TimingStyle::LooselyTimed;
+        cfg.accelerator.style = style;
+        cfg.accelerator.kernel = hls::make_variant(variant)->functional_kernel();
+        cfg.accelerator.max_resolution = 16;
+        cfg.host.style = style;
+        cfg.host.use_dmi = dmi;
+        cfg.host.use_interrupt = irq;
+        const std::string label = std::string(at ? "at" : "lt") + (dmi ? "_dmi" : "") + (irq ? "_irq" : "_poll");
+        socs.push_back(std::make_unique<tb::Soc>(label.c_str(), cfg, hls::make_variant(variant), small_job()));
+        labels.push_back(label);
+      }
+    }
+  }
+  sc_core::sc_start();
+  for (std::size_t i = 0; i < socs.size(); ++i) {
+    ASSERT_TRUE(socs[i]->host.finished()) << labels[i] << ": " << socs[i]->host.failure();
+    ASSERT_EQ(socs[i]->checkers.size(), 4u);
+    for (const auto& c : socs[i]->checkers) {
+      for (const auto& v : c->violations()) {
+        ADD_FAILURE() << variant << " " << labels[i] << " " << c->name() << ": " << v.rule << ": " << v.detail;
+      }
+      EXPECT_GT(c->transactions(), 0u) << variant << " " << labels[i] << " " << c->name();
+    }
+  }
+}
+
+std::vector<std::string> every_variant() {
+  std::vector<std::string> names;
+  for (const auto& v : hls::variant_list()) {
+    names.push_back(v.name);
+  }
+  return names;
+}
+
+INSTANTIATE_TEST_SUITE_P(Variants, SocProtocol, ::testing::ValuesIn(every_variant()),
+                         [](const ::testing::TestParamInfo<std::string>& i) {
+                           std::string n = i.param;
+                           for (char& c : n) {
+                             c = std::isalnum(static_cast<unsigned char>(c)) != 0 ? c : '_';
+                           }
+                           return n;
+                         });
 
 } // namespace
