@@ -28,6 +28,9 @@ endif()
 # -march=native allocate and free Eigen arrays alike.
 target_compile_definitions(clothsoc_kernel PUBLIC EIGEN_MAX_ALIGN_BYTES=64 EIGEN_MAX_STATIC_ALIGN_BYTES=64)
 target_compile_options(clothsoc_kernel PRIVATE $<$<CONFIG:Release>:-O3>)
+# The metrics' square roots vectorise only without errno (their arguments are never
+# negative, so the results are the same).
+set_source_files_properties(metrics.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 clothsoc_warnings(clothsoc_kernel)
 # The converged double-precision reference of the run-time-against-error study.
 target_sources(clothsoc_kernel PRIVATE converged.cpp)

@@ -12,6 +12,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 
 namespace clothsoc::kernel {
 
@@ -51,6 +52,29 @@ struct FrameMetrics {
 // Metrics of `state` against the scene's rest lengths (rest_lengths(make_grid(scene)))
 // and colliders. Throws std::invalid_argument unless state is scene.n x scene.n.
 FrameMetrics compute_metrics(const Scene& scene, const State& state);
+
+// compute_metrics for the frames of one run, with the same results bit for bit:
+// the rest lengths are computed once and the stretch buffers kept between
+// frames, the p99 found from a sampled threshold and the values above it (the
+// whole nth_element only when the sample misses), the families summed together.
+// Why: a frame's metrics otherwise cost 20 times the reference kernel's frame at 1024x1024.
+class FrameMeter {
+public:
+  explicit FrameMeter(const Scene& scene);
+  FrameMetrics operator()(const State& state); // throws like compute_metrics
+
+private:
+  Scene scene_;
+  RestLengths rest_{};
+  std::array<std::vector<double>, kFamilies> values_; // this frame's stretch values, per family
+  std::array<std::vector<double>, kFamilies> tails_;  // the values at or above a sampled threshold
+  std::vector<double> sample_;
+};
+
+// The first vertex with a NaN or Inf in any of its six components, -1 when
+// none: what compute_metrics reports as first_non_finite, read with a
+// vectorised scan (about the cost of reading the state once) and no metric.
+std::int64_t first_non_finite(const State& state);
 
 // Signed distance of the state's nearest vertex from the colliders' surfaces
 // (scene.sphere: |p - center| - radius; scene.plane: dot(normal, p) - offset),

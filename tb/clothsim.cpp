@@ -583,6 +583,7 @@ int run(const CLI::App& app, const RunArgs& a) {
       opt.dump_frames = dump_frames;
       opt.quiet = a.quiet;
       opt.per_frame = !report_path.empty();
+      opt.metrics = !a.quiet; // print_summary's; --quiet without a report computes none
       opt.progress = !a.quiet;
       clothsoc::tb::NativeRunResult r = clothsoc::tb::run_native(opt);
       if (!a.quiet) {

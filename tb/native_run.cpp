@@ -8,6 +8,7 @@
 
 #include <chrono>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 
 namespace clothsoc::tb {
@@ -30,7 +31,27 @@ NativeRunResult run_native(const NativeRunOptions& opt) {
   if (dump && opt.dump_frames.count(0) != 0) {
     dump->write_frame(0, state);
   }
-  res.last = kernel::compute_metrics(scene, state);
+  const bool metrics = opt.metrics || opt.per_frame;
+  std::optional<kernel::FrameMeter> meter;
+  const auto measure = [&](int f) {
+    if (metrics) {
+      res.last = (*meter)(state);
+      if (f > 0) {
+        res.run.add(res.last);
+      }
+    }
+    if (res.first_non_finite_frame < 0) {
+      const std::int64_t v = metrics ? res.last.first_non_finite : kernel::first_non_finite(state);
+      if (v >= 0) {
+        res.first_non_finite_frame = f;
+        res.first_non_finite_vertex = v;
+      }
+    }
+  };
+  if (metrics) {
+    meter.emplace(scene);
+  }
+  measure(0);
   double wall = 0.0;
   Progress progress("running " + scene.name + " " + std::to_string(scene.n) + "x" + std::to_string(scene.n),
                     static_cast<std::uint64_t>(opt.frames), opt.progress);
@@ -39,8 +60,7 @@ NativeRunResult run_native(const NativeRunOptions& opt) {
     k->frame(state);
     const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     wall += dt;
-    res.last = kernel::compute_metrics(scene, state);
-    res.run.add(res.last);
+    measure(f);
     const kernel::FrameStats& st = k->last_stats();
     for (int it : st.iterations) {
       res.iterations_run += static_cast<std::uint64_t>(it);

@@ -22,16 +22,22 @@ struct NativeRunOptions {
   std::set<int> dump_frames; // frame 0 is the initial state
   bool quiet = false;
   bool per_frame = false; // record a FrameReport per frame (wall time and metrics)
-  bool progress = false;  // a status line on a terminal
+  // Compute the metrics of every frame (last, run). Off, only the first
+  // non-finite vertex is looked for (a cheap scan); per_frame computes them anyway.
+  bool metrics = true;
+  bool progress = false; // a status line on a terminal
 };
 
 struct NativeRunResult {
   std::string kernel;
   int frames = 0;
-  double wall_seconds = 0.0;          // kernel frames only (no dump, no metrics)
-  double projections = 0.0;           // constraint projections computed
-  kernel::FrameMetrics last;          // metrics of the final frame
-  kernel::RunMetrics run;             // aggregated over all frames
+  double wall_seconds = 0.0; // kernel frames only (no dump, no metrics)
+  double projections = 0.0;  // constraint projections computed
+  kernel::FrameMetrics last; // metrics of the final frame (with metrics or per_frame)
+  kernel::RunMetrics run;    // aggregated over all frames (with metrics or per_frame)
+  // Always: the first frame (1-based; 0 the initial state) with a non-finite
+  // value and its first such vertex, -1 when none.
+  std::int64_t first_non_finite_frame = -1, first_non_finite_vertex = -1;
   std::vector<FrameReport> per_frame; // with NativeRunOptions::per_frame
   // What the kernel skipped over the run (kernel::FrameStats): iterations run of
   // those the scene asks for, collision stages run of those iterations.
