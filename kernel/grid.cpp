@@ -4,6 +4,17 @@
 
 namespace clothsoc::kernel {
 
+namespace {
+
+// make_grid's x of row r.
+float grid_x(const Scene& scene, int r) {
+  const float half = scene.size * 0.5f;
+  const float span = static_cast<float>(scene.n - 1);
+  return (static_cast<float>(r) * scene.size) / span - half;
+}
+
+} // namespace
+
 State make_grid(const Scene& scene) {
   State s;
   s.resize(scene.n);
@@ -13,7 +24,7 @@ State make_grid(const Scene& scene) {
   for (int r = 0; r < n; ++r) {
     for (int c = 0; c < n; ++c) {
       const Eigen::Index i = static_cast<Eigen::Index>(r) * n + c;
-      s.x[i] = (static_cast<float>(r) * scene.size) / span - half;
+      s.x[i] = grid_x(scene, r);
       s.y[i] = (static_cast<float>(c) * scene.size) / span - half;
       s.z[i] = scene.height;
     }
@@ -23,6 +34,15 @@ State make_grid(const Scene& scene) {
 
 RestLengths rest_lengths(const State& initial) {
   const float c2 = initial.x[initial.n] - initial.x[0];
+  return RestLengths{c2, 2.0f * c2, std::sqrt(2.0f * c2 * c2)};
+}
+
+} // namespace clothsoc::kernel
+
+namespace clothsoc::kernel {
+
+RestLengths rest_lengths(const Scene& scene) {
+  const float c2 = grid_x(scene, 1) - grid_x(scene, 0); // x[n] - x[0] of make_grid(scene)
   return RestLengths{c2, 2.0f * c2, std::sqrt(2.0f * c2 * c2)};
 }
 

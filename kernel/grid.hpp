@@ -15,5 +15,7 @@ State make_grid(const Scene& scene);
 // The reference's rest lengths: c2 = P[N].x - P[0].x of the initial grid,
 // 2*c2 for two-apart edges, sqrt(2*c2*c2) (float) for diagonals.
 RestLengths rest_lengths(const State& initial);
+// rest_lengths(make_grid(scene)) without the grid (scene.n >= 2).
+RestLengths rest_lengths(const Scene& scene);
 
 } // namespace clothsoc::kernel

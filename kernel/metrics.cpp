@@ -115,7 +115,7 @@ FrameMetrics compute_metrics(const Scene& scene, const State& state) {
 
 FrameMeter::FrameMeter(const Scene& scene) : scene_(scene) {
   if (scene.n >= 2) {
-    rest_ = rest_lengths(make_grid(scene));
+    rest_ = rest_lengths(scene);
   }
 }
 
