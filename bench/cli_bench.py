@@ -4,7 +4,7 @@
 Runs `clothsim run --native --scene paper --mesh N --iterations 1 --threads 1 --quiet`
 with --frames LO and --frames HI (the difference cancels start-up and exit), with
 and without --report, REPEATS times each; the median of (t_HI - t_LO) / (HI - LO)
-is the CLI's frame time. kernel_bench's BM_ReferenceFused1T/N/1 (the paper scene's
+is the CLI's frame time. kernel_bench's BM_ReferenceFused1T/n:N/iters:1 (the paper scene's
 kernel, `reference`, one thread, one iteration) gives the kernel's.
 
   /usr/bin/python3 bench/cli_bench.py [--build build/release] [--mesh 1024] [--lo 10] [--hi 40] [--repeats 5]
@@ -48,7 +48,7 @@ def main():
                 startup.append(lo - a.lo * per_frame[-1])
             rows[name] = (statistics.median(per_frame), statistics.median(startup), min(per_frame), max(per_frame))
         out = os.path.join(tmp, "bench.json")
-        subprocess.run([bench, f"--benchmark_filter=^BM_ReferenceFused1T/{a.mesh}/1$", "--benchmark_repetitions=5",
+        subprocess.run([bench, f"--benchmark_filter=^BM_ReferenceFused1T/n:{a.mesh}/iters:1/real_time$", "--benchmark_repetitions=5",
                         "--benchmark_report_aggregates_only=true", f"--benchmark_out={out}",
                         "--benchmark_out_format=json"], check=True, stdout=subprocess.DEVNULL)
         with open(out) as f:
@@ -57,7 +57,7 @@ def main():
         scale = {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}[med["time_unit"]]
         kernel_s = med["real_time"] * scale
     print(f"paper {a.mesh}x{a.mesh}, 1 iteration, 1 thread; frames {a.hi} - {a.lo}, median of {a.repeats}")
-    print(f"kernel_bench BM_ReferenceFused1T/{a.mesh}/1 (median of 5): {kernel_s * 1e3:.2f} ms a frame")
+    print(f"kernel_bench BM_ReferenceFused1T/n:{a.mesh}/iters:1 (median of 5): {kernel_s * 1e3:.2f} ms a frame")
     for name, (pf, st, lo, hi) in rows.items():
         print(f"clothsim {name:9s}: {pf * 1e3:6.2f} ms a frame (range {lo * 1e3:.2f}-{hi * 1e3:.2f}), "
               f"{pf / kernel_s:.2f}x the kernel; start-up and exit {st:.3f} s")
