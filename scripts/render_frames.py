@@ -18,9 +18,12 @@ Uses Debian's python3-matplotlib (and python3-pil for the GIF), no pip packages.
 
 import argparse
 import csv
+import io
 import math
 import os
 import sys
+
+from report_json import ReportError, remove_stale_temporaries, write_bytes_atomically
 
 HEADER = ["frame", "index", "x", "y", "z", "vx", "vy", "vz"]
 MAX_LINES = 48  # wireframe lines per direction; larger grids are strided
@@ -198,22 +201,51 @@ def main(argv):
         ax.set_title(f"frame {frame}  ({n}x{n})" + (f"  {bad} non-finite" if bad else ""))
 
     order = sorted(frames)
+    written = []
     try:
         if args.out:
             os.makedirs(args.out, exist_ok=True)
             for frame in order:
                 draw(frame)
-                fig.savefig(os.path.join(args.out, f"frame_{frame:05d}.png"), dpi=args.dpi)
+                buf = io.BytesIO()
+                fig.savefig(buf, format="png", dpi=args.dpi)
+                path = os.path.join(args.out, f"frame_{frame:05d}.png")
+                write_bytes_atomically(path, buf.getvalue())
+                written.append(path)
             print(f"render_frames.py: wrote {len(order)} PNG(s) to {args.out}")
         if args.gif:
             from matplotlib.animation import FuncAnimation, PillowWriter
             parent = os.path.dirname(os.path.abspath(args.gif))
             os.makedirs(parent, exist_ok=True)
-            animation = FuncAnimation(fig, draw, frames=order, repeat=False)
-            animation.save(args.gif, writer=PillowWriter(fps=args.fps), dpi=args.dpi)
+            remove_stale_temporaries(args.gif)
+            # Through a temporary beside it (Pillow writes it; its write errors
+            # raise), fsync'ed and renamed into place.
+            tmp_gif = f"{args.gif}.tmp.{os.getpid()}{os.path.splitext(args.gif)[1]}"
+            try:
+                animation = FuncAnimation(fig, draw, frames=order, repeat=False)
+                animation.save(tmp_gif, writer=PillowWriter(fps=args.fps), dpi=args.dpi)
+                fd = os.open(tmp_gif, os.O_RDONLY)
+                try:
+                    os.fsync(fd)
+                finally:
+                    os.close(fd)
+                os.replace(tmp_gif, args.gif)
+            except OSError as e:
+                raise ReportError(f"cannot write {args.gif}: {e.strerror or e}")
+            finally:
+                if os.path.lexists(tmp_gif):
+                    os.remove(tmp_gif)
             print(f"render_frames.py: wrote {len(order)} frame(s) to {args.gif}")
-    except OSError as e:
-        print(f"render_frames.py: error: cannot write output: {e}", file=sys.stderr)
+    except (OSError, ReportError) as e:
+        # Nothing of a failed run stays: the frames it wrote are removed too.
+        for path in written:
+            try:
+                os.remove(path)
+            except OSError:
+                pass
+        if isinstance(e, OSError):
+            e = f"cannot write {e.filename or 'output'}: {e.strerror or e}"
+        print(f"render_frames.py: error: {e}", file=sys.stderr)
         return 1
     finally:
         plt.close(fig)

@@ -4,9 +4,11 @@ key, and PNGs written atomically.
 
 Uses the standard library only (the scripts bring matplotlib)."""
 
+import io
 import json
 import math
 import os
+import re
 
 
 class ReportError(Exception):
@@ -93,22 +95,70 @@ class EntryChecker:
         return float(value)
 
 
-def save_figure(fig, plt, out_path, dpi):
-    """Writes fig to out_path as PNG through a temporary file renamed into place
-    (creating the folder); closes the figure. A failed write leaves no file."""
-    tmp_path = f"{out_path}.tmp.{os.getpid()}.png"
+def remove_stale_temporaries(out_path):
+    """Removes the temporaries of out_path (OUT.tmp.<pid>[.ext], clothsim's naming)
+    left by processes that no longer exist (killed by SIGKILL); those of live
+    processes (a concurrent run) and every other file are kept."""
+    folder = os.path.dirname(os.path.abspath(out_path))
+    base = os.path.basename(out_path) + ".tmp."
+    ext = os.path.splitext(out_path)[1]
+    pattern = re.compile(re.escape(base) + r"(?:probe\.)?([1-9][0-9]{0,8})(" + re.escape(ext) + r"|\.old)?")
     try:
-        parent = os.path.dirname(os.path.abspath(out_path))
-        os.makedirs(parent, exist_ok=True)
-        fig.savefig(tmp_path, format="png", dpi=dpi)
+        names = os.listdir(folder)
+    except OSError:
+        return
+    for name in names:
+        m = pattern.fullmatch(name)
+        if not m or int(m.group(1)) == os.getpid():
+            continue
+        try:
+            os.kill(int(m.group(1)), 0)
+        except ProcessLookupError:
+            try:
+                os.remove(os.path.join(folder, name))
+            except OSError:
+                pass
+        except OSError:
+            pass  # EPERM: alive, someone else's
+
+
+def write_bytes_atomically(out_path, data):
+    """Writes data to out_path through a temporary file beside it (every write
+    checked, fsync'ed, closed) renamed into place, creating the folder. Raises
+    ReportError naming the path and the cause (e.g. "No space left on device");
+    a failed write leaves neither the file nor the temporary."""
+    ext = os.path.splitext(out_path)[1]
+    tmp_path = f"{out_path}.tmp.{os.getpid()}{ext}"
+    try:
+        os.makedirs(os.path.dirname(os.path.abspath(out_path)), exist_ok=True)
+        remove_stale_temporaries(out_path)
+        fd = os.open(tmp_path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC | getattr(os, "O_CLOEXEC", 0), 0o666)
+        try:
+            view = memoryview(data)
+            while view:
+                view = view[os.write(fd, view):]
+            os.fsync(fd)
+        finally:
+            os.close(fd)
         os.replace(tmp_path, out_path)
     except OSError as e:
         raise ReportError(f"cannot write {out_path}: {e.strerror or e}")
     finally:
-        plt.close(fig)
         # Only still there when something failed before the rename.
         if os.path.lexists(tmp_path):
             try:
                 os.remove(tmp_path)
             except OSError:
                 pass
+
+
+def save_figure(fig, plt, out_path, dpi):
+    """Writes fig to out_path as PNG (write_bytes_atomically: drawn in memory,
+    then written, checked and renamed into place); closes the figure. A failed
+    write leaves no file."""
+    try:
+        buf = io.BytesIO()
+        fig.savefig(buf, format="png", dpi=dpi)
+    finally:
+        plt.close(fig)
+    write_bytes_atomically(out_path, buf.getvalue())

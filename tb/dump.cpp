@@ -3,6 +3,7 @@
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
+#include <unistd.h>
 
 namespace clothsoc::tb {
 
@@ -43,7 +44,9 @@ DumpWriter::DumpWriter(std::string path) : out_(std::move(path), "dump") {
   if (f_ == nullptr) {
     throw std::runtime_error("cannot write the dump '" + out_.target() + "': " + std::strerror(errno));
   }
-  std::fputs("frame,index,x,y,z,vx,vy,vz\n", f_);
+  if (std::fputs("frame,index,x,y,z,vx,vy,vz\n", f_) < 0 && err_ == 0) {
+    err_ = errno;
+  }
 }
 
 DumpWriter::~DumpWriter() {
@@ -53,20 +56,33 @@ DumpWriter::~DumpWriter() {
 }
 
 void DumpWriter::write_frame(int frame, const kernel::State& s) {
-  for (Eigen::Index i = 0; i < static_cast<Eigen::Index>(s.size()); ++i) {
-    std::fprintf(f_, "%d,%ld,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", frame, static_cast<long>(i), double(s.x[i]),
-                 double(s.y[i]), double(s.z[i]), double(s.vx[i]), double(s.vy[i]), double(s.vz[i]));
+  for (Eigen::Index i = 0; i < static_cast<Eigen::Index>(s.size()) && err_ == 0; ++i) {
+    // The first failed write (a full disk) is kept for commit(): the rest is not written.
+    errno = 0;
+    if (std::fprintf(f_, "%d,%ld,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", frame, static_cast<long>(i), double(s.x[i]),
+                     double(s.y[i]), double(s.z[i]), double(s.vx[i]), double(s.vy[i]), double(s.vz[i])) < 0) {
+      err_ = errno != 0 ? errno : EIO;
+    }
   }
 }
 
 void DumpWriter::commit() {
-  const bool ok = std::fflush(f_) == 0 && std::ferror(f_) == 0;
-  const int err = errno;
-  std::fclose(f_);
+  // Every byte checked: the writes (err_), the flush, the fsync and the close.
+  int err = err_;
+  errno = 0;
+  if (err == 0 && (std::fflush(f_) != 0 || std::ferror(f_) != 0)) {
+    err = errno != 0 ? errno : EIO;
+  }
+  if (err == 0 && ::fsync(::fileno(f_)) != 0 && errno != EINVAL && errno != EROFS) {
+    err = errno;
+  }
+  if (std::fclose(f_) != 0 && err == 0) {
+    err = errno;
+  }
   f_ = nullptr;
-  if (!ok) {
+  if (err != 0) {
     out_.discard();
-    throw std::runtime_error("writing the dump '" + out_.target() + "' failed: " + std::strerror(err));
+    throw std::runtime_error(out_.write_error(err));
   }
   out_.commit();
 }

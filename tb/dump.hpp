@@ -30,7 +30,9 @@ public:
   DumpWriter& operator=(const DumpWriter&) = delete;
 
   void write_frame(int frame, const kernel::State& s);
-  // Flushes, closes and renames the temporary file onto the target path.
+  // Flushes, fsyncs, closes and renames the temporary file onto the target
+  // path; any write that failed (a full disk) makes it throw
+  // std::runtime_error naming the path and the cause, leaving no file.
   void commit();
 
   const std::string& path() const { return out_.target(); }
@@ -38,6 +40,7 @@ public:
 private:
   PendingFile out_;
   std::FILE* f_ = nullptr;
+  int err_ = 0; // errno of the first failed write
 };
 
 } // namespace clothsoc::tb

@@ -6,9 +6,12 @@
 #include <csignal>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
+#include <dirent.h>
+#include <fcntl.h>
+#include <memory>
 #include <pthread.h>
 #include <stdexcept>
+#include <sys/stat.h>
 #include <unistd.h>
 
 namespace clothsoc::tb {
@@ -79,8 +82,100 @@ void install_output_signal_cleanup() {
   }
 }
 
+namespace {
+
+std::string dir_of(const std::string& path) {
+  const auto slash = path.find_last_of('/');
+  if (slash == std::string::npos) {
+    return ".";
+  }
+  return slash == 0 ? "/" : path.substr(0, slash);
+}
+
+std::string name_of(const std::string& path) {
+  const auto slash = path.find_last_of('/');
+  return slash == std::string::npos ? path : path.substr(slash + 1);
+}
+
+// The extension of a file name with its dot ("" when none).
+std::string ext_of(const std::string& name) {
+  const auto dot = name.find_last_of('.');
+  return dot == std::string::npos || dot == 0 ? std::string() : name.substr(dot);
+}
+
+// fsync of the folder holding path, so that the renames are durable too (best
+// effort: not every file system can sync a folder).
+void sync_dir(const std::string& path) {
+  const int fd = ::open(dir_of(path).c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd >= 0) {
+    ::fsync(fd);
+    ::close(fd);
+  }
+}
+
+// Blocks the signals the cleanup handler catches while a set is renamed, so a
+// set is never left half committed by SIGINT (the signal is delivered after).
+class SignalsBlocked {
+public:
+  SignalsBlocked() {
+    sigset_t set;
+    sigemptyset(&set);
+    for (int sig : {SIGINT, SIGTERM, SIGHUP}) {
+      sigaddset(&set, sig);
+    }
+    ::pthread_sigmask(SIG_BLOCK, &set, &old_);
+  }
+  ~SignalsBlocked() { ::pthread_sigmask(SIG_SETMASK, &old_, nullptr); }
+  SignalsBlocked(const SignalsBlocked&) = delete;
+  SignalsBlocked& operator=(const SignalsBlocked&) = delete;
+
+private:
+  sigset_t old_;
+};
+
+} // namespace
+
+void remove_stale_temporaries(const std::string& target) {
+  const std::string base = name_of(target) + ".tmp.";
+  const std::string ext = ext_of(name_of(target));
+  DIR* d = ::opendir(dir_of(target).c_str());
+  if (d == nullptr) {
+    return;
+  }
+  const std::string dir = dir_of(target);
+  const pid_t self = ::getpid();
+  while (const dirent* e = ::readdir(d)) {
+    const std::string name = e->d_name;
+    if (name.compare(0, base.size(), base) != 0) {
+      continue;
+    }
+    // TARGET.tmp.[probe.]<pid>[ext|.old]
+    std::size_t i = base.size();
+    if (name.compare(i, 6, "probe.") == 0) {
+      i += 6;
+    }
+    const std::size_t digits = i;
+    while (i < name.size() && name[i] >= '0' && name[i] <= '9') {
+      ++i;
+    }
+    const std::string rest = name.substr(i);
+    if (i == digits || i - digits > 9 || name[digits] == '0' || !(rest.empty() || rest == ".old" || rest == ext)) {
+      continue;
+    }
+    const auto pid = static_cast<pid_t>(std::stol(name.substr(digits, i - digits)));
+    if (pid == self) {
+      continue;
+    }
+    if (::kill(pid, 0) != 0 && errno == ESRCH) {
+      ::unlink((dir + "/" + name).c_str()); // a process that is gone (EPERM: alive, someone else's)
+    }
+  }
+  ::closedir(d);
+}
+
 PendingFile::PendingFile(std::string target, std::string what, const std::string& tmp_suffix)
     : target_(std::move(target)), what_(std::move(what)) {
+  remove_stale_temporaries(target_);
   tmp_ = target_ + ".tmp." + std::to_string(::getpid()) + tmp_suffix;
   register_tmp(tmp_.c_str());
 }
@@ -97,36 +192,130 @@ void PendingFile::discard() {
   done_ = true;
 }
 
+std::string PendingFile::write_error(int err) const {
+  return "cannot write the " + what_ + " '" + target_ + "': " + std::strerror(err);
+}
+
+void PendingFile::write(const std::string& text) {
+  const int fd = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  if (fd < 0) {
+    throw std::runtime_error(write_error(errno));
+  }
+  int err = 0;
+  const char* p = text.data();
+  std::size_t left = text.size();
+  while (left > 0 && err == 0) {
+    const ssize_t n = ::write(fd, p, left);
+    if (n < 0) {
+      if (errno != EINTR) {
+        err = errno;
+      }
+      continue;
+    }
+    p += n;
+    left -= static_cast<std::size_t>(n);
+  }
+  if (err == 0 && ::fsync(fd) != 0 && errno != EINVAL && errno != EROFS) {
+    err = errno; // EINVAL/EROFS: a file that cannot be synced (a pipe), nothing lost
+  }
+  if (::close(fd) != 0 && err == 0 && errno != EINTR) {
+    err = errno;
+  }
+  if (err != 0) {
+    discard();
+    throw std::runtime_error(write_error(err));
+  }
+}
+
 void PendingFile::commit() {
-  if (done_) {
-    throw std::runtime_error("the " + what_ + " '" + target_ + "' was discarded");
+  commit_together({this});
+}
+
+void commit_together(const std::vector<PendingFile*>& files) {
+  for (PendingFile* f : files) {
+    if (f->done_) {
+      throw std::runtime_error("the " + f->what_ + " '" + f->target_ + "' was discarded");
+    }
   }
-  if (std::rename(tmp_.c_str(), target_.c_str()) != 0) {
-    const int err = errno;
-    std::remove(tmp_.c_str());
-    done_ = true;
-    throw std::runtime_error("cannot move the " + what_ + " into place at '" + target_ + "': " + std::strerror(err));
+  const SignalsBlocked blocked;
+  const std::string pid = std::to_string(::getpid());
+  struct Step {
+    std::string backup; // empty: there was no file at the target
+    bool moved = false; // the old file was renamed to the backup (no hard link)
+  };
+  std::vector<Step> steps;
+  std::string failure;
+  for (PendingFile* f : files) {
+    Step step;
+    struct stat st {};
+    if (::lstat(f->target_.c_str(), &st) == 0) {
+      step.backup = f->target_ + ".tmp." + pid + ".old";
+      ::unlink(step.backup.c_str());
+      if (::link(f->target_.c_str(), step.backup.c_str()) != 0) {
+        // No hard links here (or a folder as the target): move it aside.
+        if (::rename(f->target_.c_str(), step.backup.c_str()) != 0) {
+          failure = "cannot move the " + f->what_ + " into place at '" + f->target_ + "': " + std::strerror(errno);
+          break;
+        }
+        step.moved = true;
+      }
+    }
+    steps.push_back(step);
+    if (std::rename(f->tmp_.c_str(), f->target_.c_str()) != 0) {
+      failure = "cannot move the " + f->what_ + " into place at '" + f->target_ + "': " + std::strerror(errno);
+      if (!step.moved) {
+        steps.pop_back(); // the target is untouched
+        if (!step.backup.empty()) {
+          ::unlink(step.backup.c_str());
+        }
+      }
+      break;
+    }
   }
-  done_ = true;
+  if (!failure.empty()) {
+    // Back to the previous set: each replaced target gets its old file back, or
+    // is removed when there was none.
+    for (std::size_t k = steps.size(); k-- > 0;) {
+      const std::string& target = files[k]->target_;
+      if (steps[k].backup.empty()) {
+        ::unlink(target.c_str());
+      } else {
+        ::rename(steps[k].backup.c_str(), target.c_str());
+      }
+    }
+    for (PendingFile* f : files) {
+      f->discard();
+    }
+    throw std::runtime_error(failure);
+  }
+  for (std::size_t k = 0; k < files.size(); ++k) {
+    files[k]->done_ = true;
+    if (!steps[k].backup.empty()) {
+      ::unlink(steps[k].backup.c_str());
+    }
+  }
+  for (PendingFile* f : files) {
+    sync_dir(f->target_);
+  }
+}
+
+void write_files_together(const std::vector<OutputText>& files) {
+  std::vector<std::unique_ptr<PendingFile>> pending;
+  std::vector<PendingFile*> set;
+  for (const OutputText& t : files) {
+    pending.push_back(std::make_unique<PendingFile>(t.path, t.what.empty() ? "report" : t.what));
+    pending.back()->write(t.text);
+    set.push_back(pending.back().get());
+  }
+  commit_together(set);
 }
 
 void write_file_atomically(const std::string& path, const std::string& text, const std::string& what) {
-  PendingFile out(path, what);
-  {
-    std::ofstream f(out.tmp(), std::ios::binary | std::ios::trunc);
-    if (!f) {
-      throw std::runtime_error("cannot write the " + what + " '" + path + "': " + std::strerror(errno));
-    }
-    f << text;
-    f.flush();
-    if (!f) {
-      throw std::runtime_error("writing the " + what + " '" + path + "' failed");
-    }
-  }
-  out.commit();
+  write_files_together({{path, text, what}});
 }
 
 void check_writable(const std::string& path, const std::string& what) {
+  remove_stale_temporaries(path);
   const std::string probe = path + ".tmp.probe." + std::to_string(::getpid());
   std::FILE* f = std::fopen(probe.c_str(), "w");
   if (f == nullptr) {

@@ -2,9 +2,32 @@
 // the target and renamed into place when complete, so a failed or interrupted
 // run leaves no half-written output: the temporary is removed on failure, and
 // on SIGINT, SIGTERM or SIGHUP once install_output_signal_cleanup() is called.
+//
+// Nothing is lost silently: every write is checked, the temporary is fsync'ed
+// and closed (both checked) before it is renamed, and a failure (a full disk,
+// an I/O error) throws std::runtime_error naming the target and the cause
+// ("No space left on device"), leaving neither the target nor the temporary.
+//
+// Temporaries are named TARGET.tmp.<pid>[SUFFIX] (the probes of
+// check_writable() TARGET.tmp.probe.<pid>, the backups of a set being
+// committed TARGET.tmp.<pid>.old). A process killed by SIGKILL cannot remove
+// its own: the next PendingFile (or check_writable()) for the same target
+// removes those of processes that no longer exist (kill(pid, 0) fails with
+// ESRCH) and keeps those of live ones (a concurrent run); nothing else is
+// touched (only names of exactly this pattern for exactly this target).
+//
+// A set of files (the CSVs and the JSON of one report) is committed together
+// by commit_together(): every temporary is written and checked first; then,
+// with SIGINT/SIGTERM/SIGHUP blocked, each existing target is kept as a backup
+// (a hard link TARGET.tmp.<pid>.old, or a rename where links are not
+// supported) and the temporary renamed onto it. If a rename fails midway the
+// targets already replaced are rolled back (the backup renamed back, or the
+// new file removed where there was none), so the set is either all new or all
+// as before; the backups are removed once the whole set is in place.
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace clothsoc::tb {
 
@@ -29,15 +52,42 @@ public:
 
   const std::string& target() const { return target_; }
   const std::string& tmp() const { return tmp_; }
-  // Throws std::runtime_error naming the target when the rename fails.
+  // Writes text to tmp() (replacing it) with checked writes, fsync and close.
+  // On failure removes the temporary and throws std::runtime_error naming the
+  // target and the cause.
+  void write(const std::string& text);
+  // Throws std::runtime_error naming the target when the rename fails (the
+  // temporary is then removed). The temporary must be complete and closed.
   void commit();
   // Removes the temporary now (after a write error); commit() is then an error.
   void discard();
 
+  // "cannot write the <what> '<target>': <strerror(err)>"
+  std::string write_error(int err) const;
+
 private:
+  friend void commit_together(const std::vector<PendingFile*>& files);
   std::string target_, what_, tmp_;
   bool done_ = false;
 };
+
+// Renames the (complete, closed) temporaries of `files` onto their targets as
+// one set: all or none (see the top of this file). Throws std::runtime_error
+// naming the target that failed and the cause; every temporary is then removed
+// and every target is as it was before.
+void commit_together(const std::vector<PendingFile*>& files);
+
+struct OutputText {
+  std::string path, text, what;
+};
+// Writes each text to its path through PendingFiles: all written and checked,
+// then committed together. Throws std::runtime_error naming the path and the
+// cause; nothing of the set is then left (and earlier versions are kept).
+void write_files_together(const std::vector<OutputText>& files);
+
+// Removes the stale temporaries of `target` (see the top of this file): those
+// named by this file's pattern whose process no longer exists.
+void remove_stale_temporaries(const std::string& target);
 
 // Writes text to path through a PendingFile. Throws std::runtime_error naming
 // the path and the reason.

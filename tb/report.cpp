@@ -108,9 +108,10 @@ void write_run_report(const std::string& path, const RunReport& r) {
       {"tool", r.tool},         {"mode", r.mode},  {"scene", r.scene},           {"kernel", r.kernel},
       {"variant", r.variant},   {"n", r.n},        {"iterations", r.iterations}, {"substeps", r.substeps},
       {"clock_ns", r.clock_ns}, {"frames", frames}};
-  write_file_atomically(path, csv.str());
-  write_file_atomically(phases_path(path), ph.str());
-  write_file_atomically(json_path(path), j.dump(1) + "\n");
+  // One set: all three replaced or none (tb/output.hpp).
+  write_files_together({{path, csv.str(), "report"},
+                        {phases_path(path), ph.str(), "report"},
+                        {json_path(path), j.dump(1) + "\n", "report"}});
 }
 
 } // namespace clothsoc::tb

@@ -1,8 +1,9 @@
 // The per-frame report of a run (clothsim run --report PATH): one row per frame
 // with the modelled cycles and simulated times (SoC runs), the wall time, and
 // the error metrics of the frame (kernel/metrics.hpp); one row per frame and
-// phase; and the same numbers as JSON. Written through PendingFile: PATH (CSV),
-// PATH with "-phases" before the extension, and PATH with the extension .json.
+// phase; and the same numbers as JSON. Written through PendingFile, committed
+// as one set: PATH (CSV), PATH with "-phases" before the extension, and PATH
+// with the extension .json.
 #pragma once
 
 #include "kernel/metrics.hpp"
@@ -47,7 +48,9 @@ std::string json_path(const std::string& csv_path);
 // PATH with "-phases" before its extension.
 std::string phases_path(const std::string& path);
 
-// Writes the three files; throws std::runtime_error naming a file it cannot write.
+// Writes the three files as one set (all replaced or none: write_files_together
+// in tb/output.hpp); throws std::runtime_error naming a file it cannot write
+// and the cause, leaving the files as they were.
 void write_run_report(const std::string& path, const RunReport& report);
 
 } // namespace clothsoc::tb

@@ -441,10 +441,11 @@ void write_sweep_report(const std::string& path, const std::vector<SweepPoint>& 
                                     {"native", jn},
                                     {"published", jpub}};
   const auto paths = sweep_report_paths(path);
-  write_file_atomically(paths[0], s.str());
-  write_file_atomically(paths[1], ph.str());
-  write_file_atomically(paths[2], nat.str());
-  write_file_atomically(paths[3], j.dump(1) + "\n");
+  // One set: all four replaced or none (tb/output.hpp).
+  write_files_together({{paths[0], s.str(), "report"},
+                        {paths[1], ph.str(), "report"},
+                        {paths[2], nat.str(), "report"},
+                        {paths[3], j.dump(1) + "\n", "report"}});
 }
 
 } // namespace clothsoc::tb

@@ -97,7 +97,8 @@ std::vector<NativeTiming> time_native(const SweepOptions& opt, const std::vector
 // Writes PATH (variant,mesh,iterations,kernel_cycles,kernel_ms,published_ms,frame_cycles,frame_ms,fits,bram18k,
 // uram,dsp,wall_s,ref_max_distance,ref_rms_distance), PATH-phases (variant,mesh,iterations,phase,cycles),
 // PATH-native (kernel,mesh,iterations,threads,ms_per_frame,frames) and PATH.json with all of it and the
-// published figures, each through a temporary file renamed into place. Throws std::runtime_error.
+// published figures, each through a temporary file, committed as one set (all replaced or none, see
+// tb/output.hpp). Throws std::runtime_error naming the file and the cause.
 void write_sweep_report(const std::string& path, const std::vector<SweepPoint>& points,
                         const std::vector<NativeTiming>& native, const std::string& tool);
 // The files write_sweep_report writes for PATH.

@@ -1,16 +1,90 @@
 #include "tb/trace.hpp"
 
+#include <sysc/tracing/sc_vcd_trace.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <fcntl.h>
 #include <filesystem>
-#include <fstream>
 #include <functional>
 #include <map>
 #include <sstream>
 #include <stdexcept>
+#include <unistd.h>
 #include <vector>
 
 namespace clothsoc::tb {
 
+// Where SystemC's VCD writer puts its bytes: a file descriptor we own, every
+// write checked. SystemC writes the trace with fprintf to its FILE* and
+// ignores the results, and its destructor writes the last time stamp and
+// fcloses the file unchecked; so its FILE* is replaced by one of fopencookie()
+// that writes here and remembers the first error, and the close (by SystemC)
+// fsyncs and closes the descriptor, checked too. The sink outlives the FILE*.
+struct VcdSink {
+  int fd = -1;
+  int err = 0; // errno of the first failure
+  bool closed = false;
+
+  static ssize_t write(void* cookie, const char* buf, std::size_t size) {
+    auto* sink = static_cast<VcdSink*>(cookie);
+    std::size_t done = 0;
+    while (done < size) {
+      const ssize_t n = ::write(sink->fd, buf + done, size - done);
+      if (n < 0) {
+        if (errno == EINTR) {
+          continue;
+        }
+        if (sink->err == 0) {
+          sink->err = errno;
+        }
+        return done > 0 ? static_cast<ssize_t>(done) : -1;
+      }
+      done += static_cast<std::size_t>(n);
+    }
+    return static_cast<ssize_t>(done);
+  }
+  static int close(void* cookie) {
+    auto* sink = static_cast<VcdSink*>(cookie);
+    if (sink->fd >= 0) {
+      if (::fsync(sink->fd) != 0 && errno != EINVAL && errno != EROFS && sink->err == 0) {
+        sink->err = errno;
+      }
+      if (::close(sink->fd) != 0 && errno != EINTR && sink->err == 0) {
+        sink->err = errno;
+      }
+      sink->fd = -1;
+    }
+    sink->closed = true;
+    return 0;
+  }
+};
+
 namespace {
+
+// SystemC's VCD trace file with its FILE* replaced by one writing to a VcdSink
+// (set before the file is initialized: SystemC then opens nothing itself).
+class CheckedVcdTraceFile : public sc_core::vcd_trace_file {
+public:
+  CheckedVcdTraceFile(const std::string& base, VcdSink& sink) : sc_core::vcd_trace_file(base.c_str()) {
+    cookie_io_functions_t io{};
+    io.write = &VcdSink::write;
+    io.close = &VcdSink::close;
+    fp = ::fopencookie(&sink, "w", io);
+    if (fp == nullptr) {
+      sink.err = errno != 0 ? errno : ENOMEM;
+    } else {
+      std::setvbuf(fp, nullptr, _IOFBF, 1 << 16);
+    }
+  }
+  // Flushes what SystemC wrote so far (the size check reads the file's size).
+  void flush() {
+    if (fp != nullptr) {
+      std::fflush(fp);
+    }
+  }
+};
 
 std::string vcd_base(const std::string& path) {
   std::string base = path;
@@ -230,6 +304,7 @@ private:
     if (opt_.limit_bytes == 0 || ++syncs_ % 1024 != 0) {
       return;
     }
+    static_cast<CheckedVcdTraceFile*>(tf_)->flush();
     std::error_code ec;
     const auto size = std::filesystem::file_size(file_, ec);
     if (!ec && size >= opt_.limit_bytes) {
@@ -299,6 +374,11 @@ SocTrace::SocTrace(const std::string& path, Soc& soc, const TraceOptions& opt) {
   path_ = check_trace_path(path);
   // Written under a temporary name (SystemC adds the ".vcd") and renamed by commit().
   out_ = std::make_unique<PendingFile>(path_, "trace", ".vcd");
+  sink_ = std::make_unique<VcdSink>();
+  sink_->fd = ::open(out_->tmp().c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  if (sink_->fd < 0) {
+    throw std::runtime_error(out_->write_error(errno));
+  }
   // The timescale is set on purpose: no need to say so on the terminal. And the
   // approximately timed DDR answers between clock edges (its latency and
   // bandwidth are not whole cycles), where no traced signal changes: every
@@ -306,7 +386,22 @@ SocTrace::SocTrace(const std::string& path, Soc& soc, const TraceOptions& opt) {
   sc_core::sc_report_handler::set_actions("tracing timescale unit set", sc_core::SC_INFO, sc_core::SC_DO_NOTHING);
   sc_core::sc_report_handler::set_actions("current kernel time is not representable in VCD time units",
                                           sc_core::SC_DO_NOTHING);
-  tf_ = sc_core::sc_create_vcd_trace_file(vcd_base(out_->tmp()).c_str());
+  tf_ = new CheckedVcdTraceFile(vcd_base(out_->tmp()), *sink_);
+  if (sink_->err != 0) {
+    throw std::runtime_error(out_->write_error(sink_->err));
+  }
+  try {
+    setup(soc, opt);
+  } catch (...) {
+    sc_core::sc_close_vcd_trace_file(tf_); // its FILE* writes to sink_, which goes with this
+    tf_ = nullptr;
+    throw;
+  }
+}
+
+void SocTrace::setup(Soc& soc, const TraceOptions& opt) {
+  const TraceLevel level = opt.level;
+  model::Accelerator& a = soc.accelerator;
   // One step of the time axis is one cycle of the paper's 10 ns clock when the
   // accelerator runs on it; any other clock gets 1 ps steps.
   if (a.config().clock == sc_core::sc_time(10, sc_core::SC_NS)) {
@@ -359,25 +454,32 @@ SocTrace::SocTrace(const std::string& path, Soc& soc, const TraceOptions& opt) {
   }
   // The save file: written now (its signals are known), moved into place with the trace.
   gtkw_ = std::make_unique<PendingFile>(vcd_base(path_) + ".gtkw", "GTKWave save file");
-  std::ofstream f(gtkw_->tmp());
-  f << gtkwave_save_file(groups_, path_);
-  if (!f) {
-    throw std::runtime_error("cannot write the GTKWave save file '" + gtkw_->target() + "'");
-  }
+  gtkw_->write(gtkwave_save_file(groups_, path_));
 }
 
 void SocTrace::commit() {
   if (tf_ != nullptr) {
-    sc_core::sc_close_vcd_trace_file(tf_);
+    sc_core::sc_close_vcd_trace_file(tf_); // writes the last time stamp, then closes the sink
     tf_ = nullptr;
   }
-  out_->commit();
-  gtkw_->commit();
+  if (!sink_->closed && sink_->err == 0) {
+    sink_->err = EIO; // never expected: SystemC did not close its file
+  }
+  if (sink_->err != 0) {
+    out_->discard();
+    gtkw_->discard();
+    throw std::runtime_error(out_->write_error(sink_->err));
+  }
+  // The trace and its save file together: both or neither.
+  commit_together({out_.get(), gtkw_.get()});
 }
 
 SocTrace::~SocTrace() {
   if (tf_ != nullptr) {
     sc_core::sc_close_vcd_trace_file(tf_); // uncommitted: out_ removes it
+  }
+  if (sink_ && sink_->fd >= 0) {
+    ::close(sink_->fd); // the trace file was never created
   }
 }
 

@@ -70,6 +70,7 @@ struct TraceGroup {
 std::string gtkwave_save_file(const std::vector<TraceGroup>& groups, const std::string& vcd);
 
 class BusActivityTrace;
+struct VcdSink;
 
 class SocTrace {
 public:
@@ -83,13 +84,17 @@ public:
   SocTrace& operator=(const SocTrace&) = delete;
   const std::string& path() const { return path_; }
   // Closes the trace and moves it and its GTKWave save file (the same path with
-  // .gtkw) into place; destroyed without it, both are removed. Throws
-  // std::runtime_error.
+  // .gtkw) into place together; destroyed without it, both are removed. Every
+  // byte SystemC wrote is checked (its FILE* writes through a descriptor of
+  // ours): a failed write (a full disk) throws std::runtime_error naming the
+  // path and the cause, and leaves neither file.
   void commit();
 
 private:
+  void setup(Soc& soc, const TraceOptions& opt);
   std::string path_;
   std::unique_ptr<PendingFile> out_, gtkw_;
+  std::unique_ptr<VcdSink> sink_; // declared before tf_'s users: outlives the FILE* SystemC closes
   std::vector<TraceGroup> groups_;
   sc_core::sc_trace_file* tf_ = nullptr;
   std::unique_ptr<BusActivityTrace> bus_;
