@@ -248,11 +248,15 @@ void commit_together(const std::vector<PendingFile*>& files) {
   for (PendingFile* f : files) {
     Step step;
     struct stat st {};
+    if (::lstat(f->target_.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) {
+      failure = "cannot move the " + f->what_ + " into place at '" + f->target_ + "': " + std::strerror(EISDIR);
+      break;
+    }
     if (::lstat(f->target_.c_str(), &st) == 0) {
       step.backup = f->target_ + ".tmp." + pid + ".old";
       ::unlink(step.backup.c_str());
       if (::link(f->target_.c_str(), step.backup.c_str()) != 0) {
-        // No hard links here (or a folder as the target): move it aside.
+        // No hard links here: move it aside.
         if (::rename(f->target_.c_str(), step.backup.c_str()) != 0) {
           failure = "cannot move the " + f->what_ + " into place at '" + f->target_ + "': " + std::strerror(errno);
           break;

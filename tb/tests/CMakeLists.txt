@@ -54,6 +54,8 @@ clothsoc_test(model_bus_test SOURCES model/bus_test.cpp LIBS clothsoc_model)
 
 # ---- tb/: the SoC end to end (host, interconnect, DDR, accelerator)
 clothsoc_test(soc_test SCENES SOURCES tb/soc_test.cpp LIBS clothsoc_tb)
+# The output files (tb/output.hpp): checked writes, sets, stale temporaries.
+clothsoc_test(output_test NO_SYSTEMC SOURCES tb/output_test.cpp LIBS clothsoc_tb_io)
 
 # ---- the layering check (cmake/check_layers.cmake) refuses what it must
 add_test(NAME layers.check_refuses_violations
@@ -85,12 +87,15 @@ set_tests_properties(plot_sweep.smoke PROPERTIES TIMEOUT 120)
 # ---- cli/: the clothsim command line (cli/clothsim_cli_test.sh), one test per case,
 # each in its own work folder.
 foreach(case dump_format soc_matches_native sweep_report default_job run_report progress sigint_report skip_latency sleep_latency timing_only non_finite_report drape_targets vcd_trace vcd_levels threads_identical default_dump_frame bad_options unwritable_dump no_partial_dump
+             full_disk stale_temporaries
              list_scenes textbook_scenes render mesh_builds_accelerator one_line_errors new_variant_tutorial)
   add_test(NAME clothsim_cli.${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/clothsim_cli_test.sh ${case} $<TARGET_FILE:clothsim>
                    ${CMAKE_CURRENT_BINARY_DIR}/cli_${case} ${PROJECT_SOURCE_DIR}/scripts)
   set_tests_properties(clothsim_cli.${case} PROPERTIES TIMEOUT 300)
 endforeach()
+# full_disk mounts a tmpfs: skipped (77) where mount is not permitted.
+set_tests_properties(clothsim_cli.full_disk PROPERTIES SKIP_RETURN_CODE 77)
 
 # ---- bench/: the studies' scripts on tiny grids
 # The model-fidelity study (bench/fidelity.py, docs/fidelity.md).

@@ -708,6 +708,187 @@ no_partial_dump)
   ((rc == 130)) || fail "exit status $rc after SIGINT, expected 130"
   pass "SIGINT: status 130, no out.csv and no temporary file"
   ;;
+full_disk)
+  # Every output on a full disk (a 64 KB tmpfs, filled to leave a few pages):
+  # exit status 1, a message naming the path and "No space left on device",
+  # nothing left (no target, no temporary); a set of files (the report of a
+  # run or a sweep, a trace with its GTKWave save file) is all new or all as
+  # before, whatever the free space. Needs mount (root): skipped (77) without.
+  mkdir mnt
+  if ! mount -t tmpfs -o size=64k tmpfs mnt 2>/dev/null; then
+    echo "SKIP ($case_name): cannot mount a tmpfs here (needs root)"
+    exit 77
+  fi
+  trap 'cd / && umount "$work/mnt"' EXIT
+  # leave PAGES: fills mnt up to PAGES free 4 KB pages.
+  leave() {
+    rm -f mnt/fill
+    dd if=/dev/zero of=mnt/fill bs=4096 2>/dev/null
+    truncate -s "-$(($1 * 4096))" mnt/fill
+  }
+  # refused PATH: the last cs failed as it should for PATH.
+  refused() {
+    ((rc == 1)) || fail "exit status $rc on a full disk for $1, expected 1: $out"
+    grep -qF -- "$1" <<<"$out" || fail "the message does not name $1: $out"
+    grep -q "No space left on device" <<<"$out" || fail "the message does not give the cause: $out"
+  }
+  no_temporaries() {
+    ! compgen -G "mnt/*.tmp.*" >/dev/null || fail "temporaries left: $(ls mnt)"
+  }
+
+  # The dump (native and SoC runs): 1024 rows a frame do not fit.
+  for mode in --native ""; do
+    leave 2
+    # shellcheck disable=SC2086
+    cs run $mode --scene paper --iterations 1 --frames 2 --dump mnt/d.csv
+    refused mnt/d.csv
+    no_files_like mnt/d.csv
+  done
+  no_temporaries
+
+  # A report set: r.csv, r-phases.csv, r.json; an older set is there.
+  # check_set WHAT FILES...: after a run with rc, the files are all new
+  # (their first line is a header) or all still "old".
+  failed=0 passed=0
+  check_set() {
+    local what=$1 f
+    shift
+    if ((rc == 0)); then
+      for f in "$@"; do
+        [[ $(head -c 3 "$f") != old ]] || fail "$what: $f is still the old one after a successful run"
+      done
+      passed=$((passed + 1))
+    else
+      refused "$(grep -o "'mnt/[^']*'" <<<"$out" | head -n 1 | tr -d "'")"
+      for f in "$@"; do
+        [[ $(cat "$f") == old ]] || fail "$what: $f is not the old one after a failed run (the set is not atomic)"
+      done
+      failed=$((failed + 1))
+    fi
+    no_temporaries
+  }
+  for free in 0 1 2 3 4 6; do
+    rm -f mnt/r* mnt/fill
+    for f in r.csv r-phases.csv r.json; do echo old >"mnt/$f"; done
+    leave "$free"
+    cs run --scene paper --iterations 1 --frames 2 --report mnt/r.csv
+    check_set "run --report, $free page(s) free" mnt/r.csv mnt/r-phases.csv mnt/r.json
+  done
+  ((failed > 0 && passed > 0)) || fail "run --report: $failed failed and $passed passed runs, expected both"
+  failed=0 passed=0
+  for free in 0 1 2 3 4 5 6 8; do
+    rm -f mnt/r* mnt/s* mnt/fill
+    for f in s.csv s-phases.csv s-native.csv s.json; do echo old >"mnt/$f"; done
+    leave "$free"
+    cs sweep --variants paper --mesh 32:32 --report mnt/s.csv
+    check_set "sweep --report, $free page(s) free" mnt/s.csv mnt/s-phases.csv mnt/s-native.csv mnt/s.json
+  done
+  ((failed > 0 && passed > 0)) || fail "sweep --report: $failed failed and $passed passed runs, expected both"
+
+  # The trace (about 35 KB) and its save file: both complete (the VCD the same
+  # as one written on a roomy disk, but for its date) or neither.
+  rm -f mnt/s*
+  expect_ok run --scene paper --iterations 1 --frames 2 --vcd ref.vcd
+  failed=0 passed=0
+  for free in 0 2 8 9 10 11 12 14; do
+    rm -f mnt/t.*
+    leave "$free"
+    cs run --scene paper --iterations 1 --frames 2 --vcd mnt/t.vcd
+    if ((rc == 0)); then
+      [[ -s mnt/t.gtkw ]] || fail "a trace without its GTKWave save file"
+      cmp -s <(sed '/^\$date/,/^\$end/d' ref.vcd) <(sed '/^\$date/,/^\$end/d' mnt/t.vcd) ||
+        fail "the trace written with $free page(s) free differs from the one on a roomy disk"
+      passed=$((passed + 1))
+    else
+      refused mnt/t.vcd
+      no_files_like mnt/t.
+      failed=$((failed + 1))
+    fi
+    no_temporaries
+  done
+  ((failed > 0 && passed > 0)) || fail "--vcd: $failed failed and $passed passed runs, expected both"
+
+  if /usr/bin/python3 -c "import matplotlib" 2>/dev/null; then
+    export MPLBACKEND=Agg MPLCONFIGDIR=$work/mplconfig
+    # The sweep's plot (a PNG of about 70 KB never fits): the report set is
+    # written, the plot fails naming its path, no PNG, no temporary.
+    rm -f mnt/t.* mnt/s*
+    leave 6
+    cs sweep --variants paper --mesh 32:32 --report mnt/s.csv --plot mnt/p.png
+    refused mnt/p.png
+    no_files_like mnt/p.png
+    [[ -s mnt/s.json ]] || fail "the sweep's report is missing after its plot failed"
+    # The plot scripts themselves.
+    expect_ok sweep --variants paper --mesh 32:32 --report s.csv
+    rm -f mnt/s*
+    leave 0
+    out=$(/usr/bin/python3 "$scripts/plot_sweep.py" s.json mnt/p.png 2>&1)
+    rc=$?
+    refused mnt/p.png
+    no_files_like mnt/p.png
+    expect_ok run --native --scene paper --frames 2 --dump dump.csv --dump-frames 0,1,2 -q
+    leave 8
+    out=$(timeout 240 /usr/bin/python3 "$scripts/render_frames.py" dump.csv --out mnt/frames 2>&1)
+    rc=$?
+    refused mnt/frames/frame_
+    [[ -z $(ls -A mnt/frames) ]] || fail "render_frames.py left: $(ls -A mnt/frames)"
+    leave 0
+    out=$(timeout 240 /usr/bin/python3 "$scripts/render_frames.py" dump.csv --gif mnt/a.gif 2>&1)
+    rc=$?
+    refused mnt/a.gif
+    no_files_like mnt/a.gif
+    no_temporaries
+  else
+    echo "SKIP (plot sub-checks): /usr/bin/python3 cannot import matplotlib"
+  fi
+  pass "dump, report sets, trace and plots on a full disk: status 1, path and cause named, nothing partial left"
+  ;;
+stale_temporaries)
+  # A run killed by SIGKILL leaves its temporaries; the next run writing the
+  # same target removes those of dead processes and keeps those of live ones
+  # (a concurrent run: here this shell) and every other name.
+  sleep 0 &
+  dead=$!
+  wait "$dead"
+  ! kill -0 "$dead" 2>/dev/null || fail "pid $dead still alive"
+  live=$$
+  mkdir -p out
+  stale=(d.csv.tmp.$dead r.csv.tmp.$dead r-phases.csv.tmp.$dead r.json.tmp.$dead r.csv.tmp.$dead.old
+    t.vcd.tmp.$dead.vcd t.gtkw.tmp.$dead t.vcd.tmp.probe.$dead s.csv.tmp.$dead s-native.csv.tmp.$dead
+    s.json.tmp.$dead p.png.tmp.$dead.png)
+  kept=(d.csv.tmp.$live r.json.tmp.$live t.vcd.tmp.$live.vcd p.png.tmp.$live.png d.csv.tmp.${dead}x
+    d.csv.tmp.$dead.vcd xd.csv.tmp.$dead other.tmp.$dead d.csv.tmp.x$dead)
+  for f in "${stale[@]}" "${kept[@]}"; do echo x >"out/$f"; done
+  expect_ok run --scene paper --iterations 1 --frames 1 --dump out/d.csv --report out/r.csv --vcd out/t.vcd
+  expect_ok sweep --variants paper --mesh 32:32 --report out/s.csv
+  if /usr/bin/python3 -c "import matplotlib" 2>/dev/null; then
+    MPLBACKEND=Agg MPLCONFIGDIR=$work/mplconfig /usr/bin/python3 "$scripts/plot_sweep.py" out/s.json out/p.png ||
+      fail "plot_sweep.py failed"
+  else
+    rm -f "out/p.png.tmp.$dead.png"
+  fi
+  for f in "${stale[@]}"; do
+    [[ ! -e out/$f ]] || fail "the stale temporary $f of dead process $dead is still there"
+  done
+  for f in "${kept[@]}"; do
+    [[ -e out/$f ]] || fail "$f was removed (a live process's temporary, or not one of ours)"
+  done
+  # The real thing: a run killed by SIGKILL while writing its trace.
+  "$clothsim" run --scene paper --mesh 128 --frames 400 --vcd-limit 0 --vcd k.vcd >/dev/null 2>&1 &
+  pid=$! # clothsim itself (no timeout in between): the temporary carries its pid
+  for _ in $(seq 100); do
+    compgen -G "k.vcd.tmp.$pid.vcd" >/dev/null && break
+    sleep 0.1
+  done
+  sleep 0.5
+  kill -KILL "$pid"
+  wait "$pid" 2>/dev/null
+  [[ -e k.vcd.tmp.$pid.vcd ]] || fail "no temporary of the killed run (k.vcd.tmp.$pid.vcd) to clean up"
+  expect_ok run --scene paper --iterations 1 --frames 1 --vcd k.vcd
+  [[ ! -e k.vcd.tmp.$pid.vcd ]] || fail "the next run kept the killed run's temporary"
+  [[ -s k.vcd && -s k.gtkw ]] || fail "the next run wrote no trace"
+  pass "stale temporaries of dead processes removed, those of live ones and other files kept"
+  ;;
 list_scenes)
   expect_ok --list-scenes
   printf '%s\n' "$out"
