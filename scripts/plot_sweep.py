@@ -22,8 +22,9 @@ Examples:
 
 Exit status: 0 on success, 1 on a bad report or an unwritable output (the message
 on stderr names the problem), 2 on bad command-line usage. The output is written
-to a temporary file next to it and renamed into place, so a failed run never
-leaves a partial PNG nor touches an existing one.
+to a temporary file next to it (every write checked, fsync'ed: a full disk is an
+unwritable output) and renamed into place, so a failed run never leaves a
+partial PNG nor touches an existing one.
 
 Uses Debian's python3-matplotlib, no pip packages.
 """
@@ -297,7 +298,7 @@ def draw_bars(ax, groups, bars):
 
 
 def render(sweep, out_path, title, dpi):
-    """Draws the figure and writes it to out_path atomically (temp file, then rename)."""
+    """Draws the figure and writes it to out_path atomically (report_json.save_figure)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

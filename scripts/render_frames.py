@@ -13,6 +13,11 @@ Examples:
     render_frames.py dump.csv --gif run.gif --frames 0-100:5
     render_frames.py dump.csv --out sel/ --frames 0,57,200 --no-sphere
 
+Every PNG is written through a temporary beside it (checked, fsync'ed, renamed
+into place); on a write error (a full disk) it exits with 1 naming the path and
+the cause, and removes the PNGs it wrote in that run (older ones they replaced
+are not restored).
+
 Uses Debian's python3-matplotlib (and python3-pil for the GIF), no pip packages.
 """
 
