@@ -6,6 +6,10 @@
 
 #include "kernel/scene_keys.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -31,9 +35,46 @@ using scene_keys::name_or_number;
 using scene_keys::prefix_of;
 using scene_keys::Reader;
 
+// Refuses text larger than kMaxSceneBytes or nesting arrays and objects deeper
+// than kMaxSceneDepth, by a scan outside strings before anything is parsed (so no
+// deep value is ever built, printed or destroyed).
+void check_text_limits(const std::string& text, const Reader& reader) {
+  if (text.size() > kMaxSceneBytes) {
+    reader.fail("the scene is " + std::to_string(text.size()) + " bytes, more than the limit of " +
+                std::to_string(kMaxSceneBytes) + " bytes (1 MiB)");
+  }
+  int depth = 0;
+  bool in_string = false, escaped = false;
+  std::size_t line = 1;
+  for (const char ch : text) {
+    if (ch == '\n') {
+      ++line;
+    }
+    if (in_string) {
+      if (escaped) {
+        escaped = false;
+      } else if (ch == '\\') {
+        escaped = true;
+      } else if (ch == '"') {
+        in_string = false;
+      }
+    } else if (ch == '"') {
+      in_string = true;
+    } else if (ch == '[' || ch == '{') {
+      if (++depth > kMaxSceneDepth) {
+        reader.fail("arrays and objects nested more than " + std::to_string(kMaxSceneDepth) + " levels deep (at line " +
+                    std::to_string(line) + "); a scene needs 3");
+      }
+    } else if (ch == ']' || ch == '}') {
+      --depth; // unbalanced text is the parser's to report
+    }
+  }
+}
+
 // Parses JSON text, refusing a key repeated within one object (nlohmann would keep
 // the last one silently).
 Json parse_json(const std::string& text, const Reader& reader) {
+  check_text_limits(text, reader);
   struct Level {
     std::set<std::string> keys;
     std::string last_key;
@@ -48,9 +89,9 @@ Json parse_json(const std::string& text, const Reader& reader) {
     } else if (event == Json::parse_event_t::key && !objects.empty() && parsed.is_string()) {
       const std::string key = parsed.get<std::string>();
       if (!objects.back().keys.insert(key).second && duplicate.empty()) {
-        duplicate = "duplicate key '" + key + "'";
+        duplicate = "duplicate key '" + scene_keys::clip(key, 40) + "'";
         if (objects.size() > 1) {
-          duplicate += " in field '" + objects[objects.size() - 2].last_key + "'";
+          duplicate += " in field '" + scene_keys::clip(objects[objects.size() - 2].last_key, 40) + "'";
         }
       }
       objects.back().last_key = key;
@@ -159,22 +200,68 @@ Scene load_scene(const std::string& name_or_path, const std::string& scenes_dir)
     }
     throw SceneError(message);
   }
-  if (fs::is_directory(path, ec)) {
-    throw SceneError("cannot read scene file '" + path + "': it is a directory");
+  // stat before opening: a FIFO would block the open (and a read), a device such
+  // as /dev/zero never ends; only a regular file of at most kMaxSceneBytes is read.
+  const auto refuse = [&](const std::string& why) {
+    throw SceneError("cannot read scene file '" + path + "': " + why);
+  };
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) {
+    refuse(std::strerror(errno));
+  }
+  const auto check_stat = [&](const struct stat& info) {
+    if (S_ISDIR(info.st_mode)) {
+      refuse("it is a directory");
+    }
+    if (!S_ISREG(info.st_mode)) {
+      refuse(std::string("it is not a regular file (") +
+             (S_ISFIFO(info.st_mode)   ? "a FIFO"
+              : S_ISCHR(info.st_mode)  ? "a character device"
+              : S_ISBLK(info.st_mode)  ? "a block device"
+              : S_ISSOCK(info.st_mode) ? "a socket"
+                                       : "not a file") +
+             ")");
+    }
+    if (static_cast<std::uint64_t>(info.st_size) > kMaxSceneBytes) {
+      refuse("it is " + std::to_string(info.st_size) + " bytes, more than the limit of " +
+             std::to_string(kMaxSceneBytes) + " bytes (1 MiB)");
+    }
+  };
+  check_stat(st);
+  // O_NONBLOCK: should the path become a FIFO between stat and open, the open does
+  // not block, and fstat refuses it.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) {
+    refuse(std::strerror(errno));
+  }
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  if (::fstat(fd, &st) != 0) {
+    refuse(std::strerror(errno));
+  }
+  check_stat(st);
+  std::string text;
+  char buffer[65536];
+  for (;;) {
+    const ssize_t got = ::read(fd, buffer, sizeof buffer);
+    if (got < 0) {
+      if (errno == EINTR) {
+        continue;
+      }
+      refuse(std::string("read error: ") + std::strerror(errno));
+    }
+    if (got == 0) {
+      break;
+    }
+    text.append(buffer, static_cast<std::size_t>(got));
+    if (text.size() > kMaxSceneBytes) { // it grew after the stat
+      refuse("it is more than the limit of " + std::to_string(kMaxSceneBytes) + " bytes (1 MiB)");
+    }
   }
 
-  std::ifstream file(path, std::ios::binary);
-  if (!file) {
-    const int error = errno;
-    throw SceneError("cannot read scene file '" + path + "': " + (error ? std::strerror(error) : "open failed"));
-  }
-  std::ostringstream text;
-  text << file.rdbuf();
-  if (file.bad()) {
-    throw SceneError("cannot read scene file '" + path + "': read error");
-  }
-
-  Scene s = parse_scene(text.str(), path);
+  Scene s = parse_scene(text, path);
   if (s.name.empty()) {
     s.name = fs::path(path).stem().string();
   }

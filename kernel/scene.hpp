@@ -86,6 +86,11 @@ struct Scene {
 
 // The longest sleep_steps: the hardware keeps each vertex's count of slow steps in 8 bits.
 inline constexpr int kMaxSleepSteps = 255;
+// The most solver iterations a step and steps a frame: the accelerator model
+// plans every iteration of a frame as its own step, so a larger count costs
+// memory and days before it computes anything.
+inline constexpr int kMaxIterations = 100000;
+inline constexpr int kMaxSubsteps = 100000;
 
 // A scene file or an override that is wrong: the message names the field.
 class SceneError : public std::runtime_error {
@@ -93,8 +98,16 @@ public:
   using std::runtime_error::runtime_error;
 };
 
+// The limits of a scene's text, refused before it is parsed: a scene file (or
+// text) larger than kMaxSceneBytes, and arrays or objects nested deeper than
+// kMaxSceneDepth (a scene needs 3 levels).
+inline constexpr std::size_t kMaxSceneBytes = std::size_t{1} << 20; // 1 MiB
+inline constexpr int kMaxSceneDepth = 64;
+
 // Loads a scene by name (a file scenes/NAME.json under scenes_dir) or by path (a
-// name containing '/' or ending in .json). Throws SceneError.
+// name containing '/' or ending in .json). Only a regular file is read (a FIFO,
+// a device such as /dev/zero or a socket is refused without opening it for
+// reading), and only up to kMaxSceneBytes. Throws SceneError.
 Scene load_scene(const std::string& name_or_path, const std::string& scenes_dir);
 
 // Parses and validates a scene from JSON text; `origin` names it in messages.

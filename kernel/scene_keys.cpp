@@ -34,15 +34,60 @@ std::string dump(const Json& j) {
   return j.dump(-1, ' ', false, Json::error_handler_t::replace);
 }
 
+namespace {
+
+// Appends j's JSON text to out, stopping (with "...") once out holds `budget`
+// characters: a value is never written out whole to be cut afterwards, so a huge
+// or deeply nested one costs no more than the message shows (the recursion is
+// bounded by the budget, each level writing at least one character).
+bool dump_bounded(const Json& j, std::string& out, std::size_t budget) {
+  if (out.size() >= budget) {
+    return false;
+  }
+  if (j.is_array() || j.is_object()) {
+    out += j.is_array() ? '[' : '{';
+    bool first = true;
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      if (!first) {
+        out += ',';
+      }
+      first = false;
+      if (j.is_object()) {
+        out += clip(dump(Json(it.key().substr(0, budget))), budget) + ":";
+      }
+      if (!dump_bounded(*it, out, budget)) {
+        return false;
+      }
+    }
+    out += j.is_array() ? ']' : '}';
+    return out.size() <= budget;
+  }
+  if (j.is_string()) {
+    const auto& text = j.get_ref<const std::string&>();
+    out += dump(Json(text.substr(0, budget)));
+  } else {
+    out += dump(j); // a number, true, false or null: short
+  }
+  return out.size() <= budget;
+}
+
+} // namespace
+
+std::string clip(std::string_view text, std::size_t max_chars) {
+  if (text.size() <= max_chars) {
+    return std::string(text);
+  }
+  return std::string(text.substr(0, max_chars > 3 ? max_chars - 3 : 0)) + "...";
+}
+
 std::string describe(const Json& j) {
   if (j.is_null()) {
     return "null";
   }
-  std::string text = dump(j);
-  if (text.size() > 40) {
-    text = text.substr(0, 37) + "...";
-  }
-  return std::string(j.type_name()) + " " + text;
+  constexpr std::size_t kShown = 40;
+  std::string text;
+  dump_bounded(j, text, kShown);
+  return std::string(j.type_name()) + " " + clip(text, kShown);
 }
 
 std::string prefix_of(const std::string& origin) {
@@ -226,6 +271,12 @@ void check_at_least(int v, int lo, const Checker& c, const std::string& f) {
   }
 }
 
+void check_at_most(int v, int hi, const Checker& c, const std::string& f, const std::string& why) {
+  if (v > hi) {
+    c.fail(f, "must be at most " + std::to_string(hi) + " (" + why + "), got " + std::to_string(v));
+  }
+}
+
 // The damping fractions: [0, 1), as a velocity cannot lose all of itself.
 void check_fraction(float v, const Checker& c, const std::string& f) {
   if (!(std::isfinite(v) && v >= 0.0f && v < 1.0f)) {
@@ -356,15 +407,19 @@ constexpr std::array<Key, 23> kKeys{{
      .check = check_positive<&Scene::dt>},
     {.name = "iterations",
      .type = "integer",
-     .range = ">= 0",
+     .range = "0 to 100000",
      .models = kBoth,
      .meaning = "solver iterations per step",
      .read = read_field<&Scene::iterations>,
      .write = write_field<&Scene::iterations>,
-     .check = [](const Scene& s, const Checker& c, const std::string& f) { check_at_least(s.iterations, 0, c, f); }},
+     .check =
+         [](const Scene& s, const Checker& c, const std::string& f) {
+           check_at_least(s.iterations, 0, c, f);
+           check_at_most(s.iterations, kMaxIterations, c, f, "the accelerator plans every iteration of a frame");
+         }},
     {.name = "substeps",
      .type = "integer",
-     .range = ">= 1",
+     .range = "1 to 100000",
      .models = "both (reference: only 1)",
      .meaning = "steps per frame",
      .read = read_field<&Scene::substeps>,
@@ -372,6 +427,7 @@ constexpr std::array<Key, 23> kKeys{{
      .check =
          [](const Scene& s, const Checker& c, const std::string& f) {
            check_at_least(s.substeps, 1, c, f);
+           check_at_most(s.substeps, kMaxSubsteps, c, f, "more steps a frame run for days before the first frame ends");
            if (s.model == Model::Reference && s.substeps != 1) {
              c.fail(f, "must be 1 for the reference model (the paper's algorithm has one step per frame), got " +
                            std::to_string(s.substeps));

@@ -67,7 +67,10 @@ std::string format_float(float v);
 std::string format_vec3(const std::array<float, 3>& v);
 std::string dump(const Json& j);
 // "string \"32\"", "number 1.5", "array [1,2]", "null": what a JSON value is, for messages.
+// Built without writing the whole value out: bounded for any size or depth.
 std::string describe(const Json& j);
+// text, cut to at most max_chars characters (ending in "..." when cut).
+std::string clip(std::string_view text, std::size_t max_chars);
 std::string prefix_of(const std::string& origin);
 
 // ---------------------------------------------------------------- reading JSON values
@@ -85,11 +88,11 @@ public:
       if (std::find(allowed.begin(), allowed.end(), key) != allowed.end()) {
         continue;
       }
-      std::string message = "unknown key '" + key + "'";
+      std::string message = "unknown key '" + clip(key, 40) + "'";
       if (!where.empty()) {
         message += " in field '" + where + "'";
       }
-      const std::string_view guess = closest(key, allowed);
+      const std::string_view guess = key.size() <= 64 ? closest(key, allowed) : std::string_view();
       if (!guess.empty()) {
         message += " (did you mean '" + std::string(guess) + "'?)";
       } else {
