@@ -57,17 +57,17 @@ void OperatorTable::apply_override(const std::string& assignment) {
   }
   const std::string op = assignment.substr(0, eq);
   const std::string value = assignment.substr(eq + 1);
-  std::size_t used = 0;
-  unsigned long v = 0;
-  try {
-    v = std::stoul(value, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != value.size()) {
+  (void)at(op); // an unknown operator is named first
+  // Digits only (stoul would take "-5", " 5" or "+5"); the value is checked as
+  // given, never clamped first, and quoted as given when it is refused.
+  if (value.find_first_not_of("0123456789") != std::string::npos) {
     throw std::invalid_argument("bad operator override '" + assignment + "': '" + value + "' is not a cycle count");
   }
-  set_latency(op, static_cast<unsigned>(std::min<unsigned long>(v, 100000)));
+  const std::string digits = value.substr(std::min(value.find_first_not_of('0'), value.size() - 1));
+  if (digits.size() > 4 || std::stoul(digits) == 0 || std::stoul(digits) > 1000) {
+    throw std::invalid_argument("operator '" + op + "': latency must be 1..1000 cycles, got " + value);
+  }
+  set_latency(op, static_cast<unsigned>(std::stoul(digits)));
 }
 
 int Dataflow::add(const std::string& op, std::vector<int> after) {
