@@ -200,17 +200,27 @@ std::vector<std::uint32_t> parse_mesh_list(const std::string& text) {
     if (hi < lo) {
       throw std::invalid_argument("mesh range '" + text + "' runs backwards");
     }
+    for (const std::uint32_t end : {lo, hi}) {
+      if ((end & (end - 1)) != 0) {
+        throw std::invalid_argument("mesh range '" + text + "': " + std::to_string(end) +
+                                    " is not a power of two (LO:HI runs the powers of two from LO to HI; list other "
+                                    "sizes with commas)");
+      }
+    }
     for (std::uint64_t n = lo; n <= hi; n *= 2) {
       out.push_back(static_cast<std::uint32_t>(n));
     }
     return out;
   }
-  std::istringstream in(text);
-  for (std::string item; std::getline(in, item, ',');) {
-    out.push_back(number(item));
-  }
-  if (out.empty()) {
-    throw std::invalid_argument("empty mesh list");
+  // Items split by hand: getline drops a trailing empty item ("32,").
+  for (std::size_t start = 0; start <= text.size();) {
+    const std::size_t end = std::min(text.find(',', start), text.size());
+    const std::uint32_t n = number(text.substr(start, end - start));
+    if (std::find(out.begin(), out.end(), n) != out.end()) {
+      throw std::invalid_argument("mesh list '" + text + "' lists " + std::to_string(n) + " twice");
+    }
+    out.push_back(n);
+    start = end + 1;
   }
   return out;
 }
