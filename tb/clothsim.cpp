@@ -40,6 +40,176 @@
 namespace {
 
 constexpr int kUsageError = 2;
+// A run whose state became non-finite (NaN or infinity) without --keep-going:
+// its outputs are written (they are the evidence), then it exits with this.
+constexpr int kNonFinite = 3;
+
+// ---------------------------------------------------------------- the validation layer
+// Every option's value is checked by CLI11 before any work: CLI11 names the
+// option ("--clock: ..."), clothsim prints it with the usage and exits with 2.
+// Options that take a value are never empty (options_checked() below), and none
+// but --op may be given twice.
+
+// A number that is finite: CLI11's Range lets NaN through (every comparison with
+// it is false), so Finite comes first.
+const CLI::Validator kFinite(
+    [](std::string& text) -> std::string {
+      char* end = nullptr;
+      const double v = std::strtod(text.c_str(), &end);
+      if (text.empty() || end != text.c_str() + text.size()) {
+        return "'" + text + "' is not a number";
+      }
+      if (!std::isfinite(v)) {
+        return "must be a finite number, got '" + text + "'";
+      }
+      return {};
+    },
+    "FINITE", "Finite");
+
+const CLI::Validator
+    kNonEmpty([](std::string& text) -> std::string { return text.empty() ? "must not be empty" : std::string(); }, "",
+              "NonEmpty");
+
+// A comma-separated list without empty items or an item given twice.
+const CLI::Validator kNoDuplicates(
+    [](std::string& text) -> std::string {
+      std::set<std::string> seen;
+      std::size_t start = 0;
+      while (start <= text.size()) {
+        const std::size_t end = std::min(text.find(',', start), text.size());
+        const std::string item = text.substr(start, end - start);
+        if (item.empty()) {
+          return "'" + text + "' has an empty item";
+        }
+        if (!seen.insert(item).second) {
+          return "'" + text + "' lists '" + item + "' twice";
+        }
+        start = end + 1;
+      }
+      return {};
+    },
+    "", "NoDuplicates");
+
+// Applies the rules every option follows: a value is never empty, and an option
+// is given at most once unless it is `repeatable` (the option's own validators
+// come after, in the order added).
+void options_checked(CLI::App& app, const std::set<std::string>& repeatable) {
+  for (CLI::Option* o : app.get_options()) {
+    if (o->get_name() == "--help" || o->get_name() == "--version") {
+      continue;
+    }
+    if (o->get_type_size() != 0) {
+      o->transform(kNonEmpty); // a transform runs before the option's checks
+    }
+    if (repeatable.count(o->get_name()) == 0) {
+      o->multi_option_policy(CLI::MultiOptionPolicy::Throw);
+    }
+  }
+}
+
+// The operator overrides (--op OP=CYCLES, repeatable), each operator at most once.
+void check_op_overrides(const std::vector<std::string>& ops) {
+  std::set<std::string> seen;
+  for (const std::string& o : ops) {
+    const std::string op = o.substr(0, o.find('='));
+    if (!seen.insert(op).second) {
+      throw std::invalid_argument("--op: operator '" + op + "' is given twice");
+    }
+  }
+}
+
+// ---------------------------------------------------------------- sizes and work
+
+// The SoC places the input and the output image (n*n vertices of 24 bytes, each
+// 4 KB aligned) at the bottom of its DDR (host/host_cpu.cpp): both must fit.
+std::uint64_t soc_frame_buffers_bytes(std::uint64_t n) {
+  const std::uint64_t bytes = n * n * 24;
+  return 2 * ((bytes + 4095) / 4096 * 4096);
+}
+
+std::uint64_t ddr_capacity() {
+  return clothsoc::tb::SocConfig{}.ddr.capacity_bytes;
+}
+
+// The largest mesh whose two frame buffers fit the DDR.
+int largest_soc_mesh() {
+  int n = 2;
+  while (soc_frame_buffers_bytes(static_cast<std::uint64_t>(n) + 1) <= ddr_capacity()) {
+    ++n;
+  }
+  return n;
+}
+
+// Refuses a mesh the SoC's DDR cannot hold; empty when it fits.
+std::string ddr_refusal(const std::string& what, std::uint64_t n) {
+  const std::uint64_t need = soc_frame_buffers_bytes(n);
+  if (need <= ddr_capacity()) {
+    return {};
+  }
+  return what + " " + std::to_string(n) + ": the SoC's two frame buffers (input and output image, 2 x " +
+         std::to_string(need / 2) + " bytes) do not fit its " + std::to_string(ddr_capacity() >> 20) +
+         " MiB DDR; the largest mesh the SoC holds is " + std::to_string(largest_soc_mesh());
+}
+
+// This machine's available memory (MemAvailable in /proc/meminfo), 0 if unknown.
+std::uint64_t available_memory_bytes() {
+  std::FILE* f = std::fopen("/proc/meminfo", "r");
+  if (f == nullptr) {
+    return 0;
+  }
+  char line[256];
+  unsigned long long kb = 0;
+  while (std::fgets(line, sizeof line, f) != nullptr) {
+    if (std::sscanf(line, "MemAvailable: %llu kB", &kb) == 1) {
+      break;
+    }
+  }
+  std::fclose(f);
+  return static_cast<std::uint64_t>(kb) * 1024;
+}
+
+// Refuses a mesh this machine cannot hold now: about 4 copies of the 24-byte
+// vertex (the kernel's state and scratch, the DDR image, the host's frame), the
+// estimate validate_scene checks against the physical memory, here against what
+// is available.
+std::string memory_refusal(std::uint64_t n) {
+  const std::uint64_t need = n * n * 96;
+  const std::uint64_t available = available_memory_bytes();
+  if (available == 0 || need <= available) {
+    return {};
+  }
+  return "--mesh " + std::to_string(n) + ": the run needs about " + std::to_string(need >> 20) +
+         " MiB (n*n vertices x 96 bytes), more than this machine's available memory (" +
+         std::to_string(available >> 20) + " MiB, MemAvailable in /proc/meminfo)";
+}
+
+// An estimate, labelled as one, of a run's wall time: constraint projections
+// (about 6 n^2 per iteration, plus the integration) at a constant rate typical of
+// this project's kernels on one core; a note is printed when it exceeds a minute.
+constexpr double kNativeProjectionsPerSecond = 2.0e8;
+constexpr double kSocProjectionsPerSecond = 1.0e8;
+
+double estimated_seconds(const clothsoc::kernel::Scene& scene, bool native, bool timing_only) {
+  const double n2 = static_cast<double>(scene.n) * static_cast<double>(scene.n);
+  const double per_step = n2 * (6.0 * scene.iterations + 1.0);
+  const double work = per_step * scene.substeps * static_cast<double>(scene.frames);
+  if (timing_only) {
+    return 0.0; // no physics: the closed-form timing is quick
+  }
+  return work / (native ? kNativeProjectionsPerSecond : kSocProjectionsPerSecond);
+}
+
+std::string format_duration(double seconds) {
+  char buf[64];
+  if (seconds < 3600.0) {
+    std::snprintf(buf, sizeof buf, "%.0f minutes", seconds / 60.0);
+  } else if (seconds < 2.0 * 86400.0) {
+    std::snprintf(buf, sizeof buf, "%.1f hours", seconds / 3600.0);
+  } else {
+    std::snprintf(buf, sizeof buf, "%.0f days", seconds / 86400.0);
+  }
+  return buf;
+}
 
 std::string scenes_dir() {
   if (const char* env = std::getenv("CLOTHSOC_SCENES_DIR")) {
@@ -73,6 +243,7 @@ struct RunArgs {
   std::string out; // DIR: the report as DIR/run.csv (+ -phases, .json)
   bool timing_only = false;
   bool verbose = false;
+  bool keep_going = false; // a non-finite state exits 0 (with the warning), not 3
 };
 
 int usage_error(const CLI::App& app, const std::string& message);
@@ -196,13 +367,29 @@ int sweep(const CLI::App& app, const SweepArgs& a) {
       }
     }
     opt.meshes = clothsoc::tb::parse_mesh_list(a.meshes);
-    if (a.iterations < 0) {
-      throw std::invalid_argument("--iterations must be >= 0, got " + std::to_string(a.iterations));
+    // The plot's main panel draws the points at one iteration (scripts/plot_sweep.py):
+    // refused here, before the points are simulated, rather than by the plot after.
+    if (a.iterations != 1 && (!a.plot.empty() || !a.out.empty())) {
+      throw std::invalid_argument("--iterations " + std::to_string(a.iterations) +
+                                  ": the plot (--plot, or --out's latency.png) draws the points at 1 iteration; give "
+                                  "--iterations 1 (other counts with --extra MESH@ITERATIONS), or --report without "
+                                  "--plot and --out");
     }
     opt.iterations = static_cast<std::uint32_t>(a.iterations);
     if (!a.extra.empty()) {
       opt.extra = clothsoc::tb::parse_extra_points(a.extra);
     }
+    for (const std::uint32_t n : opt.meshes) {
+      if (const std::string ddr = ddr_refusal("--mesh", n); !ddr.empty()) {
+        throw std::invalid_argument(ddr);
+      }
+    }
+    for (const auto& [n, iterations] : opt.extra) {
+      if (const std::string ddr = ddr_refusal("--extra mesh", n); !ddr.empty()) {
+        throw std::invalid_argument(ddr);
+      }
+    }
+    check_op_overrides(a.ops);
     auto ops = clothsoc::hls::OperatorTable::vitis_ultrascale_plus();
     for (const std::string& o : a.ops) {
       ops.apply_override(o);
@@ -480,6 +667,7 @@ int run(const CLI::App& app, const RunArgs& a) {
     if (!a.kernel.empty()) {
       clothsoc::kernel::check_kernel_name(a.kernel);
     }
+    check_op_overrides(a.ops);
     auto ops = clothsoc::hls::make_variant(a.variant)->operators();
     for (const std::string& o : a.ops) {
       ops.apply_override(o);
@@ -545,11 +733,22 @@ int run(const CLI::App& app, const RunArgs& a) {
                                   "): the accelerator's buffers must hold it; give --max-mesh " +
                                   std::to_string(scene.n) + " or more, or leave it out");
     }
+    // The DDR first: the fit is estimated from the design's loops, which takes
+    // long for a mesh far too large.
+    const std::string ddr = ddr_refusal(a.mesh ? "--mesh" : "the scene's n =", static_cast<std::uint64_t>(scene.n));
+    if (!ddr.empty()) {
+      std::cerr << "clothsim: error: " << ddr << "\n";
+      return kUsageError;
+    }
     const std::string refusal = fit_refusal(a.variant, scene.n, max_mesh, scene.sleeps(), a.ops);
     if (!refusal.empty()) {
       std::cerr << "clothsim: error: " << refusal << "\n";
       return kUsageError;
     }
+  }
+  if (const std::string memory = memory_refusal(static_cast<std::uint64_t>(scene.n)); !memory.empty()) {
+    std::cerr << "clothsim: error: " << memory << "\n";
+    return kUsageError;
   }
   std::string report_path = a.report;
   if (!a.out.empty() && report_path.empty()) {
@@ -566,6 +765,15 @@ int run(const CLI::App& app, const RunArgs& a) {
       return 1;
     }
   }
+  if (const double est = estimated_seconds(scene, a.native, a.timing_only); est > 60.0 && !a.quiet) {
+    std::fprintf(stderr,
+                 "clothsim: note: this run is estimated to take about %s (%d frame(s) of %dx%d, %d iteration(s) x "
+                 "%d substep(s); a rough estimate at %.0f M constraint projections per second)\n",
+                 format_duration(est).c_str(), scene.frames, scene.n, scene.n, scene.iterations, scene.substeps,
+                 (a.native ? kNativeProjectionsPerSecond : kSocProjectionsPerSecond) * 1e-6);
+  }
+  // The first frame (counted from 1) and vertex whose state became non-finite; -1: none.
+  long long bad_frame = -1, bad_vertex = -1;
   clothsoc::tb::RunReport report;
   report.tool = tool_version();
   report.scene = scene.name;
@@ -587,6 +795,10 @@ int run(const CLI::App& app, const RunArgs& a) {
       clothsoc::tb::NativeRunResult r = clothsoc::tb::run_native(opt);
       if (!a.quiet) {
         print_summary(scene, r);
+      }
+      if (r.run.non_finite_total() > 0) {
+        bad_frame = static_cast<long long>(r.run.first_non_finite_frame() + 1); // RunMetrics counts from 0
+        bad_vertex = static_cast<long long>(r.run.first_non_finite_vertex());
       }
       report.mode = "native";
       report.kernel = r.kernel;
@@ -622,6 +834,10 @@ int run(const CLI::App& app, const RunArgs& a) {
       if (!a.quiet) {
         print_soc_summary(scene, opt.variant, r, opt.soc);
       }
+      if (r.first_non_finite_frame >= 0) {
+        bad_frame = static_cast<long long>(r.first_non_finite_frame);
+        bad_vertex = static_cast<long long>(r.first_non_finite_vertex);
+      }
       report.mode = "soc";
       report.kernel = opt.soc.accelerator.kernel;
       report.variant = opt.variant;
@@ -644,6 +860,13 @@ int run(const CLI::App& app, const RunArgs& a) {
     clothsoc::tb::print_error(e);
     return 1;
   }
+  if (bad_frame >= 0 && !a.keep_going) {
+    std::fprintf(stderr,
+                 "clothsim: error: the state became non-finite in frame %lld at vertex %lld (the outputs asked for "
+                 "are written; --keep-going exits 0)\n",
+                 bad_frame, bad_vertex);
+    return kNonFinite;
+  }
   return 0;
 }
 
@@ -664,16 +887,19 @@ int sc_main(int argc, char* argv[]) {
   run_cmd->add_flag("--native", a.native, "run the kernel natively on this CPU (default: through the SoC model)");
   run_cmd->add_option("--scene", a.scene, "scene name (scenes/NAME.json) or path to a scene file")
       ->capture_default_str();
-  run_cmd->add_option("--mesh", a.mesh, "vertices per side N (overrides the scene's n)");
-  run_cmd->add_option("--iterations", a.iterations, "solver iterations per step (overrides the scene)");
-  run_cmd->add_option("--substeps", a.substeps, "steps per frame (overrides the scene; 1 in the reference model)");
-  run_cmd->add_option("--frames", a.frames, "frames to run (overrides the scene)");
+  run_cmd->add_option("--mesh", a.mesh, "vertices per side N (overrides the scene's n)")->check(CLI::Range(2, 46340));
+  run_cmd->add_option("--iterations", a.iterations, "solver iterations per step (overrides the scene)")
+      ->check(CLI::Range(0, clothsoc::kernel::kMaxIterations));
+  run_cmd->add_option("--substeps", a.substeps, "steps per frame (overrides the scene; 1 in the reference model)")
+      ->check(CLI::Range(1, clothsoc::kernel::kMaxSubsteps));
+  run_cmd->add_option("--frames", a.frames, "frames to run (overrides the scene)")->check(CLI::Range(0, 1000000000));
   run_cmd->add_option("--kernel", a.kernel, "functional kernel (see --list-kernels); default: the scene's own");
   run_cmd->add_option("--threads", a.threads, "threads for the kernels that use them (results do not depend on it)")
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
   run_cmd->add_option("--dump", a.dump, "write the listed frames as CSV (frame,index,x,y,z,vx,vy,vz) to PATH");
-  run_cmd->add_option("--dump-frames", a.dump_frames, "comma-separated frames to dump; 0 is the initial state");
+  run_cmd->add_option("--dump-frames", a.dump_frames, "comma-separated frames to dump; 0 is the initial state")
+      ->check(kNoDuplicates);
   run_cmd->add_flag("--quiet,-q", a.quiet, "print nothing but errors (and no status line)");
   run_cmd->add_option("--report", a.report,
                       "write per-frame figures (cycles, simulated and wall times, error metrics) to PATH as CSV, "
@@ -683,7 +909,8 @@ int sc_main(int argc, char* argv[]) {
   run_cmd->add_flag("--no-dmi", a.no_dmi, "SoC: the host moves bulk data in bursts, not through DMI");
   run_cmd->add_flag("--at", a.at, "SoC: approximately timed bus transactions instead of loosely timed");
   run_cmd->add_option("--quantum", a.quantum_ns, "SoC: the host's temporal-decoupling quantum in ns")
-      ->check(CLI::PositiveNumber)
+      ->check(kFinite)
+      ->check(CLI::Range(0.001, 1e9))
       ->capture_default_str();
   run_cmd
       ->add_option("--max-mesh", a.max_mesh,
@@ -694,6 +921,7 @@ int sc_main(int argc, char* argv[]) {
       ->capture_default_str();
   run_cmd->add_option("--op", a.ops, "SoC: an operator latency, e.g. --op fdiv=12 (repeatable)");
   run_cmd->add_option("--clock", a.clock_ns, "SoC: the accelerator's clock period in ns (default 10 = 100 MHz)")
+      ->check(kFinite)
       ->check(CLI::Range(0.1, 1000.0))
       ->capture_default_str();
   run_cmd->add_option("--vcd", a.vcd, "SoC: write a VCD trace to PATH (traces/README.md lists the signals)");
@@ -707,7 +935,8 @@ int sc_main(int argc, char* argv[]) {
   run_cmd
       ->add_option("--vcd-limit", a.vcd_limit_mb,
                    "SoC: stop the bus detail (with a warning) when the trace reaches this many MB; 0: no limit")
-      ->check(CLI::NonNegativeNumber)
+      ->check(kFinite)
+      ->check(CLI::Range(0.0, 1e9))
       ->capture_default_str();
   run_cmd->add_flag("--timing-only", a.timing_only,
                     "SoC: time the frames without computing the physics (refused for a scene whose latency "
@@ -717,18 +946,32 @@ int sc_main(int argc, char* argv[]) {
   run_cmd->add_flag("--verbose,-v", a.verbose,
                     "on an error or warning, print SystemC's full report (source file, process, simulated time) "
                     "after its one-line message");
+  run_cmd->add_flag("--keep-going", a.keep_going,
+                    "exit with status 0 when the state becomes non-finite (NaN or infinity; without it: status 3 "
+                    "after the outputs are written)");
 
   SweepArgs sw;
   CLI::App* sweep_cmd = app.add_subcommand(
       "sweep", "kernel latency of every variant at every mesh size (SoC model), the reference kernel timed natively, "
                "reports, plot and traces");
-  sweep_cmd->add_option("--variants,--variant", sw.variants,
-                        "comma-separated variants (default: every variant of the default sweep, --list-variants)");
-  sweep_cmd->add_option("--mesh", sw.meshes, "mesh sizes: LO:HI (powers of two) or a comma list")
+  sweep_cmd
+      ->add_option("--variants,--variant", sw.variants,
+                   "comma-separated variants (default: every variant of the default sweep, --list-variants)")
+      ->check(kNoDuplicates);
+  sweep_cmd
+      ->add_option("--mesh", sw.meshes,
+                   "mesh sizes: LO:HI (powers of two from LO, itself a power of two, to HI) or a comma list")
+      ->check(kNoDuplicates)
       ->capture_default_str();
-  sweep_cmd->add_option("--iterations", sw.iterations, "validation iterations per frame")->capture_default_str();
-  sweep_cmd->add_option("--extra", sw.extra,
-                        "more points for every variant, MESH@ITERATIONS,... (e.g. 32@96, the paper's 96 iterations)");
+  sweep_cmd
+      ->add_option("--iterations", sw.iterations,
+                   "validation iterations per frame (the plot needs 1: other counts go with --report only)")
+      ->check(CLI::Range(0, 100000))
+      ->capture_default_str();
+  sweep_cmd
+      ->add_option("--extra", sw.extra,
+                   "more points for every variant, MESH@ITERATIONS,... (e.g. 32@96, the paper's 96 iterations)")
+      ->check(kNoDuplicates);
   sweep_cmd->add_option("--report", sw.report,
                         "write the report to PATH (CSV) and PATH-phases, PATH-native, PATH.json");
   sweep_cmd->add_option("--out", sw.out, "write the report (DIR/sweep.csv ...) and the plot (DIR/latency.png) to DIR");
@@ -745,6 +988,7 @@ int sc_main(int argc, char* argv[]) {
   sweep_cmd->add_option("--op", sw.ops, "an operator latency, e.g. --op fdiv=12 (repeatable)");
   sweep_cmd->add_flag("--quiet,-q", sw.quiet, "print nothing but errors (and no status line)");
   sweep_cmd->add_option("--clock", sw.clock_ns, "the accelerator's clock period in ns (the paper's 10 = 100 MHz)")
+      ->check(kFinite)
       ->check(CLI::Range(0.1, 1000.0))
       ->capture_default_str();
   sweep_cmd->add_flag("--verbose,-v", sw.verbose,
@@ -755,6 +999,9 @@ int sc_main(int argc, char* argv[]) {
              "reports and the plot in out/ and a trace of every variant at 32x32 in traces/ (the same as: "
              "clothsim sweep --extra 32@96 --out out --traces traces).");
   app.require_subcommand(0, 1);
+  options_checked(app, {});
+  options_checked(*run_cmd, {"--op"});
+  options_checked(*sweep_cmd, {"--op"});
 
   // Ctrl-C (or SIGTERM, SIGHUP) leaves no half-written dump, trace or report.
   clothsoc::tb::install_output_signal_cleanup();
