@@ -7,6 +7,7 @@
 #include "tb/testing/helpers.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <bit>
 #include <cmath>
@@ -362,6 +363,73 @@ TEST(KernelScene, ErrorsInAFileNameTheFile) {
   const std::string e = error_of([&] { load_scene(path.string(), kScenesDir); });
   std::filesystem::remove(path);
   EXPECT_TRUE(Contains(e, path.string() + ": unknown key 'iteratons'"));
+}
+
+// ---------------------------------------------------------------- the limits of a scene's text
+
+TEST(KernelScene, DeepNestingIsRefusedBeforeParsing) {
+  // 100,000 levels crashed the message builder, which wrote the whole value out.
+  for (const std::string& open : {std::string("["), std::string("{\"a\":")}) {
+    std::string text = "{\"n\": ";
+    for (int k = 0; k < 100000; ++k) {
+      text += open;
+    }
+    const std::string e = error_of([&] { parse_scene(text, "deep"); });
+    EXPECT_TRUE(Contains(e, "deep: arrays and objects nested more than 64 levels deep")) << e;
+    EXPECT_LT(e.size(), 200u);
+  }
+  // 64 levels parse (and are refused as the wrong type, quoted in 40 characters).
+  std::string text = "{\"n\": ";
+  for (int k = 0; k < kMaxSceneDepth - 1; ++k) {
+    text += "[";
+  }
+  for (int k = 0; k < kMaxSceneDepth - 1; ++k) {
+    text += "]";
+  }
+  text += "}";
+  const std::string e = error_of([&] { parse_scene(text, "ok"); });
+  EXPECT_TRUE(Contains(e, "field 'n' must be an integer, got array [[[[")) << e;
+  EXPECT_LT(e.size(), 120u);
+  // Brackets inside strings do not count.
+  EXPECT_NO_THROW(parse_scene("{\"name\": \"" + std::string(1000, '[') + "\"}", "strings"));
+}
+
+TEST(KernelScene, LongValuesAndKeysAreQuotedShort) {
+  const std::string long_text(400000, 'x');
+  for (const std::string& text :
+       {"{\"n\": \"" + long_text + "\"}", "{\"" + long_text + "\": 1}",
+        "{\"n\": 1, \"" + long_text + "\": 1, \"" + long_text + "\": 2}", "{\"gravity\": [\"" + long_text + "\"]}"}) {
+    const std::string e = error_of([&] { parse_scene(text, "long"); });
+    EXPECT_TRUE(Contains(e, "...")) << e.substr(0, 200);
+    EXPECT_LT(e.size(), 400u) << e.substr(0, 200);
+  }
+}
+
+TEST(KernelScene, TextOverTheSizeLimitIsRefused) {
+  const std::string text = "{\"name\": \"" + std::string(kMaxSceneBytes, 'x') + "\"}";
+  EXPECT_TRUE(Contains(error_of([&] { parse_scene(text, "big"); }), "more than the limit of 1048576 bytes (1 MiB)"));
+  const std::string path = clothsoc::testing::temp_path("scene", "big");
+  {
+    std::ofstream out(path);
+    out << text;
+  }
+  const std::string e = error_of([&] { load_scene(path, kScenesDir); });
+  std::filesystem::remove(path);
+  EXPECT_TRUE(Contains(e, "cannot read scene file '" + path + "': it is " + std::to_string(text.size()) +
+                              " bytes, more than the limit of 1048576 bytes (1 MiB)"))
+      << e;
+}
+
+TEST(KernelScene, OnlyARegularFileIsRead) {
+  // A FIFO would block the open, /dev/zero would be read until memory runs out.
+  const std::string fifo = clothsoc::testing::temp_path("scene", "fifo");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const std::string e = error_of([&] { load_scene(fifo, kScenesDir); });
+  std::filesystem::remove(fifo);
+  EXPECT_TRUE(Contains(e, "cannot read scene file '" + fifo + "': it is not a regular file (a FIFO)")) << e;
+  EXPECT_TRUE(Contains(error_of([] { load_scene("/dev/zero", kScenesDir); }),
+                       "cannot read scene file '/dev/zero': it is not a regular file (a character device)"));
+  EXPECT_TRUE(Contains(error_of([] { load_scene("/dev/null", kScenesDir); }), "not a regular file"));
 }
 
 // ---------------------------------------------------------------- round trip
