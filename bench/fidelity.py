@@ -235,7 +235,7 @@ def ps(ms):
 def measure(clothsim, env, fid, variant, n, frames, repeats, timeout, tmpdir):
     name, label, opts, _ = FID[fid]
     def command(count):
-        return [clothsim, "run", "--scene", "paper", "--iterations", "1", "--frames", str(count),
+        return [clothsim, "run", "--scene", "paper", "--iterations", "1", "--frames", str(count), "--keep-going",
                 "--mesh", str(n), "--max-mesh", str(n), "--variant", variant] + opts
 
     base = command(frames)

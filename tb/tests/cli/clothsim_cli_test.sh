@@ -582,9 +582,9 @@ non_finite_report)
   # The paper's algorithm with one iteration per frame lets the cloth fall
   # through the sphere's centre, where the projection divides by ~0: both the
   # native and the SoC run name the frame and vertex where NaN first appears.
-  expect_ok run --native --scene paper --iterations 1 --frames 210
+  expect_ok run --native --scene paper --iterations 1 --frames 210 --keep-going
   grep -q "non-finite values first appeared in frame 201 at vertex 267" <<<"$out" || fail "native: $out"
-  expect_ok run --scene paper --iterations 1 --frames 210 --report r.csv
+  expect_ok run --scene paper --iterations 1 --frames 210 --report r.csv --keep-going
   grep -q "non-finite values first appeared in frame 201 at vertex 267" <<<"$out" || fail "SoC: $out"
   [[ $(awk -F, 'NR > 1 && $20 > 0 {print $1; exit}' r.csv) == 201 ]] || fail "the report's first non-finite frame is not 201"
   /usr/bin/python3 "$here/report_check.py" run r.csv || fail "NaN metrics: CSV and JSON disagree"
@@ -621,14 +621,185 @@ default_dump_frame)
   cmp -- final.csv explicit.csv || fail "--dump alone differs from --dump-frames 7"
   pass "--dump without --dump-frames dumps only the final frame (7)"
   ;;
+hostile_options)
+  # Every option of run and sweep, taken from their --help (so a new option cannot
+  # be forgotten): empty, NaN, +-infinity, out of range and given twice, each
+  # refused with status 2 and a message naming the option, in a folder left empty.
+  # A valid value per option, for the "given twice" check (a new option needs one).
+  declare -A valid=(
+    [run --scene]=paper [run --mesh]=8 [run --iterations]=1 [run --substeps]=1 [run --frames]=1
+    [run --kernel]=reference [run --threads]=1 [run --dump]=out.csv [run --dump-frames]=1 [run --report]=r.csv
+    [run --out]=outdir [run --quantum]=1000 [run --max-mesh]=32 [run --variant]=paper [run --op]=fdiv=12
+    [run --clock]=10 [run --vcd]=t.vcd [run --vcd-level]=bus [run --vcd-window]=0:1 [run --vcd-limit]=1
+    [sweep --variants]=paper [sweep --mesh]=32:32 [sweep --iterations]=1 [sweep --extra]=32@96
+    [sweep --report]=r.csv [sweep --out]=outdir [sweep --plot]=p.png [sweep --traces]=tdir [sweep --trace-mesh]=32
+    [sweep --vcd-level]=bus [sweep --op]=fdiv=12 [sweep --clock]=10
+  )
+  # Values each list or text option refuses beyond the generic ones.
+  declare -A extra=(
+    [run --dump-frames]="1,1 1, nan inf -1 1,,2"
+    [run --vcd-window]="nan:1 0:inf 0:-inf :5 5:1"
+    [run --op]="fdiv=nan fdiv=inf fdiv=0 fdiv=1001 fdiv=1000000000000 fdiv=-5 fdiv="
+    [run --kernel]="nosuch"
+    [run --variant]="nosuch"
+    [run --vcd-level]="nosuch"
+    [sweep --variants]="paper,paper , paper, nosuch"
+    [sweep --mesh]="6:12 32,32 32, nan inf 1:4 32:65536 8192"
+    [sweep --extra]="32@96,32@96 32@nan nan@1 32@100001 32@ 8192@1"
+    [sweep --op]="fdiv=nan fdiv=0 fdiv=1000000000000"
+    [sweep --vcd-level]="nosuch cycle"
+  )
+  mkdir empty
+  checked=0
+  # refused OPTION ARGS...: status 2, an error line naming OPTION, nothing written.
+  refused() {
+    local opt=$1
+    shift
+    out=$(cd empty && timeout 60 "$clothsim" "$@" 2>&1)
+    rc=$?
+    ((rc == 2)) || fail "clothsim $*: exit status $rc, expected 2: $(head -n 3 <<<"$out")"
+    grep -m1 "error" <<<"$out" | grep -qF -- "$opt" ||
+      fail "clothsim $*: the error does not name $opt: $(grep -m1 error <<<"$out")"
+    [[ -z $(ls -A empty) ]] || fail "clothsim $*: left files behind: $(ls -A empty)"
+    checked=$((checked + 1))
+  }
+  for cmd in run sweep; do
+    help=$("$clothsim" "$cmd" --help)
+    # "  --mesh INT:INT in [2 - 46340]", "  -q,--quiet", "  --variants,--variant TEXT".
+    mapfile -t lines < <(grep -E '^  +(-[a-zA-Z],)?--[a-z]' <<<"$help" | grep -v -- '--help')
+    ((${#lines[@]} >= 10)) || fail "$cmd --help lists only ${#lines[@]} options"
+    for line in "${lines[@]}"; do
+      # The option's column ends at the first two spaces (the description follows).
+      read -r names type _ <<<"$(sed -E 's/^ +//; s/  .*//' <<<"$line")"
+      opt=$(grep -oE -- '--[a-z-]+' <<<"$names" | head -n 1)
+      if [[ -z ${type:-} ]]; then # a flag
+        refused "$opt" "$cmd" "$opt" "$opt"
+        continue
+      fi
+      key="$cmd $opt"
+      [[ -n ${valid[$key]:-} ]] || fail "$key: no valid value in this test's table (a new option? add it)"
+      refused "$opt" "$cmd" "$opt" ""
+      # Twice with a valid value (--op repeats, but each operator once).
+      refused "$opt" "$cmd" "$opt" "${valid[$key]}" "$opt" "${valid[$key]}"
+      case $type in
+      INT* | UINT* | FLOAT*)
+        range=$(grep -oE 'in \[[^]]*\]' <<<"$line") || fail "$key: a number without a range in --help: $line"
+        lo=$(sed -E 's/in \[([^ ]*) - .*/\1/' <<<"$range")
+        hi=$(sed -E 's/.* - ([^]]*)\]/\1/' <<<"$range")
+        for v in nan NaN inf -inf +inf infinity 1e400 abc \
+          "$(awk -v h="$hi" 'BEGIN { printf "%.17g", h * 2 + 1 }')" \
+          "$(awk -v l="$lo" 'BEGIN { printf "%.17g", l < 0 ? l * 2 - 1 : l - 1 }')"; do
+          refused "$opt" "$cmd" "$opt" "$v"
+        done
+        ;;
+      esac
+      for v in ${extra[$key]:-}; do
+        refused "$opt" "$cmd" "$opt" "$v"
+      done
+    done
+  done
+  # The top-level flags, given twice.
+  for opt in --list-scenes --list-kernels --list-variants; do
+    refused "$opt" "$opt" "$opt"
+  done
+  pass "$checked hostile command lines over every option of run and sweep: status 2, the option named, nothing written"
+  ;;
+non_finite_status)
+  # A scene with absurd but finite values runs to NaN: status 3 naming the first
+  # frame and vertex, the dump and report written (the evidence); --keep-going: 0.
+  for field in dt relaxation size; do
+    printf '{"name": "absurd", "n": 8, "frames": 3, "%s": 1e23}\n' "$field" >absurd.json
+    rm -f d.csv r.csv r-phases.csv r.json
+    cs run --native --scene ./absurd.json --dump d.csv --report r.csv
+    ((rc == 3)) || fail "native $field 1e23: exit status $rc, expected 3: $out"
+    grep -qE "error: the state became non-finite in frame [0-9]+ at vertex [0-9]+" <<<"$out" || fail "native $field: $out"
+    [[ -s d.csv && -s r.csv && -s r.json ]] || fail "native $field: the dump and report are not written"
+    # On the SoC a size of 1e23 makes the rest lengths' squares infinite, which the
+    # accelerator refuses (ERROR bad argument, status 1) in the first frame.
+    if [[ $field != size ]]; then
+      cs run --scene ./absurd.json --report r.csv -q
+      ((rc == 3)) || fail "SoC $field 1e23: exit status $rc, expected 3: $out"
+      grep -qE "non-finite in frame [0-9]+ at vertex [0-9]+" <<<"$out" || fail "SoC $field: $out"
+      [[ -s r.json ]] || fail "SoC $field: the report is not written"
+    fi
+    expect_ok run --native --scene ./absurd.json --keep-going
+    grep -q "warning: non-finite values first appeared" <<<"$out" || fail "--keep-going: no warning: $out"
+    echo "ok: $field 1e23 -> 3, --keep-going -> 0"
+  done
+  pass "a non-finite state exits with 3 (outputs written), 0 with --keep-going"
+  ;;
+scene_file_limits)
+  # Scene files that are not regular, too large or too deep: refused at once
+  # (status 2), naming the limit; no crash, no hang, no memory exhaustion.
+  mkfifo fifo
+  python3 -c "print('[' * 100000 + ']' * 100000)" >deep.json
+  python3 -c "print('{\"n\": ' + '{\"a\": ' * 100000 + '1' + '}' * 100001)" >deep_objects.json
+  python3 -c "print('{\"name\": \"' + 'x' * 2000000 + '\"}')" >big.json
+  python3 -c "print('{\"n\": \"' + 'x' * 900000 + '\"}')" >long_string.json
+  checks=(
+    "not a regular file \(a FIFO\)|./fifo"
+    "not a regular file \(a character device\)|/dev/zero"
+    "not a regular file|/dev/null"
+    "nested more than 64 levels|./deep.json"
+    "nested more than 64 levels|./deep_objects.json"
+    "more than the limit of 1048576 bytes \(1 MiB\)|./big.json"
+    "must be an integer, got string \"x{1,40}\.\.\.$|./long_string.json"
+  )
+  for entry in "${checks[@]}"; do
+    pattern=${entry%%|*}
+    path=${entry#*|}
+    out=$(timeout 10 "$clothsim" run --native --scene "$path" 2>&1)
+    rc=$?
+    ((rc == 2)) || fail "--scene $path: exit status $rc, expected 2 (124: it hung): $(head -n 2 <<<"$out")"
+    line=$(grep -m1 error <<<"$out")
+    grep -Eq -- "$pattern" <<<"$line" || fail "--scene $path: '$line' does not match $pattern"
+    ((${#line} < 400)) || fail "--scene $path: a message of ${#line} characters"
+    echo "ok: --scene $path -> 2: $line"
+  done
+  pass "${#checks[@]} hostile scene files refused at once"
+  ;;
+size_limits)
+  # Meshes and work beyond the SoC's DDR, the registers or the model: refused
+  # before any work, naming the limit that binds; a long run is announced.
+  start=$SECONDS
+  checks=(
+    "two frame buffers.*1024 MiB DDR.*4729|run --mesh 8192 --frames 1"
+    "two frame buffers.*4729|run --variant streaming:4 --mesh 4730 --max-mesh 4730 --frames 1"
+    "--iterations.*100000|run --iterations 1000000000"
+    "--substeps.*100000|run --scene drape --substeps 1000000000"
+    "'iterations'.*at most 100000|run --scene ./many.json"
+    "--mesh 8192.*DDR|sweep --variants paper --mesh 32,8192 --no-native"
+    "--extra mesh 8192.*DDR|sweep --variants paper --mesh 32 --extra 8192@1 --no-native"
+    "--iterations 4.*plot|sweep --variants paper --mesh 32 --iterations 4 --out o"
+  )
+  printf '{"n": 8, "iterations": 100001}\n' >many.json
+  for entry in "${checks[@]}"; do
+    pattern=${entry%%|*}
+    read -ra args <<<"${entry#*|}"
+    out=$(timeout 20 "$clothsim" "${args[@]}" 2>&1)
+    rc=$?
+    ((rc == 2)) || fail "clothsim ${args[*]}: exit status $rc, expected 2: $(head -n 2 <<<"$out")"
+    grep -m1 error <<<"$out" | grep -Eq -- "$pattern" || fail "clothsim ${args[*]}: $(grep -m1 error <<<"$out")"
+    [[ ! -e o ]] || fail "clothsim ${args[*]}: wrote o/"
+    echo "ok: clothsim ${args[*]} -> 2: $(grep -m1 error <<<"$out")"
+  done
+  ((SECONDS - start < 30)) || fail "the refusals took $((SECONDS - start)) s"
+  # The largest mesh the DDR holds is not refused for the DDR (only for the device).
+  cs run --variant streaming:4 --mesh 4729 --frames 0
+  grep -q "two frame buffers" <<<"$out" && fail "--mesh 4729 refused for the DDR: $out"
+  # A run estimated over a minute says so before it starts (killed at once here).
+  out=$(timeout 3 "$clothsim" run --native --scene paper --frames 1000000 2>&1)
+  grep -qE "note: this run is estimated to take about [0-9.]+ (minutes|hours|days)" <<<"$out" || fail "no estimate: $out"
+  pass "${#checks[@]} oversized meshes and runs refused before any work; a long run announced"
+  ;;
 bad_options)
   # Each entry: the regex its error line must match, then the arguments.
   checks=(
     "--bogus|--bogus"
-    "'n'|run --native --mesh 1"
+    "--mesh|run --native --mesh 1"
     "mesh.*abc|run --native --mesh abc"
-    "'iterations'|run --native --iterations -1"
-    "'frames'|run --native --frames -5"
+    "--iterations|run --native --iterations -1"
+    "--frames|run --native --frames -5"
     "nosuchscene|run --native --scene nosuchscene"
     "threads|run --native --threads 0"
     "frame 'x'|run --native --dump-frames 1,x --dump out.csv"
