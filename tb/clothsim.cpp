@@ -64,7 +64,7 @@ const CLI::Validator kFinite(
       }
       return {};
     },
-    "FINITE", "Finite");
+    "", "Finite");
 
 const CLI::Validator
     kNonEmpty([](std::string& text) -> std::string { return text.empty() ? "must not be empty" : std::string(); }, "",
@@ -104,6 +104,21 @@ void options_checked(CLI::App& app, const std::set<std::string>& repeatable) {
     if (repeatable.count(o->get_name()) == 0) {
       o->multi_option_policy(CLI::MultiOptionPolicy::Throw);
     }
+  }
+}
+
+// Runs `parse`, the parsing of option `name`'s value; a message that does not
+// name the option is rethrown with "NAME: " before it, so every refusal of a
+// value says which option it was.
+template <class F> auto named(const std::string& name, F&& parse) {
+  try {
+    return parse();
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    if (what.find(name) != std::string::npos) {
+      throw;
+    }
+    throw std::invalid_argument(name + ": " + what);
   }
 }
 
@@ -186,7 +201,7 @@ std::string memory_refusal(std::uint64_t n) {
 // An estimate, labelled as one, of a run's wall time: constraint projections
 // (about 6 n^2 per iteration, plus the integration) at a constant rate typical of
 // this project's kernels on one core; a note is printed when it exceeds a minute.
-constexpr double kNativeProjectionsPerSecond = 2.0e8;
+constexpr double kNativeProjectionsPerSecond = 3.0e8;
 constexpr double kSocProjectionsPerSecond = 1.0e8;
 
 double estimated_seconds(const clothsoc::kernel::Scene& scene, bool native, bool timing_only) {
@@ -363,10 +378,10 @@ int sweep(const CLI::App& app, const SweepArgs& a) {
     } else {
       opt.variants = split_list(a.variants);
       for (const std::string& v : opt.variants) {
-        (void)clothsoc::hls::make_variant(v); // throws, naming the known variants
+        (void)named("--variants", [&] { return clothsoc::hls::make_variant(v); }); // names the known variants
       }
     }
-    opt.meshes = clothsoc::tb::parse_mesh_list(a.meshes);
+    opt.meshes = named("--mesh", [&] { return clothsoc::tb::parse_mesh_list(a.meshes); });
     // The plot's main panel draws the points at one iteration (scripts/plot_sweep.py):
     // refused here, before the points are simulated, rather than by the plot after.
     if (a.iterations != 1 && (!a.plot.empty() || !a.out.empty())) {
@@ -377,7 +392,7 @@ int sweep(const CLI::App& app, const SweepArgs& a) {
     }
     opt.iterations = static_cast<std::uint32_t>(a.iterations);
     if (!a.extra.empty()) {
-      opt.extra = clothsoc::tb::parse_extra_points(a.extra);
+      opt.extra = named("--extra", [&] { return clothsoc::tb::parse_extra_points(a.extra); });
     }
     for (const std::uint32_t n : opt.meshes) {
       if (const std::string ddr = ddr_refusal("--mesh", n); !ddr.empty()) {
@@ -392,7 +407,7 @@ int sweep(const CLI::App& app, const SweepArgs& a) {
     check_op_overrides(a.ops);
     auto ops = clothsoc::hls::OperatorTable::vitis_ultrascale_plus();
     for (const std::string& o : a.ops) {
-      ops.apply_override(o);
+      named("--op", [&] { ops.apply_override(o); });
     }
     opt.op_overrides = a.ops;
     opt.clock_ns = a.clock_ns;
@@ -665,15 +680,15 @@ int run(const CLI::App& app, const RunArgs& a) {
     over(a.frames, scene.frames, "--frames");
     clothsoc::kernel::validate_scene(scene, origin);
     if (!a.kernel.empty()) {
-      clothsoc::kernel::check_kernel_name(a.kernel);
+      named("--kernel", [&] { clothsoc::kernel::check_kernel_name(a.kernel); });
     }
     check_op_overrides(a.ops);
-    auto ops = clothsoc::hls::make_variant(a.variant)->operators();
+    auto ops = named("--variant", [&] { return clothsoc::hls::make_variant(a.variant)->operators(); });
     for (const std::string& o : a.ops) {
-      ops.apply_override(o);
+      named("--op", [&] { ops.apply_override(o); });
     }
     if (!a.dump_frames.empty()) {
-      dump_frames = clothsoc::tb::parse_frame_list(a.dump_frames);
+      dump_frames = named("--dump-frames", [&] { return clothsoc::tb::parse_frame_list(a.dump_frames); });
     }
   } catch (const std::exception& e) {
     return usage_error(app, e.what());
