@@ -2,8 +2,10 @@
 //   clothsim run --native --scene paper --frames 1000 --dump out.csv --dump-frames 1,10,100,1000
 // Bad options and values print a message and the usage and exit with status 2;
 // so does (without the usage) a design that does not fit the device, refused
-// before simulating with the variants that do fit; failures while running exit
-// with status 1. An error is one line (tb/messages.hpp); --verbose adds
+// before simulating with the variants that do fit, and a mesh the SoC's DDR or
+// this machine's memory cannot hold; failures while running exit with status 1;
+// a run whose state became non-finite exits with 3 after writing its outputs
+// (0 with --keep-going). An error is one line (tb/messages.hpp); --verbose adds
 // SystemC's full report (file, process, simulated time).
 #include "hls/registry.hpp"
 #include "kernel/scene.hpp"
