@@ -32,6 +32,23 @@ cs() {
   out=$(timeout 300 "$clothsim" "$@" 2>&1)
   rc=$?
 }
+# long_traced_run TRACE [WRAPPER...]: a long traced run of clothsim in the background,
+# under WRAPPER if given (e.g. timeout 300, which also restores SIGINT, ignored in a
+# background job of a script), its pid (the wrapper's, else clothsim's, whose pid the
+# temporary TRACE.tmp.PID.vcd carries) in $pid; returns once a temporary of TRACE
+# exists (10 s at most) and half a second more has passed.
+pid=
+long_traced_run() {
+  local trace=$1
+  shift
+  "$@" "$clothsim" run --scene paper --mesh 128 --frames 400 --vcd-limit 0 --vcd "$trace" >/dev/null 2>&1 &
+  pid=$!
+  for _ in $(seq 100); do
+    compgen -G "$trace.tmp.*" >/dev/null && break
+    sleep 0.1
+  done
+  sleep 0.5
+}
 # expect_ok ARGS...: cs and require exit status 0.
 expect_ok() {
   cs "$@"
@@ -428,13 +445,7 @@ for tok in text.split("$enddefinitions", 1)[1].split("\n"):
 assert times and all(60000 <= t <= 70000 for t in times), times[:5]
 PY
   # Ctrl-C in the middle of a long traced run: no trace, no save file, no temporary.
-  timeout 300 "$clothsim" run --scene paper --mesh 128 --frames 400 --vcd-limit 0 --vcd int.vcd >/dev/null 2>&1 &
-  pid=$!
-  for _ in $(seq 50); do
-    compgen -G "int.vcd.tmp.*" >/dev/null && break
-    sleep 0.1
-  done
-  sleep 0.5
+  long_traced_run int.vcd timeout 300
   kill -INT "$pid"
   wait "$pid"
   st=$?
@@ -1045,13 +1056,7 @@ stale_temporaries)
     [[ -e out/$f ]] || fail "$f was removed (a live process's temporary, or not one of ours)"
   done
   # The real thing: a run killed by SIGKILL while writing its trace.
-  "$clothsim" run --scene paper --mesh 128 --frames 400 --vcd-limit 0 --vcd k.vcd >/dev/null 2>&1 &
-  pid=$! # clothsim itself (no timeout in between): the temporary carries its pid
-  for _ in $(seq 100); do
-    compgen -G "k.vcd.tmp.$pid.vcd" >/dev/null && break
-    sleep 0.1
-  done
-  sleep 0.5
+  long_traced_run k.vcd
   kill -KILL "$pid"
   wait "$pid" 2>/dev/null
   [[ -e k.vcd.tmp.$pid.vcd ]] || fail "no temporary of the killed run (k.vcd.tmp.$pid.vcd) to clean up"

@@ -6,6 +6,7 @@
 #include "model/bus/axi_master.hpp"
 #include "model/bus/interconnect.hpp"
 #include "model/mem/ddr.hpp"
+#include "tb/testing/payload.hpp"
 
 #include <gtest/gtest-spi.h>
 #include <gtest/gtest.h>
@@ -88,27 +89,7 @@ struct Probe : sc_core::sc_module {
   void invalidate(sc_dt::uint64 start, sc_dt::uint64 end) { invalidated.emplace_back(start, end); }
 };
 
-// A payload that owns its AxiExtension (the payload frees it).
-struct Payload {
-  tlm::tlm_generic_payload p;
-  AxiExtension* ext = nullptr;
-  Payload(tlm::tlm_command cmd, std::uint64_t address, unsigned length, std::uint8_t* data = nullptr,
-          bool with_ext = true) {
-    p.set_command(cmd);
-    p.set_address(address);
-    p.set_data_ptr(data);
-    p.set_data_length(length);
-    p.set_streaming_width(length);
-    p.set_response_status(tlm::TLM_INCOMPLETE_RESPONSE);
-    if (with_ext) {
-      ext = new AxiExtension;
-      ext->beat_bytes = 32;
-      ext->beats = (length + 31) / 32;
-      ext->write = cmd == tlm::TLM_WRITE_COMMAND;
-      p.set_extension(ext);
-    }
-  }
-};
+using clothsoc::testing::Payload;
 
 // ---------------------------------------------------------------------------
 // split_bursts, validate, check_burst

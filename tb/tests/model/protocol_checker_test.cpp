@@ -2,6 +2,7 @@
 // traffic passes without a word, and each rule fires on the fault it names.
 #include "model/bus/axi.hpp"
 #include "model/bus/protocol_checker.hpp"
+#include "tb/testing/payload.hpp"
 
 #include <gtest/gtest-spi.h>
 #include <gtest/gtest.h>
@@ -14,7 +15,6 @@
 
 namespace {
 
-using clothsoc::model::AxiExtension;
 using clothsoc::model::ProtocolChecker;
 using sc_core::SC_NS;
 using sc_core::sc_time;
@@ -71,23 +71,13 @@ struct Bench : sc_core::sc_module {
   }
 };
 
-// A legal 64-byte INCR read of two 32-byte beats at `address`.
+// A legal INCR burst (of 64 bytes: two 32-byte beats) at `address`, with its data.
 struct Burst {
   unsigned char data[256] = {};
-  tlm::tlm_generic_payload p;
-  explicit Burst(std::uint64_t address = 0x1000, unsigned length = 64, tlm::tlm_command cmd = tlm::TLM_READ_COMMAND) {
-    p.set_command(cmd);
-    p.set_address(address);
-    p.set_data_ptr(data);
-    p.set_data_length(length);
-    p.set_streaming_width(length);
-    p.set_response_status(tlm::TLM_INCOMPLETE_RESPONSE);
-    auto* ext = new AxiExtension;
-    ext->beat_bytes = 32;
-    ext->beats = (length + 31) / 32;
-    ext->write = cmd == tlm::TLM_WRITE_COMMAND;
-    p.set_extension(ext); // the payload deletes it
-  }
+  clothsoc::testing::Payload payload;
+  tlm::tlm_generic_payload& p;
+  explicit Burst(std::uint64_t address = 0x1000, unsigned length = 64, tlm::tlm_command cmd = tlm::TLM_READ_COMMAND)
+      : payload(cmd, address, length, data), p(payload.p) {}
 };
 
 std::vector<std::string> run(std::function<void(Bench&)> body) {
