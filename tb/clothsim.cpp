@@ -567,10 +567,9 @@ void print_summary(const clothsoc::kernel::Scene& scene, const clothsoc::tb::Nat
                     ? 100.0 * static_cast<double>(r.integrations_slept) / static_cast<double>(r.integrations_asked)
                     : 0.0);
   }
-  if (r.run.non_finite_total() > 0) {
+  if (r.first_non_finite_frame >= 0) {
     std::printf("warning: non-finite values first appeared in frame %lld at vertex %lld\n",
-                static_cast<long long>(r.run.first_non_finite_frame() + 1), // RunMetrics counts from 0
-                static_cast<long long>(r.run.first_non_finite_vertex()));
+                static_cast<long long>(r.first_non_finite_frame), static_cast<long long>(r.first_non_finite_vertex));
   }
 }
 
@@ -814,9 +813,10 @@ int run(const CLI::App& app, const RunArgs& a) {
       if (!a.quiet) {
         print_summary(scene, r);
       }
-      if (r.run.non_finite_total() > 0) {
-        bad_frame = static_cast<long long>(r.run.first_non_finite_frame() + 1); // RunMetrics counts from 0
-        bad_vertex = static_cast<long long>(r.run.first_non_finite_vertex());
+      // Found with or without the metrics (a quiet run without a report computes none).
+      if (r.first_non_finite_frame >= 0) {
+        bad_frame = static_cast<long long>(r.first_non_finite_frame);
+        bad_vertex = static_cast<long long>(r.first_non_finite_vertex);
       }
       report.mode = "native";
       report.kernel = r.kernel;

@@ -723,6 +723,9 @@ non_finite_status)
     rm -f d.csv r.csv r-phases.csv r.json
     cs run --native --scene ./absurd.json --dump d.csv --report r.csv
     ((rc == 3)) || fail "native $field 1e23: exit status $rc, expected 3: $out"
+    # Quiet and without a report the run computes no metrics, and still finds it.
+    cs run --native --scene ./absurd.json --quiet
+    ((rc == 3)) || fail "native $field 1e23 --quiet: exit status $rc, expected 3: $out"
     grep -qE "error: the state became non-finite in frame [0-9]+ at vertex [0-9]+" <<<"$out" || fail "native $field: $out"
     [[ -s d.csv && -s r.csv && -s r.json ]] || fail "native $field: the dump and report are not written"
     # On the SoC a size of 1e23 makes the rest lengths' squares infinite, which the
