@@ -24,22 +24,28 @@ bool State::operator==(const State& o) const {
   return same(x, o.x) && same(y, o.y) && same(z, o.z) && same(vx, o.vx) && same(vy, o.vy) && same(vz, o.vz);
 }
 
-std::vector<PackedVertex> pack(const State& s) {
-  std::vector<PackedVertex> out(s.size());
-  for (std::size_t i = 0; i < out.size(); ++i) {
+void pack_into(const State& s, PackedVertex* out) {
+  for (std::size_t i = 0; i < s.size(); ++i) {
     const auto k = static_cast<Eigen::Index>(i);
     out[i] = PackedVertex{{s.x[k], s.y[k], s.z[k]}, {s.vx[k], s.vy[k], s.vz[k]}};
   }
+}
+
+std::vector<PackedVertex> pack(const State& s) {
+  std::vector<PackedVertex> out(s.size());
+  pack_into(s, out.data());
   return out;
 }
 
-State unpack(int n, const PackedVertex* v, std::size_t count) {
+void unpack_into(State& s, int n, const PackedVertex* v, std::size_t count) {
   if (n < 0 || count != static_cast<std::size_t>(n) * static_cast<std::size_t>(n)) {
     throw std::invalid_argument("unpack: " + std::to_string(count) + " vertices do not make a " + std::to_string(n) +
                                 "x" + std::to_string(n) + " grid");
   }
-  State s;
-  s.resize(n);
+  s.n = n;
+  for (Array* a : {&s.x, &s.y, &s.z, &s.vx, &s.vy, &s.vz}) {
+    a->resize(static_cast<Eigen::Index>(count)); // every element is written below
+  }
   for (std::size_t i = 0; i < count; ++i) {
     const auto k = static_cast<Eigen::Index>(i);
     s.x[k] = v[i].position[0];
@@ -49,6 +55,11 @@ State unpack(int n, const PackedVertex* v, std::size_t count) {
     s.vy[k] = v[i].velocity[1];
     s.vz[k] = v[i].velocity[2];
   }
+}
+
+State unpack(int n, const PackedVertex* v, std::size_t count) {
+  State s;
+  unpack_into(s, n, v, count);
   return s;
 }
 

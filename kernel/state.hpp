@@ -33,5 +33,9 @@ static_assert(sizeof(PackedVertex) == 24, "the accelerator's vertex image is 24 
 std::vector<PackedVertex> pack(const State& s);
 // Inverse of pack(); count must be n*n.
 State unpack(int n, const PackedVertex* v, std::size_t count);
+// The same into storage the caller keeps (no allocation once it has the size):
+// out holds s.size() vertices; s is resized to n x n.
+void pack_into(const State& s, PackedVertex* out);
+void unpack_into(State& s, int n, const PackedVertex* v, std::size_t count);
 
 } // namespace clothsoc::kernel

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <optional>
 #include <stdexcept>
 
 namespace clothsoc::tb {
@@ -52,23 +53,21 @@ private:
     const std::uint64_t count = std::uint64_t{a.last_args().resolution} * a.last_args().resolution;
     const bool readable = a.last_args().resolution == static_cast<std::uint32_t>(scene_.n) &&
                           out + count * sizeof(kernel::PackedVertex) <= soc_.ddr.config().capacity_bytes;
-    if (readable && !a.config().timing_only) {
+    if (readable && !a.config().timing_only && (f.has_metrics || first_non_finite_frame < 0)) {
+      // One state and one meter for the run: a frame allocates nothing.
       const auto* v = reinterpret_cast<const kernel::PackedVertex*>(soc_.ddr.data() + out);
+      kernel::unpack_into(state_, scene_.n, v, count);
       if (f.has_metrics) {
-        f.metrics = kernel::compute_metrics(scene_, kernel::unpack(scene_.n, v, count));
+        if (!meter_) {
+          meter_.emplace(scene_);
+        }
+        f.metrics = (*meter_)(state_);
       }
       // Always: the first non-finite value is reported with its frame and vertex.
       if (first_non_finite_frame < 0) {
-        for (std::uint64_t i = 0; i < count; ++i) {
-          const kernel::PackedVertex& p = v[i];
-          const bool bad = !std::isfinite(p.position[0]) || !std::isfinite(p.position[1]) ||
-                           !std::isfinite(p.position[2]) || !std::isfinite(p.velocity[0]) ||
-                           !std::isfinite(p.velocity[1]) || !std::isfinite(p.velocity[2]);
-          if (bad) {
-            first_non_finite_frame = f.frame;
-            first_non_finite_vertex = static_cast<std::int64_t>(i);
-            break;
-          }
+        if (const std::int64_t bad = kernel::first_non_finite(state_); bad >= 0) {
+          first_non_finite_frame = f.frame;
+          first_non_finite_vertex = bad;
         }
       }
     }
@@ -80,6 +79,8 @@ private:
 
   Soc& soc_;
   const kernel::Scene& scene_;
+  kernel::State state_;
+  std::optional<kernel::FrameMeter> meter_; // made at the first frame that wants metrics
   bool metrics_;
   Progress* progress_;
   std::chrono::steady_clock::time_point last_;

@@ -278,12 +278,12 @@ void Accelerator::run() {
         if (cfg_.timing_only) {
           return; // the latency does not depend on the data (checked above)
         }
-        auto* v = reinterpret_cast<const clothsoc::kernel::PackedVertex*>(image_.data());
-        clothsoc::kernel::State s = clothsoc::kernel::unpack(static_cast<int>(n), v, n * n);
+        // In place, in buffers kept between frames: a frame allocates nothing.
+        auto* v = reinterpret_cast<clothsoc::kernel::PackedVertex*>(image_.data());
+        clothsoc::kernel::unpack_into(state_, static_cast<int>(n), v, n * n);
         clothsoc::kernel::ClothKernel& k = kernel_for(args);
-        k.frame(s);
-        const auto out = clothsoc::kernel::pack(s);
-        std::memcpy(image_.data(), out.data(), bytes);
+        k.frame(state_);
+        clothsoc::kernel::pack_into(state_, v);
         if (data_dependent) {
           const clothsoc::kernel::FrameStats& st = k.last_stats();
           work.iterations = 0;

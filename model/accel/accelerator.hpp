@@ -134,6 +134,7 @@ private:
   KernelArgs kernel_args_{};
   KernelArgs last_args_{};
   std::vector<std::uint8_t> image_; // the on-chip copy of the vertex buffer
+  clothsoc::kernel::State state_;   // the functional kernel's view of it
   std::vector<PhaseRecord> last_phases_;
   std::vector<std::pair<std::string, std::int64_t>> last_savings_;
   std::uint64_t last_cycles_ = 0;
