@@ -5,7 +5,7 @@
 # kernel/'s interface and times them with hls/'s schedules.
 add_library(clothsoc_model
   bus/axi.cpp bus/axi_master.cpp bus/interconnect.cpp bus/protocol_checker.cpp
-  mem/ddr.cpp mem/onchip_buffer.cpp
+  mem/busy_intervals.cpp mem/ddr.cpp mem/onchip_buffer.cpp
   accel/accelerator.cpp accel/clock.cpp accel/control_regs.cpp accel/cycle_stepper.cpp
 )
 target_include_directories(clothsoc_model PUBLIC ${PROJECT_SOURCE_DIR})

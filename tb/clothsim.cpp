@@ -245,7 +245,7 @@ struct RunArgs {
   std::string dump_frames;
   bool quiet = false;
   // The SoC path.
-  bool poll = false, no_dmi = false, at = false;
+  bool poll = false, no_dmi = false, at = false, no_trains = false;
   double quantum_ns = 1000.0;
   std::optional<int> max_mesh; // default: the run's mesh
   std::string variant = "paper";
@@ -708,8 +708,9 @@ int run(const CLI::App& app, const RunArgs& a) {
     return usage_error(app, "--vcd traces the SoC model: it does not go with --native");
   }
   // Every other option of the SoC model, refused rather than ignored.
-  for (const char* soc_only : {"--variant", "--op", "--clock", "--cycle-accurate", "--at", "--poll", "--no-dmi",
-                               "--quantum", "--max-mesh", "--vcd-level", "--vcd-window", "--vcd-limit"}) {
+  for (const char* soc_only :
+       {"--variant", "--op", "--clock", "--cycle-accurate", "--at", "--poll", "--no-dmi", "--no-trains", "--quantum",
+        "--max-mesh", "--vcd-level", "--vcd-window", "--vcd-limit"}) {
     if (a.native && app.get_subcommand("run")->count(soc_only) > 0) {
       return usage_error(app, std::string(soc_only) + " is an option of the SoC model: it does not go with --native");
     }
@@ -845,6 +846,7 @@ int run(const CLI::App& app, const RunArgs& a) {
       opt.soc.host.style = style;
       opt.soc.host.use_interrupt = !a.poll;
       opt.soc.host.use_dmi = !a.no_dmi;
+      opt.soc.trains = !a.no_trains;
       opt.soc.host.quantum = sc_core::sc_time(a.quantum_ns, sc_core::SC_NS);
       opt.per_frame = !report_path.empty();
       opt.progress = !a.quiet;
@@ -925,6 +927,9 @@ int sc_main(int argc, char* argv[]) {
   run_cmd->add_option("--out", a.out, "write the report to DIR/run.csv (and DIR/run-phases.csv, DIR/run.json)");
   run_cmd->add_flag("--poll", a.poll, "SoC: the host polls ap_done instead of waiting for the interrupt");
   run_cmd->add_flag("--no-dmi", a.no_dmi, "SoC: the host moves bulk data in bursts, not through DMI");
+  run_cmd->add_flag("--no-trains", a.no_trains,
+                    "SoC: every DMA burst a TLM transaction of its own, no burst trains or replayed DDR epochs "
+                    "(slower; the same times to the picosecond, docs/bench-soc.md)");
   run_cmd->add_flag("--at", a.at, "SoC: approximately timed bus transactions instead of loosely timed");
   run_cmd->add_option("--quantum", a.quantum_ns, "SoC: the host's temporal-decoupling quantum in ns")
       ->check(kFinite)

@@ -8,10 +8,14 @@ host::HostConfig with_map(host::HostConfig h) {
   h.regs_base = kRegsBase;
   return h;
 }
+model::DdrConfig with_replay(model::DdrConfig d, bool trains) {
+  d.replay = d.replay && trains;
+  return d;
+}
 } // namespace
 
 Soc::Soc(sc_core::sc_module_name name, const SocConfig& cfg, std::unique_ptr<hls::Schedule> schedule, host::HostJob job)
-    : sc_core::sc_module(name), ddr("ddr", cfg.ddr), bus("bus"),
+    : sc_core::sc_module(name), ddr("ddr", with_replay(cfg.ddr, cfg.trains)), bus("bus"),
       accelerator("accelerator", cfg.accelerator, std::move(schedule)),
       host("host", with_map(cfg.host), std::move(job)) {
   if (cfg.protocol_checkers) {
@@ -33,8 +37,10 @@ Soc::Soc(sc_core::sc_module_name name, const SocConfig& cfg, std::unique_ptr<hls
     bus.initiator.bind(ddr.socket);              // target 0
     bus.initiator.bind(accelerator.regs.socket); // target 1
   }
-  bus.map(0, {"ddr", kDdrBase, cfg.ddr.capacity_bytes});
+  bus.map(0, {"ddr", kDdrBase, cfg.ddr.capacity_bytes, true});
   bus.map(1, {"accelerator.regs", kRegsBase, kRegsWindow});
+  host.bus.use_trains(cfg.trains);
+  accelerator.m_axi.use_trains(cfg.trains);
   accelerator.interrupt(irq);
   host.irq(irq);
 }

@@ -31,6 +31,11 @@ struct SocConfig {
   // the interconnect, the interconnect to DDR and to the registers), recording
   // what it finds (Soc::checkers); for the tests.
   bool protocol_checkers = false;
+  // Loosely timed DMA as burst trains, and DDR epochs replayed (AxiTrainExtension,
+  // Ddr): the same timing to the picosecond, one call a transfer instead of one
+  // a burst. Off: every burst a payload of its own (the reference the tests
+  // hold trains to). Sets ddr.replay and both masters' use_trains.
+  bool trains = true;
 };
 
 class Soc : public sc_core::sc_module {

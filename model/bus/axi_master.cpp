@@ -1,6 +1,8 @@
 #include "model/bus/axi_master.hpp"
 
 #include <algorithm>
+#include <cstdlib>
+#include <limits>
 #include <sstream>
 
 namespace clothsoc::model {
@@ -48,6 +50,11 @@ AxiMaster::AxiMaster(sc_core::sc_module_name name, const AxiPortConfig& port, sc
     cycle_ = sc_core::sc_get_time_resolution();
   }
   socket.register_nb_transport_bw(this, &AxiMaster::nb_transport_bw);
+  // What decides the issue times besides the bursts: the clock and the port.
+  for (const std::uint64_t v : {std::uint64_t{cycle_.value()}, std::uint64_t{port_.data_bits},
+                                std::uint64_t{port_.max_burst_beats}, std::uint64_t{port_.max_outstanding}}) {
+    shape_ = (shape_ ^ v) * 0x100000001b3ull; // FNV-1a over the words
+  }
 }
 
 void AxiMaster::report(Activity::Kind kind, bool write, const AxiBurst& b, const sc_core::sc_time& issue,
@@ -76,15 +83,33 @@ AxiTransferResult AxiMaster::write(std::uint64_t address, const std::uint8_t* da
 
 AxiTransferResult AxiMaster::transfer(bool write, std::uint64_t address, std::uint8_t* data, std::uint64_t bytes,
                                       sc_core::sc_time& local) {
-  const std::vector<AxiBurst> bursts = split_bursts(address, bytes, port_);
   if (style_ == TimingStyle::LooselyTimed) {
+    // Nothing in an LT transfer waits, so one transfer is over before another
+    // starts: the burst list can keep its storage (a long DMA's is megabytes).
+    const std::vector<AxiBurst>& bursts = lt_bursts(address, bytes);
     return bursts.empty() ? AxiTransferResult{} : transfer_lt(write, address, data, bursts, local);
   }
+  const std::vector<AxiBurst> bursts = split_bursts(address, bytes, port_);
   if (local != sc_core::SC_ZERO_TIME) {
     wait(local);
     local = sc_core::SC_ZERO_TIME;
   }
   return bursts.empty() ? AxiTransferResult{} : transfer_at(write, address, data, bursts);
+}
+
+// A DMA engine moves the same blocks again and again (a streaming design reads
+// and writes the same two buffers every pass): their burst lists are kept.
+const std::vector<AxiBurst>& AxiMaster::lt_bursts(std::uint64_t address, std::uint64_t bytes) {
+  for (const SplitCache& c : lt_split_) {
+    if (c.address == address && c.bytes == bytes) {
+      return c.bursts;
+    }
+  }
+  if (lt_split_.size() >= kSplitCache) {
+    lt_split_.erase(lt_split_.begin());
+  }
+  lt_split_.push_back({address, bytes, split_bursts(address, bytes, port_)});
+  return lt_split_.back().bursts;
 }
 
 sc_core::sc_time AxiMaster::next_edge(const sc_core::sc_time& t) const {
@@ -118,49 +143,170 @@ void AxiMaster::prepare(tlm::tlm_generic_payload& p, bool write, std::uint8_t* d
   ext->write = write;
 }
 
-// LT: the whole schedule is computed from the annotated response times; nothing waits.
+// LT: the port's issue and completion recurrence, fed by the responses the
+// target annotates. One object serves both forms of a transfer: the bursts one
+// payload each, and a train (the target calls issue() and respond() per burst).
+class AxiMaster::LtSchedule : public AxiTrainTiming {
+public:
+  // Times are kept as raw values (units of the time resolution): this runs for
+  // every burst, and sc_time's conversions are calls into the library.
+  LtSchedule(AxiMaster& m, bool write, const std::vector<AxiBurst>& bursts, const sc_core::sc_time& start,
+             AxiTransferResult& res)
+      : m_(m), write_(write), bursts_(bursts), done_(m.lt_done_), cycle_(m.cycle_.value()),
+        window_(m.port_.max_outstanding), now_(sc_core::sc_time_stamp().value()), issue_(start.value()),
+        end_(start.value()), res_(res) {
+    done_.resize(bursts.size());
+  }
+
+  sc_core::sc_time issue(std::size_t k) override {
+    if (k + 1 == issued_) {
+      return sc_core::sc_time::from_value(std::max(issue_, now_)); // asked again (a burst a train refused)
+    }
+    issued_ = k + 1;
+    if (k > 0) {
+      issue_ += cycle_;
+      if (k >= window_) {
+        issue_ = std::max(issue_, done_[k - window_]);
+      }
+    }
+    return sc_core::sc_time::from_value(std::max(issue_, now_)); // a request cannot arrive before now
+  }
+
+  void respond(std::size_t k, const sc_core::sc_time& at) override {
+    const AxiBurst& b = bursts_[k];
+    ++m_.bursts_;
+    ++res_.bursts;
+    m_.bytes_ += b.bytes;
+    done_[k] = std::max(edge(at.value()), (k == 0 ? issue_ : done_[k - 1]) + cycle_ * b.beats);
+    end_ = done_[k];
+    if (m_.observer_) {
+      m_.report(Activity::Kind::AxiBurst, write_, b, sc_core::sc_time::from_value(issue_),
+                sc_core::sc_time::from_value(done_[k]));
+    }
+  }
+
+  // Burst k was refused with `status`, answered at `at`: the transfer ends there.
+  void refuse(std::size_t k, tlm::tlm_response_status status, const sc_core::sc_time& at) {
+    ++m_.bursts_;
+    ++res_.bursts;
+    res_.status = status;
+    res_.failed_address = bursts_[k].address;
+    end_ = std::max(end_, edge(at.value()));
+  }
+
+  bool replay(std::uint64_t token, const sc_core::sc_time& shift) override {
+    if (m_.observer_ || shift.value() % cycle_ != 0) {
+      return false; // a trace wants every burst; off the clock grid the edges fall elsewhere
+    }
+    for (const Replayed& r : m_.replayed_) {
+      if (r.token == token && r.bursts == bursts_.size()) {
+        m_.bursts_ += r.bursts;
+        res_.bursts += static_cast<unsigned>(r.bursts);
+        m_.bytes_ += r.bytes;
+        end_ = r.end + shift.value();
+        return true;
+      }
+    }
+    return false;
+  }
+
+  sc_core::sc_time end() const { return sc_core::sc_time::from_value(end_); }
+  sc_dt::uint64 end_value() const { return end_; }
+
+private:
+  sc_dt::uint64 edge(sc_dt::uint64 t) const { return (t + cycle_ - 1) / cycle_ * cycle_; } // as next_edge()
+
+  AxiMaster& m_;
+  bool write_;
+  const std::vector<AxiBurst>& bursts_;
+  std::vector<sc_dt::uint64>& done_;
+  sc_dt::uint64 cycle_;
+  std::size_t window_;
+  sc_dt::uint64 now_, issue_, end_;
+  std::size_t issued_ = 0; // issue() has been called for bursts below this
+  AxiTransferResult& res_;
+};
+
+// LT: the whole schedule is computed from the annotated response times; nothing
+// waits. A transfer of several bursts goes as one train when the path to its
+// target takes trains; the bursts a train did not serve go one payload each.
 AxiTransferResult AxiMaster::transfer_lt(bool write, std::uint64_t address, std::uint8_t* data,
                                          const std::vector<AxiBurst>& bursts, sc_core::sc_time& local) {
   AxiTransferResult res;
-  const std::size_t window = port_.max_outstanding;
-  std::vector<sc_core::sc_time> done(bursts.size());
-  sc_core::sc_time issue = sc_core::sc_time_stamp() + local;
-  sc_core::sc_time end = issue;
-  for (std::size_t k = 0; k < bursts.size(); ++k) {
-    const AxiBurst& b = bursts[k];
-    if (k > 0) {
-      issue += cycle_;
-      if (k >= window) {
-        issue = later(issue, done[k - window]);
+  LtSchedule schedule(*this, write, bursts, sc_core::sc_time_stamp() + local, res);
+  std::size_t k = 0;
+  if (trains_ && bursts.size() > 1) {
+    k = send_train(write, address, data, bursts, schedule);
+    if (k == bursts.size() && train_.token != 0 && !observer_) {
+      // The target may answer the same train later with this one's answers
+      // shifted: keep what it came to (a few, the most recent).
+      const std::uint64_t moved = bursts.back().address + bursts.back().bytes - address;
+      if (replayed_.size() >= kReplayed) {
+        replayed_.erase(replayed_.begin());
       }
+      replayed_.push_back({train_.token, bursts.size(), moved, schedule.end_value()});
     }
+  }
+  for (; k < bursts.size() && res.ok(); ++k) {
+    const AxiBurst& b = bursts[k];
+    const sc_core::sc_time issue = schedule.issue(k);
     tlm::tlm_generic_payload* p = pool_.allocate();
     p->acquire();
     prepare(*p, write, data, b.address - address, b);
-    const sc_core::sc_time now = sc_core::sc_time_stamp();
-    sc_core::sc_time delay = issue > now ? issue - now : sc_core::SC_ZERO_TIME;
+    sc_core::sc_time delay = issue - sc_core::sc_time_stamp();
     socket->b_transport(*p, delay);
-    const sc_core::sc_time response = next_edge(sc_core::sc_time_stamp() + delay);
+    const sc_core::sc_time at = sc_core::sc_time_stamp() + delay;
     const tlm::tlm_response_status status = p->get_response_status();
     p->release();
-    ++bursts_;
-    ++res.bursts;
     if (status != tlm::TLM_OK_RESPONSE) {
-      res.status = status;
-      res.failed_address = b.address;
-      end = later(end, response);
+      schedule.refuse(k, status, at);
       break;
     }
-    bytes_ += b.bytes;
-    done[k] = later(response, (k == 0 ? issue : done[k - 1]) + beats_time(b.beats));
-    end = done[k];
-    if (observer_) {
-      report(Activity::Kind::AxiBurst, write, b, issue, done[k]);
-    }
+    schedule.respond(k, at);
   }
   const sc_core::sc_time now = sc_core::sc_time_stamp();
-  local = end > now ? end - now : sc_core::SC_ZERO_TIME;
+  local = schedule.end() > now ? schedule.end() - now : sc_core::SC_ZERO_TIME;
   return res;
+}
+
+std::size_t AxiMaster::send_train(bool write, std::uint64_t address, std::uint8_t* data,
+                                  const std::vector<AxiBurst>& bursts, AxiTrainTiming& timing) {
+  train_.token = 0;
+  const std::uint64_t total = bursts.back().address + bursts.back().bytes - address;
+  if (total > std::numeric_limits<unsigned>::max()) {
+    return 0; // longer than a payload's data length can say: one by one
+  }
+  tlm::tlm_generic_payload* p = pool_.allocate();
+  p->acquire();
+  prepare(*p, write, data, 0, bursts.front());
+  p->set_data_length(static_cast<unsigned>(total));
+  p->set_streaming_width(static_cast<unsigned>(total));
+  if (data == nullptr) {
+    p->set_data_ptr(ignore_train_data(total));
+  }
+  train_.max_burst_beats = port_.max_burst_beats;
+  train_.count = bursts.size();
+  train_.timing = &timing;
+  train_.served = 0;
+  train_.shape = shape_;
+  p->set_extension(&train_);
+  sc_core::sc_time delay = sc_core::SC_ZERO_TIME; // the train's timing says when each burst issues
+  socket->b_transport(*p, delay);
+  p->clear_extension(&train_);
+  p->release();
+  return std::min(train_.served, bursts.size());
+}
+
+std::uint8_t* AxiMaster::ignore_train_data(std::uint64_t bytes) {
+  // calloc: the zero pages of a long timing-only train are never touched.
+  if (ignore_train_bytes_ < bytes) {
+    ignore_train_.reset(static_cast<std::uint8_t*>(std::calloc(static_cast<std::size_t>(bytes), 1)));
+    if (!ignore_train_) {
+      SC_REPORT_FATAL(kMsgType, "cannot allocate the data buffer of a timing-only burst train");
+    }
+    ignore_train_bytes_ = bytes;
+  }
+  return ignore_train_.get();
 }
 
 void AxiMaster::answer(std::size_t k, const sc_core::sc_time& at) {

@@ -36,6 +36,7 @@
 #include <tlm_utils/simple_initiator_socket.h>
 
 #include <cstdint>
+#include <cstdlib>
 #include <map>
 #include <memory>
 #include <vector>
@@ -71,6 +72,12 @@ public:
   TimingStyle style() const { return style_; }
   std::uint64_t bytes_moved() const { return bytes_; }
   std::uint64_t bursts_issued() const { return bursts_; }
+  // Loosely timed transfers of several bursts go as burst trains (AxiTrainExtension)
+  // where the path takes them: the same timing, one call instead of one per
+  // burst. Off: every burst is a payload of its own (for tests and for targets
+  // behind components that copy payloads).
+  void use_trains(bool on) { trains_ = on; }
+  bool uses_trains() const { return trains_; }
   // Reports every completed burst (its address handshake and last beat) for tracing.
   void observe(ActivityObserver observer) { observer_ = std::move(observer); }
 
@@ -98,6 +105,11 @@ private:
                              sc_core::sc_time& local);
   AxiTransferResult transfer_lt(bool write, std::uint64_t address, std::uint8_t* data,
                                 const std::vector<AxiBurst>& bursts, sc_core::sc_time& local);
+  class LtSchedule;
+  // Sends bursts as one train; returns how many of them it served (the rest go one by one).
+  std::size_t send_train(bool write, std::uint64_t address, std::uint8_t* data, const std::vector<AxiBurst>& bursts,
+                         AxiTrainTiming& timing);
+  std::uint8_t* ignore_train_data(std::uint64_t bytes);
   AxiTransferResult transfer_at(bool write, std::uint64_t address, std::uint8_t* data,
                                 const std::vector<AxiBurst>& bursts);
   void prepare(tlm::tlm_generic_payload& p, bool write, std::uint8_t* data, std::uint64_t offset,
@@ -119,6 +131,35 @@ private:
   // null pointer. Targets do not write an IGNORE payload's data; should one, it
   // writes here and nowhere that matters.
   mutable std::vector<std::uint8_t> ignore_data_;
+  // The same for a timing-only train, as long as the longest transfer (calloc'd).
+  struct Free {
+    void operator()(std::uint8_t* q) const { std::free(q); }
+  };
+  std::unique_ptr<std::uint8_t, Free> ignore_train_;
+  std::uint64_t ignore_train_bytes_ = 0;
+  bool trains_ = true;
+  // LT: the burst lists of the last few blocks moved, and the current
+  // transfer's completion times, kept between transfers (nothing in an LT
+  // transfer waits, so one is over before the next starts).
+  struct SplitCache {
+    std::uint64_t address, bytes;
+    std::vector<AxiBurst> bursts;
+  };
+  static constexpr std::size_t kSplitCache = 4;
+  std::vector<SplitCache> lt_split_;
+  const std::vector<AxiBurst>& lt_bursts(std::uint64_t address, std::uint64_t bytes);
+  std::vector<sc_dt::uint64> lt_done_;
+  // Trains a target named (AxiTrainExtension::token): what each came to.
+  struct Replayed {
+    std::uint64_t token;
+    std::size_t bursts;
+    std::uint64_t bytes;
+    sc_dt::uint64 end; // absolute, raw
+  };
+  static constexpr std::size_t kReplayed = 16;
+  std::vector<Replayed> replayed_;
+  std::uint64_t shape_ = 0xcbf29ce484222325ull;
+  AxiTrainExtension train_;
   std::uint64_t bytes_ = 0, bursts_ = 0;
   ActivityObserver observer_;
   void report(Activity::Kind kind, bool write, const AxiBurst& b, const sc_core::sc_time& issue,

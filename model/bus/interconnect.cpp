@@ -73,6 +73,20 @@ const Interconnect::Route* Interconnect::decode(std::uint64_t address, std::uint
 void Interconnect::b_transport(int /*id*/, tlm::tlm_generic_payload& p, sc_core::sc_time& delay) {
   const std::uint64_t address = p.get_address();
   const Route* r = decode(address, p.get_data_length());
+  if (AxiTrainExtension* train = p.get_extension<AxiTrainExtension>(); train != nullptr && train->count > 0) {
+    // A train goes through whole to a target that knows trains, or not at all:
+    // declined, having counted nothing, its bursts come again one by one and
+    // meet the decoder and the burst check as they would have without it.
+    train->served = 0;
+    if (r == nullptr || !r->range.accepts_trains || check_burst(p, nullptr) != tlm::TLM_OK_RESPONSE) {
+      p.set_response_status(tlm::TLM_GENERIC_ERROR_RESPONSE);
+      return;
+    }
+    p.set_address(address - r->range.base);
+    initiator[static_cast<int>(r->target)]->b_transport(p, delay);
+    p.set_address(address);
+    return;
+  }
   if (r == nullptr) {
     ++decode_errors_;
     p.set_response_status(tlm::TLM_ADDRESS_ERROR_RESPONSE);
@@ -93,6 +107,11 @@ void Interconnect::b_transport(int /*id*/, tlm::tlm_generic_payload& p, sc_core:
 tlm::tlm_sync_enum Interconnect::nb_transport_fw(int id, tlm::tlm_generic_payload& p, tlm::tlm_phase& phase,
                                                  sc_core::sc_time& delay) {
   if (phase == tlm::BEGIN_REQ) {
+    if (AxiTrainExtension* train = p.get_extension<AxiTrainExtension>(); train != nullptr && train->count > 0) {
+      train->served = 0; // trains are loosely timed only: declined, nothing done
+      p.set_response_status(tlm::TLM_GENERIC_ERROR_RESPONSE);
+      return tlm::TLM_COMPLETED;
+    }
     const std::uint64_t address = p.get_address();
     const Route* r = decode(address, p.get_data_length());
     if (r == nullptr) {

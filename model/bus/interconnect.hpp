@@ -30,6 +30,7 @@ struct AddressRange {
   std::string name;
   std::uint64_t base;
   std::uint64_t size;
+  bool accepts_trains = false; // the target serves burst trains (AxiTrainExtension)
 };
 
 class Interconnect : public sc_core::sc_module {

@@ -52,67 +52,257 @@ Ddr::Ddr(sc_core::sc_module_name name, const DdrConfig& cfg)
   socket.register_transport_dbg(this, &Ddr::transport_dbg);
 }
 
-// The channel's busy intervals, kept merged. A loosely timed initiator can
-// arrive "earlier" than one already booked (two streams decoupled in time), so
-// a burst takes the first gap at or after its arrival long enough for it;
-// arrivals in time order (one stream, or approximately timed) reduce to
-// begin = max(arrival, the channel's last end).
+// A loosely timed initiator can arrive "earlier" than one already booked (two
+// streams decoupled in time), so a burst takes the first gap at or after its
+// arrival long enough for it (BusyIntervals); arrivals in time order (one
+// stream, or approximately timed) reduce to begin = max(arrival, the channel's
+// last end).
 sc_core::sc_time Ddr::reserve(std::size_t channel, const sc_core::sc_time& arrival, const sc_core::sc_time& busy) {
-  auto& m = channel_busy_[channel];
-  const sc_core::sc_time now = sc_core::sc_time_stamp();
-  while (!m.empty() && m.begin()->second <= now) {
-    m.erase(m.begin()); // nothing can arrive before now
+  return sc_core::sc_time::from_value(
+      channel_busy_[channel].book(sc_core::sc_time_stamp().value(), arrival.value(), busy.value()));
+}
+
+sc_core::sc_time Ddr::busy_time(std::uint64_t bytes) {
+  // A channel sees a handful of piece sizes (a burst, the remainder at a page
+  // boundary): remember the last one rather than convert a double each burst.
+  if (bytes != busy_bytes_) {
+    busy_bytes_ = bytes;
+    busy_ = sc_core::sc_time(static_cast<double>(bytes) / (cfg_.channel_gbytes_per_s * 1e9), sc_core::SC_SEC);
   }
-  sc_core::sc_time t = arrival;
-  auto it = m.upper_bound(t);
-  if (it != m.begin()) {
-    const auto prev = std::prev(it);
-    t = std::max(t, prev->second);
-  }
-  while (it != m.end() && it->first < t + busy) {
-    t = std::max(t, it->second);
-    ++it;
-  }
-  const sc_core::sc_time end = t + busy;
-  // Insert [t, end), merging with a neighbour it touches.
-  auto next = m.lower_bound(t);
-  sc_core::sc_time start = t;
-  sc_core::sc_time stop = end;
-  if (next != m.begin()) {
-    const auto prev = std::prev(next);
-    if (prev->second == t) {
-      start = prev->first;
-      m.erase(prev);
-    }
-  }
-  next = m.lower_bound(end);
-  if (next != m.end() && next->first == end) {
-    stop = next->second;
-    m.erase(next);
-  }
-  m[start] = stop;
-  return end;
+  return busy_;
 }
 
 sc_core::sc_time Ddr::serve(tlm::tlm_generic_payload& p, const sc_core::sc_time& arrival) {
-  const std::uint64_t address = p.get_address();
-  const std::uint64_t length = p.get_data_length();
-  if (length > cfg_.capacity_bytes || address > cfg_.capacity_bytes - length) {
-    p.set_response_status(tlm::TLM_ADDRESS_ERROR_RESPONSE);
-    return arrival;
+  if (AxiTrainExtension* train = p.get_extension<AxiTrainExtension>(); train != nullptr && train->count > 0) {
+    return serve_train(p, *train);
   }
-  if (p.get_streaming_width() != length) {
-    p.set_response_status(tlm::TLM_BURST_ERROR_RESPONSE);
-    return arrival;
+  if (cfg_.replay) {
+    // A single burst: the epoch's traffic is no longer a sequence of trains.
+    if (at_clean_point(sc_core::sc_time_stamp().value())) {
+      close_epoch();
+    } else if (mode_ == EpochMode::Replaying) {
+      materialize();
+    }
+    mode_ = EpochMode::Off;
+    recording_ = Epoch{};
+  }
+  const AxiExtension* ext = p.get_extension<AxiExtension>();
+  const tlm::tlm_response_status status = access(p, ext, false, p.get_address(), p.get_data_length(), p.get_data_ptr());
+  p.set_response_status(status);
+  if (status != tlm::TLM_OK_RESPONSE || (p.get_command() == tlm::TLM_IGNORE_COMMAND && ext == nullptr)) {
+    return arrival; // refused, or a plain TLM ignore: nothing done, no cost
+  }
+  p.set_dmi_allowed(true);
+  return occupy(p, ext, p.get_address(), p.get_data_length(), arrival);
+}
+
+// Burst by burst, exactly as if each came in a payload of its own: the train's
+// timing says when each arrives and hears when it is answered. Or, when the
+// epoch repeats one seen before (see ddr.hpp), the answers of then, shifted.
+sc_core::sc_time Ddr::serve_train(tlm::tlm_generic_payload& p, AxiTrainExtension& train) {
+  train.served = 0;
+  train.token = 0;
+  const AxiExtension* ext = p.get_extension<AxiExtension>();
+  if (train.timing == nullptr || ext == nullptr || p.get_streaming_width() != p.get_data_length()) {
+    p.set_response_status(tlm::TLM_GENERIC_ERROR_RESPONSE); // declined: the bursts come one by one
+    return sc_core::sc_time_stamp();
+  }
+  const sc_dt::uint64 now = sc_core::sc_time_stamp().value();
+  TrainRecord* record = nullptr;
+  if (cfg_.replay) {
+    if (at_clean_point(now)) {
+      close_epoch();
+    }
+    TrainKey key{train.shape, p.get_address(), p.get_data_length(), 0, 0, ext != nullptr && ext->write};
+    const bool first = mode_ == EpochMode::None;
+    if (first) {
+      origin_ = now;
+    }
+    key.now_offset = now - origin_;
+    if (mode_ == EpochMode::None) {
+      const auto hit = std::find_if(memos_.begin(), memos_.end(),
+                                    [&](const Epoch& e) { return e.trains.front().key.same_but_start(key); });
+      if (observer_) {
+        mode_ = EpochMode::Off; // a trace wants every piece on its channel
+      } else if (hit != memos_.end()) {
+        mode_ = EpochMode::Replaying;
+        replay_epoch_ = static_cast<std::size_t>(hit - memos_.begin());
+        replay_next_ = 0;
+        virtual_end_ = now;
+      } else {
+        mode_ = EpochMode::Recording;
+        recording_ = Epoch{};
+        recording_.origin = now;
+      }
+    }
+    if (mode_ == EpochMode::Replaying) {
+      const Epoch& e = memos_[replay_epoch_];
+      const sc_core::sc_time first_issue = train.timing->issue(0);
+      key.start_offset = first_issue.value() - now;
+      if (replay_next_ < e.trains.size() && e.trains[replay_next_].key == key) {
+        return replay_train(p, ext, train, e, e.trains[replay_next_++], first_issue);
+      }
+      materialize();
+      mode_ = EpochMode::Off;
+      return serve_train_bursts(p, ext, train, nullptr, &first_issue);
+    }
+    if (mode_ == EpochMode::Recording) {
+      recording_.trains.push_back(TrainRecord{key, {}, {}, {}, AxiTrainExtension::next_token(), 0});
+      record = &recording_.trains.back();
+      record->arrival.reserve(train.count);
+      record->response.reserve(train.count);
+      train.token = record->token;
+    }
+  }
+  return serve_train_bursts(p, ext, train, record, nullptr);
+}
+
+sc_core::sc_time Ddr::serve_train_bursts(tlm::tlm_generic_payload& p, const AxiExtension* ext, AxiTrainExtension& train,
+                                         TrainRecord* record, const sc_core::sc_time* first_issue) {
+  std::uint8_t* data = p.get_data_ptr();
+  split_bursts(p.get_address(), p.get_data_length(), train_port(ext->beat_bytes, train.max_burst_beats), bursts_);
+  if (record != nullptr) {
+    record->bursts = bursts_;
+  }
+  sc_core::sc_time last = sc_core::sc_time_stamp();
+  for (std::size_t k = 0; k < bursts_.size(); ++k) {
+    const AxiBurst& b = bursts_[k];
+    const std::uint64_t offset = b.address - p.get_address();
+    // Refused before it issues: the initiator then sends burst k on its own and hears the same.
+    const tlm::tlm_response_status status =
+        access(p, ext, true, b.address, b.bytes, data == nullptr ? nullptr : data + offset);
+    if (status != tlm::TLM_OK_RESPONSE) {
+      p.set_response_status(status);
+      if (record != nullptr) {
+        drop_recording(); // an epoch with a refusal is not kept
+        train.token = 0;
+      }
+      return last;
+    }
+    const sc_core::sc_time at = (k == 0 && first_issue != nullptr) ? *first_issue : train.timing->issue(k);
+    last = occupy(p, ext, b.address, b.bytes, at);
+    if (record != nullptr) {
+      if (k == 0) {
+        record->key.start_offset = at.value() - sc_core::sc_time_stamp().value();
+      }
+      record->arrival.push_back(at.value() - recording_.origin);
+      record->response.push_back(last.value() - recording_.origin);
+      record->busy_end = std::max(record->busy_end, last.value() - cfg_.latency.value() - recording_.origin);
+    }
+    train.served = k + 1;
+    train.timing->respond(k, last);
+  }
+  ++trains_served_;
+  p.set_dmi_allowed(true);
+  p.set_response_status(tlm::TLM_OK_RESPONSE);
+  return last;
+}
+
+// The train's answers are those of `r` in epoch `e`, shifted by the distance
+// between the two epochs' origins: the same traffic from the same (idle)
+// state. Its data move at once; its bookings stay virtual (virtual_end_)
+// until a request outside the recorded sequence makes them real.
+sc_core::sc_time Ddr::replay_train(tlm::tlm_generic_payload& p, const AxiExtension* ext, AxiTrainExtension& train,
+                                   const Epoch& e, const TrainRecord& r, const sc_core::sc_time& first_issue) {
+  const std::uint64_t length = p.get_data_length();
+  if (access(p, ext, true, p.get_address(), length, p.get_data_ptr()) != tlm::TLM_OK_RESPONSE) {
+    // Not reached (the recorded train was served whole at the same addresses); answered as fresh.
+    materialize();
+    mode_ = EpochMode::Off;
+    return serve_train_bursts(p, ext, train, nullptr, &first_issue);
+  }
+  transactions_ += train.count - 1; // access() counted the train once; it stands for `count` bursts
+  const sc_dt::uint64 shift = origin_ - e.origin;
+  virtual_end_ = std::max(virtual_end_, origin_ + r.busy_end);
+  if (!train.timing->replay(r.token, sc_core::sc_time::from_value(shift))) {
+    for (std::size_t k = 0; k < train.count; ++k) {
+      if (k > 0) {
+        (void)train.timing->issue(k);
+      }
+      train.timing->respond(k, sc_core::sc_time::from_value(r.response[k] + origin_));
+    }
+  }
+  replayed_.push_back(&r);
+  ++trains_served_;
+  ++trains_replayed_;
+  train.served = train.count;
+  p.set_dmi_allowed(true);
+  p.set_response_status(tlm::TLM_OK_RESPONSE);
+  return sc_core::sc_time::from_value(r.response.back() + origin_);
+}
+
+// Every channel idle from now on (nothing booked, really or virtually, ends
+// after now): what follows does not depend on what came before.
+bool Ddr::at_clean_point(sc_dt::uint64 now) {
+  if (mode_ == EpochMode::Replaying && virtual_end_ > now) {
+    return false;
+  }
+  for (BusyIntervals& c : channel_busy_) {
+    if (!c.idle_after(now)) {
+      return false;
+    }
+  }
+  return true;
+}
+
+void Ddr::close_epoch() {
+  if (mode_ == EpochMode::Recording && !recording_.trains.empty()) {
+    // Kept by its first train: a later epoch that starts alike replays it.
+    const auto same = std::find_if(memos_.begin(), memos_.end(), [&](const Epoch& e) {
+      return e.trains.front().key.same_but_start(recording_.trains.front().key);
+    });
+    if (same != memos_.end()) {
+      memos_.erase(same);
+    } else if (memos_.size() >= kMemos) {
+      memos_.erase(memos_.begin());
+    }
+    memos_.push_back(std::move(recording_));
+  }
+  recording_ = Epoch{};
+  replayed_.clear();
+  mode_ = EpochMode::None;
+}
+
+void Ddr::drop_recording() {
+  recording_ = Epoch{};
+  mode_ = EpochMode::Off;
+}
+
+// A request outside the recorded sequence: book what the replayed trains
+// booked, in their order and at their times, as serving them would have.
+void Ddr::materialize() {
+  for (const TrainRecord* r : replayed_) {
+    const sc_dt::uint64 now = origin_ + r->key.now_offset;
+    for (std::size_t k = 0; k < r->bursts.size(); ++k) {
+      std::uint64_t a = r->bursts[k].address;
+      std::uint64_t left = r->bursts[k].bytes;
+      const sc_dt::uint64 arrival = origin_ + r->arrival[k];
+      while (left > 0) {
+        const std::uint64_t piece = std::min(left, cfg_.interleave_bytes - a % cfg_.interleave_bytes);
+        const auto channel = static_cast<std::size_t>((a / cfg_.interleave_bytes) % cfg_.channels);
+        (void)channel_busy_[channel].book(now, arrival, busy_time(piece).value());
+        a += piece;
+        left -= piece;
+      }
+    }
+  }
+  replayed_.clear();
+}
+
+tlm::tlm_response_status Ddr::access(const tlm::tlm_generic_payload& p, const AxiExtension* ext, bool in_train,
+                                     std::uint64_t address, std::uint64_t length, std::uint8_t* data) {
+  if (length > cfg_.capacity_bytes || address > cfg_.capacity_bytes - length) {
+    return tlm::TLM_ADDRESS_ERROR_RESPONSE;
+  }
+  if (!in_train && p.get_streaming_width() != length) {
+    return tlm::TLM_BURST_ERROR_RESPONSE;
   }
   std::uint8_t* mem = mem_.get() + address;
-  std::uint8_t* data = p.get_data_ptr();
   switch (p.get_command()) {
   case tlm::TLM_READ_COMMAND:
   case tlm::TLM_WRITE_COMMAND:
     if (data == nullptr && length > 0) {
-      p.set_response_status(tlm::TLM_GENERIC_ERROR_RESPONSE);
-      return arrival;
+      return tlm::TLM_GENERIC_ERROR_RESPONSE;
     }
     if (p.get_byte_enable_ptr() == nullptr || p.get_byte_enable_length() == 0) {
       if (p.is_read()) {
@@ -135,17 +325,18 @@ sc_core::sc_time Ddr::serve(tlm::tlm_generic_payload& p, const sc_core::sc_time&
     (p.is_read() ? bytes_read_ : bytes_written_) += length;
     break;
   case tlm::TLM_IGNORE_COMMAND:
-    if (const AxiExtension* ext = p.get_extension<AxiExtension>(); ext != nullptr) {
+    if (ext != nullptr) {
       (ext->write ? bytes_written_ : bytes_read_) += length;
       break;
     }
-    p.set_response_status(tlm::TLM_OK_RESPONSE); // a plain TLM ignore: nothing to do, no cost
-    return arrival;
+    return tlm::TLM_OK_RESPONSE; // a plain TLM ignore: nothing to do, no cost
   }
   ++transactions_;
-  p.set_dmi_allowed(true);
-  p.set_response_status(tlm::TLM_OK_RESPONSE);
+  return tlm::TLM_OK_RESPONSE;
+}
 
+sc_core::sc_time Ddr::occupy(const tlm::tlm_generic_payload& p, const AxiExtension* ext, std::uint64_t address,
+                             std::uint64_t length, const sc_core::sc_time& arrival) {
   // Each interleave-sized piece occupies its channel; the burst answers when the
   // last piece is through, plus the latency.
   sc_core::sc_time last = arrival;
@@ -154,14 +345,13 @@ sc_core::sc_time Ddr::serve(tlm::tlm_generic_payload& p, const sc_core::sc_time&
   while (left > 0) {
     const std::uint64_t piece = std::min(left, cfg_.interleave_bytes - a % cfg_.interleave_bytes);
     const auto channel = static_cast<std::size_t>((a / cfg_.interleave_bytes) % cfg_.channels);
-    const sc_core::sc_time busy(static_cast<double>(piece) / (cfg_.channel_gbytes_per_s * 1e9), sc_core::SC_SEC);
+    const sc_core::sc_time busy = busy_time(piece);
     const sc_core::sc_time free_again = reserve(channel, arrival, busy);
     last = std::max(last, free_again);
     if (observer_) {
       Activity act;
       act.kind = Activity::Kind::DdrAccess;
-      act.write =
-          p.is_write() || (p.get_command() == tlm::TLM_IGNORE_COMMAND && p.get_extension<AxiExtension>()->write);
+      act.write = p.is_write() || (p.get_command() == tlm::TLM_IGNORE_COMMAND && ext != nullptr && ext->write);
       act.address = a;
       act.bytes = piece;
       act.channel = static_cast<unsigned>(channel);

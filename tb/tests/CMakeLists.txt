@@ -51,6 +51,7 @@ clothsoc_test(systemc_smoke_test SOURCES model/systemc_smoke_test.cpp LIBS cloth
 clothsoc_test(model_regs_test SOURCES model/regs_test.cpp LIBS clothsoc_model)
 clothsoc_test(model_onchip_buffer_test SOURCES model/onchip_buffer_test.cpp LIBS clothsoc_model)
 clothsoc_test(model_bus_test SOURCES model/bus_test.cpp LIBS clothsoc_model)
+clothsoc_test(model_busy_intervals_test SOURCES model/busy_intervals_test.cpp LIBS clothsoc_model)
 clothsoc_test(model_protocol_checker_test SOURCES model/protocol_checker_test.cpp LIBS clothsoc_model)
 
 # ---- tb/: the SoC end to end (host, interconnect, DDR, accelerator)
@@ -87,7 +88,7 @@ set_tests_properties(plot_sweep.smoke PROPERTIES TIMEOUT 120)
 
 # ---- cli/: the clothsim command line (cli/clothsim_cli_test.sh), one test per case,
 # each in its own work folder.
-foreach(case dump_format soc_matches_native sweep_report default_job run_report progress sigint_report skip_latency sleep_latency timing_only non_finite_report drape_targets vcd_trace vcd_levels threads_identical default_dump_frame bad_options hostile_options non_finite_status scene_file_limits size_limits
+foreach(case dump_format trains_identical soc_matches_native sweep_report default_job run_report progress sigint_report skip_latency sleep_latency timing_only non_finite_report drape_targets vcd_trace vcd_levels threads_identical default_dump_frame bad_options hostile_options non_finite_status scene_file_limits size_limits
              unwritable_dump no_partial_dump full_disk stale_temporaries
              list_scenes textbook_scenes render mesh_builds_accelerator one_line_errors new_variant_tutorial)
   add_test(NAME clothsim_cli.${case}

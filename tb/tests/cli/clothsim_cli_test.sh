@@ -589,6 +589,29 @@ PY
   done
   pass "timing-only cycles = full cycles for every variant; data-dependent scenes refused"
   ;;
+trains_identical)
+  # Burst trains and replayed DDR epochs (the default) against --no-trains
+  # (every burst a transaction of its own): for every variant, the same report
+  # but for the wall time, the same dump, the same trace.
+  expect_ok --list-variants
+  for v in $(awk '{print $1}' <<<"$out"); do
+    for extra in "" "--no-dmi" "--cycle-accurate"; do
+      # shellcheck disable=SC2086
+      expect_ok run --scene paper --mesh 24 --iterations 8 --frames 3 --variant "$v" $extra --report on.csv --dump on-dump.csv --dump-frames 1,3
+      # shellcheck disable=SC2086
+      expect_ok run --scene paper --mesh 24 --iterations 8 --frames 3 --variant "$v" $extra --no-trains --report off.csv --dump off-dump.csv --dump-frames 1,3
+      [[ $(cut -d, -f1-5,7- on.csv) == $(cut -d, -f1-5,7- off.csv) ]] || fail "$v $extra: --no-trains changes the report: $(cat on.csv off.csv)"
+      cmp -s on-phases.csv off-phases.csv || fail "$v $extra: --no-trains changes the phases"
+      cmp -s on-dump.csv off-dump.csv || fail "$v $extra: --no-trains changes the dump"
+    done
+    expect_ok run --scene paper --mesh 16 --iterations 8 --frames 2 --variant "$v" --vcd on.vcd
+    expect_ok run --scene paper --mesh 16 --iterations 8 --frames 2 --variant "$v" --vcd off.vcd --no-trains
+    cmp -s <(sed '/^\$date/,/^\$end/d' on.vcd) <(sed '/^\$date/,/^\$end/d' off.vcd) || fail "$v: --no-trains changes the trace"
+  done
+  cs run --native --no-trains --frames 1
+  ((rc == 2)) || fail "--native --no-trains exited with $rc, expected 2"
+  pass "burst trains and replayed epochs give the burst-by-burst reports, dumps and traces for every variant"
+  ;;
 non_finite_report)
   # The paper's algorithm with one iteration per frame lets the cloth fall
   # through the sphere's centre, where the projection divides by ~0: both the

@@ -255,15 +255,18 @@ struct Bus : sc_core::sc_module {
   Ddr ddr;
   std::vector<std::unique_ptr<AxiMaster>> masters;
   Probe probe{"probe"};
+  // trains: the masters send burst trains and the DDR's range takes them (the
+  // DDR replays epochs if cfg.replay); off: every burst a payload of its own.
   Bus(const sc_core::sc_module_name& n, TimingStyle style, const std::vector<AxiPortConfig>& ports,
-      const DdrConfig& cfg = {}, std::uint64_t mapped = 0)
+      const DdrConfig& cfg = {}, std::uint64_t mapped = 0, bool trains = false)
       : sc_core::sc_module(n), ddr("ddr", cfg) {
     ic.initiator.bind(ddr.socket);
-    ic.map(0, AddressRange{"ddr", kDdrBase, mapped != 0 ? mapped : cfg.capacity_bytes});
+    ic.map(0, AddressRange{"ddr", kDdrBase, mapped != 0 ? mapped : cfg.capacity_bytes, trains});
     for (std::size_t i = 0; i < ports.size(); ++i) {
       std::string name = "m";
       name += std::to_string(i);
       masters.push_back(std::make_unique<AxiMaster>(name.c_str(), ports[i], cycle(), style));
+      masters.back()->use_trains(trains);
       masters.back()->socket.bind(ic.target);
     }
     probe.socket.bind(ic.target);
@@ -864,3 +867,220 @@ TEST(ModelBus, AtMasterWatchdogReportsAMissingResponse) {
 }
 
 } // namespace
+
+// ---------------------------------------------------------------------------
+// Burst trains and replayed epochs: the same answers as burst by burst
+
+TEST(ModelBus, CountBurstsIsTheSplitsSize) {
+  for (unsigned bits : {32u, 256u, 1024u}) {
+    for (unsigned beats : {1u, 3u, 16u, 256u}) {
+      for (std::uint64_t start : {0ull, 77ull, 4096ull * 5 - 1, 4096ull * 3 - 77}) {
+        for (std::uint64_t bytes : {0ull, 1ull, 4095ull, 4096ull, 4097ull, 70000ull, 1ull << 20}) {
+          const AxiPortConfig c = port(bits, 16, beats);
+          EXPECT_EQ(clothsoc::model::count_bursts(start, bytes, c),
+                    clothsoc::model::split_bursts(start, bytes, c).size())
+              << bits << " bits, " << beats << " beats, " << bytes << " bytes at " << start;
+        }
+      }
+    }
+  }
+}
+
+TEST(ModelBus, CheckBurstTrainRules) {
+  using clothsoc::model::AxiTrainExtension;
+  const auto train = [](Payload& b, std::size_t count, unsigned max_beats) {
+    auto* t = new AxiTrainExtension;
+    t->count = count;
+    t->max_burst_beats = max_beats;
+    b.p.set_extension(t);
+  };
+  std::string why;
+  Payload ok(tlm::TLM_READ_COMMAND, 0x1F00, 70000);
+  ok.ext->beats = 8;
+  train(ok, clothsoc::model::count_bursts(0x1F00, 70000, port(256)), 16);
+  EXPECT_EQ(check(ok, &why), tlm::TLM_OK_RESPONSE) << why;
+
+  Payload miscounted(tlm::TLM_READ_COMMAND, 0x1F00, 70000);
+  train(miscounted, 3, 16);
+  EXPECT_EQ(check(miscounted, &why), tlm::TLM_BURST_ERROR_RESPONSE);
+  EXPECT_NE(why.find("3 bursts"), std::string::npos) << why;
+
+  Payload long_bursts(tlm::TLM_READ_COMMAND, 0x0, 8192);
+  train(long_bursts, 2, 257);
+  EXPECT_EQ(check(long_bursts, &why), tlm::TLM_BURST_ERROR_RESPONSE);
+  EXPECT_NE(why.find("257 beats"), std::string::npos) << why;
+
+  Payload odd_beat(tlm::TLM_READ_COMMAND, 0x0, 8192);
+  odd_beat.ext->beat_bytes = 24;
+  train(odd_beat, 2, 16);
+  EXPECT_EQ(check(odd_beat, &why), tlm::TLM_BURST_ERROR_RESPONSE);
+  EXPECT_NE(why.find("24 bytes"), std::string::npos) << why;
+
+  Payload direction(tlm::TLM_WRITE_COMMAND, 0x0, 8192);
+  direction.ext->write = false;
+  train(direction, clothsoc::model::count_bursts(0, 8192, port(256)), 16);
+  EXPECT_EQ(check(direction, &why), tlm::TLM_BURST_ERROR_RESPONSE);
+  EXPECT_NE(why.find("direction"), std::string::npos) << why;
+
+  Payload bare(tlm::TLM_READ_COMMAND, 0x0, 8192, nullptr, false);
+  train(bare, 16, 16);
+  EXPECT_EQ(check(bare, &why), tlm::TLM_BURST_ERROR_RESPONSE);
+  EXPECT_NE(why.find("without its AxiExtension"), std::string::npos) << why;
+}
+
+// Epochs of concurrent DMA: each epoch's transfers start together (each master
+// its own stream, decoupled in LT), then everything is waited out and the bus
+// left idle. Epochs repeat (replayed), diverge after their first train or in
+// between (a single burst, another length, another start), run into the end of
+// the DDR, and follow one another without a pause. Returns each transfer's
+// result and completion, what it read, and the counters.
+struct EpochTraffic : sc_core::sc_module {
+  struct Op {
+    std::size_t master;
+    bool write;
+    std::uint64_t offset, bytes;
+    bool timing_only;
+    std::uint64_t delay_cycles = 0; // the master's local offset before it
+  };
+  Bus bus;
+  std::vector<std::tuple<int, unsigned, std::uint64_t, sc_time>> results;
+  std::vector<std::vector<std::uint8_t>> reads;
+  EpochTraffic(const sc_core::sc_module_name& n, bool trains, bool replay)
+      : sc_core::sc_module(n),
+        bus("bus", TimingStyle::LooselyTimed, {port(256), port(256), port(32, 4), port(512, 8, 4)}, ddr_config(replay),
+            0, trains) {
+    SC_THREAD(run);
+  }
+  static DdrConfig ddr_config(bool replay) {
+    DdrConfig c = small_ddr();
+    c.replay = replay;
+    return c;
+  }
+  void epoch(const std::vector<Op>& ops, bool pause = true) {
+    std::vector<sc_time> local(bus.masters.size());
+    for (std::size_t i = 0; i < ops.size(); ++i) {
+      const Op& op = ops[i];
+      local[op.master] += cycles(op.delay_cycles);
+      std::vector<std::uint8_t> data =
+          op.write ? pattern(op.bytes, static_cast<unsigned>(results.size())) : std::vector<std::uint8_t>(op.bytes);
+      std::uint8_t* ptr = op.timing_only ? nullptr : data.data();
+      AxiMaster& m = bus.m(op.master);
+      const AxiTransferResult r = op.write ? m.write(kDdrBase + op.offset, ptr, op.bytes, local[op.master])
+                                           : m.read(kDdrBase + op.offset, ptr, op.bytes, local[op.master]);
+      results.emplace_back(static_cast<int>(r.status), r.bursts, r.failed_address,
+                           sc_core::sc_time_stamp() + local[op.master]);
+      if (!op.write && !op.timing_only) {
+        reads.push_back(std::move(data));
+      }
+    }
+    sc_time longest;
+    for (const sc_time& t : local) {
+      longest = std::max(longest, t);
+    }
+    wait(longest);
+    if (pause) {
+      wait(sc_time(3, sc_core::SC_US)); // every booking over: a clean point
+    }
+  }
+  void run() {
+    const std::uint64_t end = small_ddr().capacity_bytes;
+    const std::vector<Op> stream = {{0, false, 0x100000, 200000, true}, {1, true, 0x400000, 200000, true}};
+    const std::vector<Op> data = {{0, false, 0x100000, 200000, false}, {1, true, 0x400000, 200000, false}};
+    for (int k = 0; k < 4; ++k) {
+      epoch(stream); // recorded once, then replayed
+    }
+    epoch(data); // the same timing with data
+    epoch({{0, false, 0x100000, 200000, true}, {2, false, 0x9000, 4, false}, {1, true, 0x400000, 200000, true}});
+    epoch(stream);
+    epoch({{0, false, 0x100000, 200000, true}, {1, true, 0x400000, 100000, true}}); // another second train
+    epoch(stream);
+    epoch({{0, false, 0x100000, 200000, true, 5}, {1, true, 0x400000, 200000, true}}); // another first issue
+    epoch(stream, false);
+    epoch(stream, false); // no pause: not at a clean point
+    epoch(stream);
+    epoch({{3, true, end - 5000, 10000, false}, {0, false, 0x100000, 200000, true}}); // into the end of the DDR
+    epoch({{3, true, end - 5000, 10000, false}, {0, false, 0x100000, 200000, true}});
+    epoch({{2, true, 0x700001, 30001, false}, {3, false, 0x700001, 30001, false}, {0, true, 0x8000, 64, false}});
+    epoch({{2, true, 0x700001, 30001, false}, {3, false, 0x700001, 30001, false}, {0, true, 0x8000, 64, false}});
+    for (int k = 0; k < 3; ++k) {
+      epoch(data);
+    }
+  }
+};
+
+void expect_same(EpochTraffic& a, EpochTraffic& b) {
+  ASSERT_EQ(a.results.size(), b.results.size());
+  for (std::size_t i = 0; i < a.results.size(); ++i) {
+    EXPECT_EQ(a.results[i], b.results[i]) << "transfer " << i;
+  }
+  EXPECT_EQ(a.reads, b.reads);
+  EXPECT_EQ(a.bus.ddr.transactions(), b.bus.ddr.transactions());
+  EXPECT_EQ(a.bus.ddr.bytes_read(), b.bus.ddr.bytes_read());
+  EXPECT_EQ(a.bus.ddr.bytes_written(), b.bus.ddr.bytes_written());
+  for (std::size_t m = 0; m < a.bus.masters.size(); ++m) {
+    EXPECT_EQ(a.bus.masters[m]->bursts_issued(), b.bus.masters[m]->bursts_issued()) << "master " << m;
+    EXPECT_EQ(a.bus.masters[m]->bytes_moved(), b.bus.masters[m]->bytes_moved()) << "master " << m;
+  }
+  EXPECT_EQ(std::memcmp(a.bus.ddr.data(), b.bus.ddr.data(), small_ddr().capacity_bytes), 0);
+}
+
+TEST(ModelBus, TrainsAndReplayedEpochsAnswerAsBurstByBurst) {
+  EpochTraffic bursts("bursts", false, false);
+  EpochTraffic trains("trains", true, false);
+  EpochTraffic replayed("replayed", true, true);
+  sc_core::sc_start();
+  expect_same(bursts, trains);
+  expect_same(bursts, replayed);
+  EXPECT_EQ(bursts.bus.ddr.trains_served(), 0u);
+  EXPECT_GT(trains.bus.ddr.trains_served(), 0u);
+  EXPECT_EQ(trains.bus.ddr.trains_replayed(), 0u);
+  EXPECT_GT(replayed.bus.ddr.trains_replayed(), 6u) << "the repeated epochs were not replayed";
+  // The error epochs: the refused burst and what followed it, as without trains.
+  bool refused = false;
+  for (const auto& r : replayed.results) {
+    refused = refused || std::get<0>(r) == static_cast<int>(tlm::TLM_ADDRESS_ERROR_RESPONSE);
+  }
+  EXPECT_TRUE(refused);
+}
+
+// With the bus traced, every burst and every channel piece is reported, the
+// same as burst by burst (a traced DDR records nothing to replay).
+TEST(ModelBus, TracedTrainsReportEveryBurst) {
+  using Record = std::tuple<int, std::size_t, bool, std::uint64_t, std::uint64_t, unsigned, sc_time, sc_time>;
+  EpochTraffic bursts("bursts", false, false);
+  EpochTraffic replayed("replayed", true, true);
+  std::vector<Record> seen_bursts, seen_replayed;
+  for (auto [t, seen] : {std::pair{&bursts, &seen_bursts}, std::pair{&replayed, &seen_replayed}}) {
+    for (std::size_t m = 0; m < t->bus.masters.size(); ++m) {
+      t->bus.m(m).observe([seen, m](const Activity& a) {
+        seen->emplace_back(static_cast<int>(a.kind), m, a.write, a.address, a.bytes, a.beats, a.start, a.end);
+      });
+    }
+    t->bus.ddr.observe([seen](const Activity& a) {
+      seen->emplace_back(static_cast<int>(a.kind), a.channel, a.write, a.address, a.bytes, 0u, a.start, a.end);
+    });
+  }
+  sc_core::sc_start();
+  expect_same(bursts, replayed);
+  EXPECT_EQ(replayed.bus.ddr.trains_replayed(), 0u);
+  EXPECT_EQ(seen_bursts, seen_replayed);
+}
+
+// A range whose target does not take trains: the interconnect declines them
+// and the masters send every burst on its own, with the same answers.
+TEST(ModelBus, DeclinedTrainsGoBurstByBurst) {
+  struct Declined : EpochTraffic {
+    Declined(const sc_core::sc_module_name& n) : EpochTraffic(n, false, true) {
+      for (auto& m : bus.masters) {
+        m->use_trains(true); // the masters try; the map says no
+      }
+    }
+  };
+  EpochTraffic bursts("bursts", false, false);
+  Declined declined("declined");
+  sc_core::sc_start();
+  expect_same(bursts, declined);
+  EXPECT_EQ(declined.bus.ddr.trains_served(), 0u);
+  EXPECT_EQ(declined.bus.ic.burst_errors(), bursts.bus.ic.burst_errors());
+  EXPECT_EQ(declined.bus.ic.decode_errors(), bursts.bus.ic.decode_errors());
+}

@@ -19,6 +19,7 @@
 
 #include <cctype>
 #include <cstring>
+#include <deque>
 #include <fstream>
 #include <functional>
 #include <map>
@@ -164,6 +165,64 @@ TEST(Soc, PollingGivesTheSameKernelCycles) {
   }
   EXPECT_FALSE(img_a.empty());
   EXPECT_EQ(img_a, img_b);
+}
+
+// Burst trains and replayed DDR epochs (SocConfig::trains) against every burst a
+// payload of its own: for every variant, with and without the host's DMI and
+// cycle-stepped, the same kernel cycles, phases, host times, DDR traffic and
+// images, frame after frame (the later frames are replayed).
+TEST(Soc, TrainsGiveTheBurstByBurstTimes) {
+  struct Side {
+    std::unique_ptr<tb::Soc> soc;
+    std::vector<std::vector<std::uint8_t>> images;
+  };
+  std::deque<std::pair<Side, Side>> pairs; // stable: the callbacks keep pointers into it
+  std::vector<std::string> labels;
+  for (const auto& v : hls::variant_list()) {
+    for (int mode = 0; mode < 3; ++mode) {
+      const std::string label = v.name + (mode == 0 ? "_dmi" : mode == 1 ? "_bursts" : "_stepped");
+      tb::SocConfig on;
+      on.accelerator.kernel = hls::make_variant(v.name)->functional_kernel();
+      on.host.use_dmi = mode != 1;
+      on.accelerator.cycle_accurate = mode == 2;
+      tb::SocConfig off = on;
+      off.trains = false;
+      pairs.emplace_back();
+      for (auto [side, cfg, tag] :
+           {std::tuple{&pairs.back().first, &on, "on_"}, std::tuple{&pairs.back().second, &off, "off_"}}) {
+        host::HostJob job = small_job({1, 2, 3});
+        job.iterations = 12; // streaming:4: three passes a frame
+        auto* images = &side->images;
+        job.on_frame = [images](int, const std::vector<std::uint8_t>& img) { images->push_back(img); };
+        side->soc = std::make_unique<tb::Soc>((tag + label).c_str(), *cfg, hls::make_variant(v.name), std::move(job));
+      }
+      labels.push_back(label);
+    }
+  }
+  sc_core::sc_start();
+  std::uint64_t replayed = 0;
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    tb::Soc& a = *pairs[i].first.soc;
+    tb::Soc& b = *pairs[i].second.soc;
+    SCOPED_TRACE(labels[i]);
+    expect_same_times(a.host, b.host);
+    EXPECT_EQ(a.ddr.bytes_read(), b.ddr.bytes_read());
+    EXPECT_EQ(a.ddr.bytes_written(), b.ddr.bytes_written());
+    EXPECT_EQ(a.ddr.transactions(), b.ddr.transactions());
+    EXPECT_EQ(pairs[i].first.images, pairs[i].second.images);
+    EXPECT_EQ(pairs[i].first.images.size(), 3u);
+    const auto& pa = a.accelerator.last_phases();
+    const auto& pb = b.accelerator.last_phases();
+    ASSERT_EQ(pa.size(), pb.size());
+    for (std::size_t k = 0; k < pa.size(); ++k) {
+      EXPECT_EQ(pa[k].name, pb[k].name);
+      EXPECT_EQ(pa[k].cycles, pb[k].cycles) << pa[k].name;
+    }
+    EXPECT_GT(a.ddr.trains_served(), 0u);
+    EXPECT_EQ(b.ddr.trains_served(), 0u);
+    replayed += a.ddr.trains_replayed();
+  }
+  EXPECT_GT(replayed, 0u);
 }
 
 // --- bad input: an error status, an error bit the host reads, a clear message, no hang
