@@ -69,6 +69,7 @@ struct FrameWork {
   bool collision_ran(std::uint32_t it) const {
     return !no_collider && (collided.empty() || (it < collided.size() && collided[it] != 0));
   }
+  bool operator==(const FrameWork&) const = default;
 };
 
 // How a design moves the mesh in a frame (Schedule::frame_shape).

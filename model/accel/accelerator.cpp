@@ -178,6 +178,22 @@ clothsoc::kernel::ClothKernel& Accelerator::kernel_for(const KernelArgs& a) {
   return *kernel_;
 }
 
+// A frame's steps are the same frame after frame unless the data decide them
+// (skips): building them (thousands of loops for a design that relaxes colour
+// by colour) costs more than simulating them, so the last few are kept.
+const std::vector<hls::PhaseStep>& Accelerator::steps_for(std::uint32_t n, const hls::FrameWork& work) {
+  for (const StepsCache& c : steps_cache_) {
+    if (c.n == n && c.work == work) {
+      return c.steps;
+    }
+  }
+  if (steps_cache_.size() >= kStepsCache) {
+    steps_cache_.pop_front();
+  }
+  steps_cache_.push_back({n, work, schedule_->compute_steps(n, work)});
+  return steps_cache_.back().steps;
+}
+
 void Accelerator::run() {
   for (;;) {
     enter(hls::Phase::Idle);
@@ -305,7 +321,7 @@ void Accelerator::run() {
         }
         const auto total = [&](const hls::FrameWork& w) {
           std::uint64_t c = 0;
-          for (const hls::PhaseStep& st : schedule_->compute_steps(args.resolution, w)) {
+          for (const hls::PhaseStep& st : steps_for(args.resolution, w)) {
             c += std::max(st.cycles, floor);
           }
           return static_cast<std::int64_t>(c);
@@ -400,7 +416,7 @@ void Accelerator::run() {
             account(step.phase, step.name, c);
           }
         } else {
-          for (const hls::PhaseStep& step : schedule_->compute_steps(args.resolution, work)) {
+          for (const hls::PhaseStep& step : steps_for(args.resolution, work)) {
             enter(step.phase, step.iteration);
             show_ports(step.ports_busy);
             wait(clock_.to_time(step.cycles));

@@ -27,6 +27,7 @@
 #include <systemc>
 
 #include <cstdint>
+#include <deque>
 #include <memory>
 #include <string>
 #include <vector>
@@ -114,6 +115,14 @@ public:
 
 private:
   void run();
+  const std::vector<hls::PhaseStep>& steps_for(std::uint32_t n, const hls::FrameWork& work);
+  struct StepsCache {
+    std::uint32_t n;
+    hls::FrameWork work;
+    std::vector<hls::PhaseStep> steps;
+  };
+  static constexpr std::size_t kStepsCache = 8;
+  std::deque<StepsCache> steps_cache_; // a deque: a reference stays valid while others are added
   std::uint32_t check(const KernelArgs& a) const;
   clothsoc::kernel::ClothKernel& kernel_for(const KernelArgs& a);
   void enter(hls::Phase p, int it = -1);
