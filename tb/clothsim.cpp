@@ -200,20 +200,59 @@ std::string memory_refusal(std::uint64_t n) {
          std::to_string(available >> 20) + " MiB, MemAvailable in /proc/meminfo)";
 }
 
-// An estimate, labelled as one, of a run's wall time: constraint projections
-// (about 6 n^2 per iteration, plus the integration) at a constant rate typical of
-// this project's kernels on one core; a note is printed when it exceeds a minute.
-constexpr double kNativeProjectionsPerSecond = 3.0e8;
-constexpr double kSocProjectionsPerSecond = 1.0e8;
+// An estimate, labelled as one, of a run's wall time, from rates measured on
+// this project's 2-core machine (docs/bench-kernel.md, docs/bench-soc.md):
+// constraint projections (about 6 n^2 per iteration, plus the integration) at
+// the rate of the kernel that computes them, plus the set-up (the state's and
+// the DDR's first touch), plus for --cycle-accurate the cycles stepped. A note
+// is printed when it exceeds a minute.
+struct Estimate {
+  double seconds = 0.0;
+  double projections_per_second = 0.0; // 0: no physics (--timing-only)
+  double stepped_cycles = 0.0;         // --cycle-accurate: kernel cycles stepped in all
+};
 
-double estimated_seconds(const clothsoc::kernel::Scene& scene, bool native, bool timing_only) {
-  const double n2 = static_cast<double>(scene.n) * static_cast<double>(scene.n);
-  const double per_step = n2 * (6.0 * scene.iterations + 1.0);
-  const double work = per_step * scene.substeps * static_cast<double>(scene.frames);
-  if (timing_only) {
-    return 0.0; // no physics: the closed-form timing is quick
+// One core's rate for the kernel, at 256x256 and up (smaller meshes run slower).
+double projections_per_second(const std::string& kernel, int threads) {
+  if (kernel == "reference") {
+    return 1.2e9 * std::max(1, std::min(threads, 2)); // the fused Jacobi kernel, threaded (2 cores)
   }
-  return work / (native ? kNativeProjectionsPerSecond : kSocProjectionsPerSecond);
+  if (kernel == "colored-gs") {
+    return 2.5e8;
+  }
+  return 1.5e8; // jacobi, gauss-seidel: scalar, in order
+}
+
+constexpr double kSteppedCyclesPerSecond = 1.0e7;  // the cycle-stepped pipelines (--cycle-accurate)
+constexpr double kSetupSecondsPerVertex = 1.5e-7;  // native: the state's first touch
+constexpr double kSocSetupSecondsPerVertex = 4e-7; // SoC: the image, the DDR, the host's copy
+constexpr double kTimingOnlySecondsPerVertexFrame = 3e-9;
+
+Estimate estimate_run(const clothsoc::kernel::Scene& scene, bool native, bool timing_only, bool cycle_accurate,
+                      const std::string& kernel, int threads, const std::string& variant) {
+  Estimate e;
+  const double n2 = static_cast<double>(scene.n) * static_cast<double>(scene.n);
+  const double frames = static_cast<double>(scene.frames);
+  e.seconds = n2 * (native ? kSetupSecondsPerVertex : kSocSetupSecondsPerVertex);
+  if (timing_only) {
+    e.seconds += frames * n2 * kTimingOnlySecondsPerVertexFrame;
+  } else {
+    e.projections_per_second = projections_per_second(kernel, native ? threads : 1);
+    e.seconds += n2 * (6.0 * scene.iterations + 1.0) * scene.substeps * frames / e.projections_per_second;
+  }
+  if (cycle_accurate && !native) {
+    const auto schedule = clothsoc::hls::make_variant(variant);
+    const auto n = static_cast<std::uint32_t>(scene.n);
+    clothsoc::hls::FrameWork work;
+    work.iterations = static_cast<std::uint32_t>(scene.iterations);
+    double cycles = static_cast<double>(schedule->copy_in_cycles(n) + schedule->copy_out_cycles(n));
+    for (const clothsoc::hls::PhaseStep& st : schedule->compute_steps(n, work)) {
+      cycles += static_cast<double>(st.cycles);
+    }
+    e.stepped_cycles = cycles * frames;
+    e.seconds += e.stepped_cycles / kSteppedCyclesPerSecond;
+  }
+  return e;
 }
 
 std::string format_duration(double seconds) {
@@ -782,12 +821,27 @@ int run(const CLI::App& app, const RunArgs& a) {
       return 1;
     }
   }
-  if (const double est = estimated_seconds(scene, a.native, a.timing_only); est > 60.0 && !a.quiet) {
-    std::fprintf(stderr,
-                 "clothsim: note: this run is estimated to take about %s (%d frame(s) of %dx%d, %d iteration(s) x "
-                 "%d substep(s); a rough estimate at %.0f M constraint projections per second)\n",
-                 format_duration(est).c_str(), scene.frames, scene.n, scene.n, scene.iterations, scene.substeps,
-                 (a.native ? kNativeProjectionsPerSecond : kSocProjectionsPerSecond) * 1e-6);
+  if (!a.quiet) {
+    const std::string kernel = !a.kernel.empty() ? a.kernel
+                               : a.native        ? clothsoc::kernel::default_kernel(scene)
+                                                 : clothsoc::hls::make_variant(a.variant)->functional_kernel();
+    const Estimate est = estimate_run(scene, a.native, a.timing_only, a.cycle_accurate, kernel, a.threads, a.variant);
+    if (est.seconds > 60.0) {
+      std::string how = est.projections_per_second > 0.0
+                            ? "kernel " + kernel + " at about " +
+                                  std::to_string(static_cast<long long>(est.projections_per_second * 1e-6)) +
+                                  " M constraint projections per second"
+                            : "timing only";
+      if (est.stepped_cycles > 0.0) {
+        how += ", and " + std::to_string(static_cast<long long>(est.stepped_cycles * 1e-6)) +
+               " M kernel cycles stepped at about 10 M a second";
+      }
+      std::fprintf(stderr,
+                   "clothsim: note: this run is estimated to take about %s (%d frame(s) of %dx%d, %d iteration(s) x "
+                   "%d substep(s); %s; a rough estimate from this project's machine)\n",
+                   format_duration(est.seconds).c_str(), scene.frames, scene.n, scene.n, scene.iterations,
+                   scene.substeps, how.c_str());
+    }
   }
   // The first frame (counted from 1) and vertex whose state became non-finite; -1: none.
   long long bad_frame = -1, bad_vertex = -1;

@@ -827,6 +827,9 @@ size_limits)
   # A run estimated over a minute says so before it starts (killed at once here).
   out=$(timeout 3 "$clothsim" run --native --scene paper --frames 1000000 2>&1)
   grep -qE "note: this run is estimated to take about [0-9.]+ (minutes|hours|days)" <<<"$out" || fail "no estimate: $out"
+  grep -q "kernel reference at about" <<<"$out" || fail "the estimate does not name its kernel and rate: $out"
+  out=$(timeout 3 "$clothsim" run --scene paper --mesh 256 --cycle-accurate --frames 400 2>&1)
+  grep -qE "about [0-9.]+ hours .*kernel cycles stepped" <<<"$out" || fail "the cycle-accurate estimate misses the stepping: $out"
   pass "${#checks[@]} oversized meshes and runs refused before any work; a long run announced"
   ;;
 bad_options)
