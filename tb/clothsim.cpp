@@ -472,6 +472,8 @@ int sweep(const CLI::App& app, const SweepArgs& a) {
     return 1;
   }
   try {
+    // The points' traces and the report: one set, all written or none.
+    clothsoc::tb::OutputSet outputs;
     const auto points = clothsoc::tb::run_sweep(opt);
     std::vector<clothsoc::tb::NativeTiming> native;
     if (!a.no_native) {
@@ -487,6 +489,9 @@ int sweep(const CLI::App& app, const SweepArgs& a) {
     }
     if (!report.empty()) {
       clothsoc::tb::write_sweep_report(report, points, native, tool_version());
+    }
+    outputs.commit(); // before the plot, which reads the JSON report
+    if (!report.empty()) {
       if (!a.quiet) {
         std::printf("\nreport:");
         for (const std::string& path : clothsoc::tb::sweep_report_paths(report)) {
@@ -770,6 +775,36 @@ int run(const CLI::App& app, const RunArgs& a) {
   if (!a.out.empty() && report_path.empty()) {
     report_path = a.out + "/run.csv";
   }
+  // The outputs are one set, which cannot hold two files for one path: refused
+  // here rather than after the run.
+  {
+    std::vector<std::pair<std::string, std::string>> outputs; // option, file
+    if (dump_path) {
+      outputs.emplace_back("--dump", *dump_path);
+    }
+    if (!report_path.empty()) {
+      const char* opt = a.report.empty() ? "--out" : "--report";
+      for (const std::string& f :
+           {report_path, clothsoc::tb::phases_path(report_path), clothsoc::tb::json_path(report_path)}) {
+        outputs.emplace_back(opt, f);
+      }
+    }
+    if (!a.vcd.empty() && !a.native) {
+      const std::string base = a.vcd.size() > 4 && a.vcd.ends_with(".vcd") ? a.vcd.substr(0, a.vcd.size() - 4) : a.vcd;
+      outputs.emplace_back("--vcd", base + ".vcd");
+      outputs.emplace_back("--vcd", base + ".gtkw");
+    }
+    for (std::size_t i = 0; i < outputs.size(); ++i) {
+      for (std::size_t j = 0; j < i; ++j) {
+        const auto same = std::filesystem::absolute(outputs[i].second).lexically_normal() ==
+                          std::filesystem::absolute(outputs[j].second).lexically_normal();
+        if (same) {
+          return usage_error(app, outputs[j].first + " and " + outputs[i].first + " both write '" + outputs[i].second +
+                                      "': give each output its own path");
+        }
+      }
+    }
+  }
   if (!report_path.empty()) {
     try {
       if (!a.out.empty()) {
@@ -797,6 +832,8 @@ int run(const CLI::App& app, const RunArgs& a) {
   report.iterations = scene.iterations;
   report.substeps = scene.substeps;
   try {
+    // The dump, the trace and the report: one set, all written or none.
+    clothsoc::tb::OutputSet outputs;
     if (a.native) {
       clothsoc::tb::NativeRunOptions opt;
       opt.scene = scene;
@@ -862,15 +899,16 @@ int run(const CLI::App& app, const RunArgs& a) {
       report.clock_ns = a.clock_ns;
       report.frames = std::move(r.per_frame);
     }
+    if (!report_path.empty()) {
+      clothsoc::tb::write_run_report(report_path, report);
+    }
+    outputs.commit();
     if (dump_path && !a.quiet) {
       std::printf("dump: %zu frame(s) written to %s\n", dump_frames.size(), dump_path->c_str());
     }
-    if (!report_path.empty()) {
-      clothsoc::tb::write_run_report(report_path, report);
-      if (!a.quiet) {
-        std::printf("report: %s, %s and %s (per frame: cycles, times, metrics; per phase)\n", report_path.c_str(),
-                    clothsoc::tb::phases_path(report_path).c_str(), clothsoc::tb::json_path(report_path).c_str());
-      }
+    if (!report_path.empty() && !a.quiet) {
+      std::printf("report: %s, %s and %s (per frame: cycles, times, metrics; per phase)\n", report_path.c_str(),
+                  clothsoc::tb::phases_path(report_path).c_str(), clothsoc::tb::json_path(report_path).c_str());
     }
   } catch (const std::invalid_argument& e) {
     return usage_error(app, e.what());

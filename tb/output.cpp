@@ -66,7 +66,15 @@ extern "C" void remove_tmp_and_die(int sig) {
   ::_exit(128 + sig);
 }
 
+thread_local OutputSet* g_current_set = nullptr;
+
 } // namespace
+
+void forget_inherited_temporaries() {
+  for (auto& slot : g_tmp_paths) {
+    slot.store(nullptr);
+  }
+}
 
 void install_output_signal_cleanup() {
   for (int sig : {SIGINT, SIGTERM, SIGHUP}) {
@@ -180,6 +188,11 @@ PendingFile::PendingFile(std::string target, std::string what, const std::string
   register_tmp(tmp_.c_str());
 }
 
+PendingFile::PendingFile(std::string target, std::string what, std::string tmp, Adopt)
+    : target_(std::move(target)), what_(std::move(what)), tmp_(std::move(tmp)) {
+  register_tmp(tmp_.c_str());
+}
+
 PendingFile::~PendingFile() {
   if (!done_) {
     std::remove(tmp_.c_str());
@@ -235,6 +248,27 @@ void commit_together(const std::vector<PendingFile*>& files) {
   for (PendingFile* f : files) {
     if (f->done_) {
       throw std::runtime_error("the " + f->what_ + " '" + f->target_ + "' was discarded");
+    }
+  }
+  if (OutputSet* set = OutputSet::current()) {
+    for (PendingFile* f : files) {
+      // The set's copy is registered before the original unregisters: a signal
+      // in between still finds the temporary.
+      set->files_.push_back(std::unique_ptr<PendingFile>(new PendingFile(f->target_, f->what_, f->tmp_, {})));
+      f->done_ = true;
+    }
+    return;
+  }
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      if (files[i]->target_ == files[j]->target_) {
+        const std::string failure = "the " + files[j]->what_ + " and the " + files[i]->what_ + " are both '" +
+                                    files[i]->target_ + "': give each output its own path";
+        for (PendingFile* f : files) {
+          f->discard();
+        }
+        throw std::runtime_error(failure);
+      }
     }
   }
   const SignalsBlocked blocked;
@@ -301,6 +335,68 @@ void commit_together(const std::vector<PendingFile*>& files) {
   for (PendingFile* f : files) {
     sync_dir(f->target_);
   }
+}
+
+OutputSet::OutputSet() : outer_(g_current_set) {
+  g_current_set = this;
+}
+
+OutputSet::~OutputSet() {
+  close(); // files_ removes the temporaries still held
+}
+
+OutputSet* OutputSet::current() {
+  return g_current_set;
+}
+
+void OutputSet::close() {
+  if (open_) {
+    open_ = false;
+    g_current_set = outer_;
+  }
+}
+
+void OutputSet::commit() {
+  close();
+  std::vector<PendingFile*> set;
+  for (const auto& f : files_) {
+    set.push_back(f.get());
+  }
+  commit_together(set);
+}
+
+std::vector<OutputSet::Handed> OutputSet::release() {
+  close();
+  std::vector<Handed> out;
+  for (const auto& f : files_) {
+    out.push_back({f->target_, f->what_, f->tmp_});
+    f->done_ = true; // kept on disk for the process it is handed to
+  }
+  files_.clear();
+  return out;
+}
+
+void OutputSet::adopt(const Handed& file) {
+  // TARGET.tmp.<pid>[SUFFIX], as PendingFile names it: nothing else is renamed.
+  const std::string prefix = file.target + ".tmp.";
+  std::size_t i = prefix.size();
+  const bool ours = file.tmp.compare(0, prefix.size(), prefix) == 0;
+  while (ours && i < file.tmp.size() && file.tmp[i] >= '0' && file.tmp[i] <= '9') {
+    ++i;
+  }
+  if (!ours || i == prefix.size()) {
+    throw std::runtime_error("cannot take over the " + file.what + " '" + file.target + "': '" + file.tmp +
+                             "' is not one of its temporaries");
+  }
+  auto own = std::unique_ptr<PendingFile>(
+      new PendingFile(file.target, file.what, prefix + std::to_string(::getpid()) + file.tmp.substr(i), {}));
+  if (std::rename(file.tmp.c_str(), own->tmp_.c_str()) != 0) {
+    const int err = errno;
+    std::remove(file.tmp.c_str());
+    own->done_ = true; // nothing of ours to remove
+    throw std::runtime_error("cannot take over the " + file.what + " '" + file.target + "': " + std::strerror(err));
+  }
+  files_.push_back(std::move(own));
 }
 
 void write_files_together(const std::vector<OutputText>& files) {

@@ -24,12 +24,20 @@
 // targets already replaced are rolled back (the backup renamed back, or the
 // new file removed where there was none), so the set is either all new or all
 // as before; the backups are removed once the whole set is in place.
+//
+// Everything one command writes (a run's dump, trace and report) is one set too:
+// while an OutputSet is open, commits are handed to it and made by its commit().
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
 namespace clothsoc::tb {
+
+// In a child after fork(): the registered temporaries are the parent's, which
+// a signal in the child must not remove.
+void forget_inherited_temporaries();
 
 // Makes SIGINT, SIGTERM and SIGHUP remove the temporaries of every open
 // PendingFile (with unlink() only, which is async-signal-safe), then end the
@@ -67,14 +75,63 @@ public:
 
 private:
   friend void commit_together(const std::vector<PendingFile*>& files);
+  friend class OutputSet;
+  struct Adopt {};
+  // Takes over an existing temporary (no stale cleanup: it would be one).
+  PendingFile(std::string target, std::string what, std::string tmp, Adopt);
   std::string target_, what_, tmp_;
   bool done_ = false;
+};
+
+// Gathers the commits of the parts of one command into one set. While it is
+// open (the innermost one on this thread), commit_together() and
+// PendingFile::commit() hand their files to it instead of renaming them, so the
+// parts need not know about each other; commit() then commits them all with
+// commit_together(). Destroyed uncommitted (an error in a later part), it
+// removes every temporary it holds, and the targets are as before.
+class OutputSet {
+public:
+  OutputSet();
+  ~OutputSet();
+  OutputSet(const OutputSet&) = delete;
+  OutputSet& operator=(const OutputSet&) = delete;
+
+  // Closes the set, then commits what it holds as one set (see commit_together).
+  void commit();
+  // The innermost open set, or nullptr.
+  static OutputSet* current();
+
+  // A temporary handed from one process to another (a sweep point's trace):
+  // what release() gives and adopt() takes.
+  struct Handed {
+    std::string target, what, tmp;
+  };
+  // Gives up the files uncommitted, without removing their temporaries, for a
+  // process that hands them to its parent; closes the set.
+  std::vector<Handed> release();
+  // Takes over a temporary another process wrote for `target` (the name it got
+  // from its PendingFile, TARGET.tmp.<pid>[SUFFIX]), renamed to one of this
+  // process so that the stale cleanup leaves it alone. Throws
+  // std::runtime_error naming the target when the name is not such a
+  // temporary or the rename fails.
+  void adopt(const Handed& file);
+
+  std::size_t size() const { return files_.size(); }
+
+private:
+  friend void commit_together(const std::vector<PendingFile*>& files);
+  void close();
+  std::vector<std::unique_ptr<PendingFile>> files_;
+  OutputSet* outer_ = nullptr;
+  bool open_ = true;
 };
 
 // Renames the (complete, closed) temporaries of `files` onto their targets as
 // one set: all or none (see the top of this file). Throws std::runtime_error
 // naming the target that failed and the cause; every temporary is then removed
-// and every target is as it was before.
+// and every target is as it was before. Two files for one target are refused
+// (the second would replace the first, and the backup of the old one). With an
+// OutputSet open the files are handed to it instead (see OutputSet).
 void commit_together(const std::vector<PendingFile*>& files);
 
 struct OutputText {

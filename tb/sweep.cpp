@@ -22,6 +22,7 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <sys/prctl.h>
@@ -57,7 +58,12 @@ namespace {
       run.trace = opt.trace;
       out << "trace " << *run.vcd_path << "\n";
     }
+    // The trace is handed to the sweep, which commits it with its report.
+    OutputSet traces;
     const SocRunResult r = run_soc(run);
+    for (const OutputSet::Handed& h : traces.release()) {
+      out << "pending\t" << h.what << "\t" << h.target << "\t" << h.tmp << "\n";
+    }
     out << "kernel_cycles " << r.frames.back().kernel_cycles << "\n";
     out << "frame_cycles "
         << static_cast<std::uint64_t>(r.frames.back().frame_time.to_seconds() * 1e9 / opt.clock_ns + 0.5) << "\n";
@@ -116,6 +122,7 @@ SweepPoint run_point(const SweepOptions& opt, const std::string& variant, std::u
       ::raise(SIGTERM); // the sweep ended before the prctl took effect
     }
     ::close(fds[0]);
+    forget_inherited_temporaries(); // the traces the sweep holds are its to remove
     run_point_child(opt, variant, mesh, iterations, fds[1]);
   }
   ::close(fds[1]);
@@ -139,7 +146,19 @@ SweepPoint run_point(const SweepOptions& opt, const std::string& variant, std::u
   std::istringstream in(text);
   std::string key;
   std::string error;
+  std::vector<OutputSet::Handed> handed;
   while (in >> key) {
+    if (key == "pending") {
+      std::string line;
+      std::getline(in, line);
+      std::istringstream fields(line.substr(line.empty() ? 0 : 1));
+      OutputSet::Handed h;
+      std::getline(fields, h.what, '\t');
+      std::getline(fields, h.target, '\t');
+      std::getline(fields, h.tmp);
+      handed.push_back(std::move(h));
+      continue;
+    }
     if (key == "kernel_cycles") {
       in >> p.kernel_cycles;
     } else if (key == "frame_cycles") {
@@ -157,6 +176,20 @@ SweepPoint run_point(const SweepOptions& opt, const std::string& variant, std::u
       in >> p.trace;
     } else if (key == "error") {
       std::getline(in, error);
+    }
+  }
+  // Taken over at once, so that a failure from here on removes them too; without
+  // an open set (a sweep writing no report) committed at once.
+  {
+    std::optional<OutputSet> own;
+    if (OutputSet::current() == nullptr) {
+      own.emplace();
+    }
+    for (const OutputSet::Handed& h : handed) {
+      OutputSet::current()->adopt(h);
+    }
+    if (own) {
+      own->commit();
     }
   }
   if (!(WIFEXITED(status) && WEXITSTATUS(status) == 0) || !error.empty()) {

@@ -1028,6 +1028,39 @@ full_disk)
   fi
   pass "dump, report sets, trace and plots on a full disk: status 1, path and cause named, nothing partial left"
   ;;
+outputs_one_set)
+  # Everything one run writes (dump, report, trace and its save file) and a
+  # sweep's traces with its report are one set: when the last file cannot be
+  # moved into place (its path is a folder) the command exits with 1 naming it,
+  # and none of the others is replaced or left.
+  echo old >d.csv
+  mkdir r.json
+  for mode in --native ""; do
+    vcd=()
+    [[ -z $mode ]] && vcd=(--vcd t.vcd)
+    # shellcheck disable=SC2086
+    cs run $mode --scene paper --iterations 1 --frames 2 --dump d.csv --report r.csv "${vcd[@]}"
+    ((rc == 1)) || fail "run $mode with r.json a folder: exit status $rc, expected 1: $out"
+    grep -q "error: .*'r.json': Is a directory" <<<"$out" || fail "run $mode: the message: $out"
+    [[ $(cat d.csv) == old ]] || fail "run $mode: the dump was replaced though the report failed"
+    [[ $(ls -A) == $'d.csv\nr.json' ]] || fail "run $mode: left behind: $(ls -A | tr '\n' ' ')"
+  done
+  mkdir s.json
+  cs sweep --variants paper --mesh 32:32 --report s.csv --traces tdir --no-native -q
+  ((rc == 1)) || fail "sweep with s.json a folder: exit status $rc, expected 1: $out"
+  grep -q "error: .*'s.json': Is a directory" <<<"$out" || fail "sweep: the message: $out"
+  [[ -z $(ls -A tdir) ]] || fail "sweep: traces left though the report failed: $(ls -A tdir | tr '\n' ' ')"
+  ! compgen -G "s*.csv*" >/dev/null || fail "sweep: report files left: $(ls -A | tr '\n' ' ')"
+  rmdir r.json s.json
+  expect_ok sweep --variants paper --mesh 32:32 --report s.csv --traces tdir --no-native -q
+  [[ -s tdir/paper-32x32.vcd && -s tdir/paper-32x32.gtkw && -s s.json ]] || fail "sweep: $(ls -A . tdir)"
+  # One set cannot write two files at one path: refused before the run.
+  cs run --native --scene paper --frames 1 --dump x.csv --report x.csv
+  ((rc == 2)) || fail "--dump and --report at one path: exit status $rc, expected 2: $out"
+  grep -q "error: --dump and --report both write 'x.csv'" <<<"$out" || fail "one path twice: $out"
+  [[ ! -e x.csv ]] || fail "one path twice: x.csv written"
+  pass "a run's dump, report and trace, and a sweep's traces and report, are all written or none"
+  ;;
 stale_temporaries)
   # A run killed by SIGKILL leaves its temporaries; the next run writing the
   # same target removes those of dead processes and keeps those of live ones

@@ -17,6 +17,7 @@
 
 namespace fs = std::filesystem;
 using clothsoc::tb::commit_together;
+using clothsoc::tb::OutputSet;
 using clothsoc::tb::PendingFile;
 using clothsoc::tb::write_files_together;
 
@@ -143,6 +144,115 @@ TEST_F(OutputTest, DiscardedFileCannotBeCommitted) {
   f.discard();
   EXPECT_THROW(commit_together({&f}), std::runtime_error);
   EXPECT_EQ(listing(), "");
+}
+
+TEST_F(OutputTest, OpenSetHoldsCommitsUntilItsOwnCommit) {
+  put(path("d.csv"), "old d");
+  OutputSet set;
+  {
+    PendingFile d(path("d.csv"), "dump");
+    d.write("new d");
+    d.commit();
+  }
+  write_files_together({{path("r.csv"), "new r", "report"}, {path("r.json"), "new json", "report"}});
+  EXPECT_EQ(read(path("d.csv")), "old d"); // nothing replaced yet
+  EXPECT_FALSE(fs::exists(path("r.csv")));
+  EXPECT_EQ(set.size(), 3u);
+  set.commit();
+  EXPECT_EQ(read(path("d.csv")), "new d");
+  EXPECT_EQ(read(path("r.csv")), "new r");
+  EXPECT_EQ(read(path("r.json")), "new json");
+  EXPECT_EQ(listing(), "d.csv r.csv r.json");
+  EXPECT_EQ(OutputSet::current(), nullptr);
+}
+
+TEST_F(OutputTest, SetDestroyedUncommittedLeavesTheOldFiles) {
+  put(path("d.csv"), "old d");
+  {
+    OutputSet set;
+    PendingFile d(path("d.csv"), "dump");
+    d.write("new d");
+    d.commit();
+    PendingFile t(path("t.vcd"), "trace", ".vcd");
+    t.write("trace");
+    t.commit();
+    // A later part fails: the set goes without its commit.
+  }
+  EXPECT_EQ(read(path("d.csv")), "old d");
+  EXPECT_EQ(listing(), "d.csv"); // no trace, no temporary
+}
+
+TEST_F(OutputTest, SetWithTwoFilesForOnePathIsRefusedWhole) {
+  put(path("r.csv"), "old");
+  OutputSet set;
+  write_files_together({{path("r.csv"), "report", "report"}});
+  {
+    PendingFile d(path("r.csv"), "dump");
+    d.write("dump");
+    d.commit();
+  }
+  try {
+    set.commit();
+    FAIL() << "no error for two files at one path";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("'" + path("r.csv") + "'"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(read(path("r.csv")), "old");
+  EXPECT_EQ(listing(), "r.csv");
+}
+
+TEST_F(OutputTest, FilesHandedFromAChildProcessAreCommittedWithTheSet) {
+  // The child writes a trace and hands its temporary over (a sweep's point).
+  int fds[2];
+  ASSERT_EQ(::pipe(fds), 0);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::close(fds[0]);
+    OutputSet child;
+    PendingFile t(path("t.vcd"), "trace", ".vcd");
+    t.write("trace");
+    t.commit();
+    std::string line;
+    for (const auto& h : child.release()) {
+      line += h.target + "\t" + h.what + "\t" + h.tmp + "\n";
+    }
+    (void)!::write(fds[1], line.data(), line.size());
+    ::_exit(0);
+  }
+  ::close(fds[1]);
+  std::string text;
+  char buf[512];
+  for (ssize_t n; (n = ::read(fds[0], buf, sizeof buf)) > 0;) {
+    text.append(buf, static_cast<std::size_t>(n));
+  }
+  ::close(fds[0]);
+  ::waitpid(pid, nullptr, 0);
+  std::istringstream in(text);
+  OutputSet::Handed h;
+  std::getline(in, h.target, '\t');
+  std::getline(in, h.what, '\t');
+  std::getline(in, h.tmp);
+  ASSERT_EQ(h.target, path("t.vcd"));
+  ASSERT_TRUE(fs::exists(h.tmp)); // released: kept on disk
+  {
+    OutputSet set;
+    set.adopt(h);
+    EXPECT_FALSE(fs::exists(h.tmp)); // now under this process's name
+    // The stale cleanup of another file for the same target keeps it.
+    clothsoc::tb::remove_stale_temporaries(path("t.vcd"));
+    write_files_together({{path("s.csv"), "report", "report"}});
+    set.commit();
+  }
+  EXPECT_EQ(read(path("t.vcd")), "trace");
+  EXPECT_EQ(listing(), "s.csv t.vcd");
+}
+
+TEST_F(OutputTest, AdoptRefusesANameThatIsNotATemporaryOfTheTarget) {
+  put(path("other.csv"), "x");
+  OutputSet set;
+  EXPECT_THROW(set.adopt({path("t.vcd"), "trace", path("other.csv")}), std::runtime_error);
+  EXPECT_EQ(read(path("other.csv")), "x");
+  EXPECT_EQ(set.size(), 0u);
 }
 
 } // namespace
