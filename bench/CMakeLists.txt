@@ -17,6 +17,6 @@ clothsoc_warnings(pareto)
 # Numerical-stability stress cases (docs/stress.md): long runs and blow-up thresholds
 # of every kernel on every scene. Reports figures; tb/tests/kernel/stress_test.cpp asserts.
 add_executable(stress stress.cpp)
-target_link_libraries(stress PRIVATE clothsoc_kernel CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(stress PRIVATE clothsoc_tb_io clothsoc_kernel CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(stress PRIVATE CLOTHSOC_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
 clothsoc_warnings(stress)

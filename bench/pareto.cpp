@@ -726,8 +726,9 @@ void run_scene_job(const SceneJob& job, const std::vector<Variant>& variants, co
   doc["columns"] = kColumns;
   doc["rows"] = rows;
 
-  clothsoc::tb::write_file_atomically(job.csv, to_csv(rows), "CSV report");
-  clothsoc::tb::write_file_atomically(job.json, doc.dump(1) + "\n", "JSON report");
+  // One set: the CSV and the JSON describe the same rows.
+  clothsoc::tb::write_files_together(
+      {{job.csv, to_csv(rows), "CSV report"}, {job.json, doc.dump(1) + "\n", "JSON report"}});
   if (!opt.no_plot) {
     const std::string script = env_or("CLOTHSOC_SCRIPTS_DIR", CLOTHSOC_SCRIPTS_DIR) + std::string("/plot_pareto.py");
     if (!std::filesystem::exists(script)) {

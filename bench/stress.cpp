@@ -11,6 +11,7 @@
 #include "kernel/stress_cases.hpp"
 #include "kernel/topology.hpp"
 #include "kernel/variants.hpp"
+#include "tb/output.hpp"
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -21,7 +22,6 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
-#include <fstream>
 #include <functional>
 #include <iostream>
 #include <limits>
@@ -826,6 +826,15 @@ int main(int argc, char** argv) {
     std::cerr << "stress: " << e.what() << "\n";
     return 2;
   }
+  // Refused now rather than after minutes of runs.
+  if (!o.json_path.empty()) {
+    try {
+      clothsoc::tb::check_writable(o.json_path, "JSON report");
+    } catch (const std::exception& e) {
+      std::cerr << "stress: " << e.what() << "\n";
+      return 1;
+    }
+  }
 
   const auto t0 = Clock::now();
   std::cout << "# stress: mesh " << o.mesh << "x" << o.mesh << ", long runs " << o.frames << " frames, thresholds over "
@@ -859,17 +868,10 @@ int main(int argc, char** argv) {
   out["tables"] = std::move(tables);
   out["wall_s"] = total;
   if (!o.json_path.empty()) {
-    const std::string tmp = o.json_path + ".tmp";
-    {
-      std::ofstream f(tmp);
-      f << out.dump(2) << "\n";
-      if (!f) {
-        std::cerr << "stress: cannot write " << tmp << "\n";
-        return 1;
-      }
-    }
-    if (std::rename(tmp.c_str(), o.json_path.c_str()) != 0) {
-      std::cerr << "stress: cannot rename " << tmp << " to " << o.json_path << "\n";
+    try {
+      clothsoc::tb::write_file_atomically(o.json_path, out.dump(2) + "\n", "JSON report");
+    } catch (const std::exception& e) {
+      std::cerr << "stress: " << e.what() << "\n";
       return 1;
     }
   }

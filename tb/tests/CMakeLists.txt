@@ -112,4 +112,9 @@ if(CLOTHSOC_BUILD_BENCH)
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/bench/pareto_smoke.py $<TARGET_FILE:pareto>
                    ${PROJECT_SOURCE_DIR}/scripts/plot_pareto.py ${CMAKE_CURRENT_BINARY_DIR}/pareto_smoke)
   set_tests_properties(pareto.smoke PROPERTIES TIMEOUT 300)
+  # The stress study's JSON report (bench/stress, docs/stress.md): checked and atomic.
+  add_test(NAME stress.smoke
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench/stress_smoke.sh $<TARGET_FILE:stress>
+                   ${CMAKE_CURRENT_BINARY_DIR}/stress_smoke)
+  set_tests_properties(stress.smoke PROPERTIES TIMEOUT 120)
 endif()

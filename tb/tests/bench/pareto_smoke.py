@@ -7,7 +7,8 @@ Checks that pareto-SCENE.csv, .json and .png exist for both scenes, that the
 CSV and the JSON hold the same rows, that each scene has at least 5 variants
 and 6 budgets (substeps x iterations), that the hardware variants have cycles
 and the CPU-only kernels none, that every error is finite and non-negative,
-that a bad option exits with status 2 and the usage, and that the plot script
+that the CSV and the JSON are committed as one set, that a bad option exits
+with status 2 and the usage, and that the plot script
 (scripts/plot_pareto.py) refuses a bad report with status 1 and bad usage with
 status 2. Exit 0 when all hold.
 """
@@ -109,6 +110,21 @@ def main(argv):
         check_scene(work, scene)
     leftovers = [n for n in os.listdir(work) if ".tmp" in n]
     check(not leftovers, f"temporary files left behind: {leftovers}")
+
+    # The CSV and the JSON are one set: with the JSON's path taken by a folder the
+    # run fails naming it, and the CSV of the earlier run is kept as it was.
+    one = os.path.join(work, "one_set")
+    os.makedirs(os.path.join(one, "pareto-paper.json"))
+    with open(os.path.join(one, "pareto-paper.csv"), "w", encoding="utf-8") as f:
+        f.write("old\n")
+    bad = subprocess.run([binary, "--quick", "--mesh", "8", "--scene", "paper", "--budgets", "1x1", "--no-plot",
+                          "--out", one], capture_output=True, text=True)
+    check(bad.returncode == 1 and "pareto-paper.json" in bad.stderr,
+          f"JSON path a folder: status {bad.returncode}, {bad.stderr!r}")
+    with open(os.path.join(one, "pareto-paper.csv"), encoding="utf-8") as f:
+        check(f.read() == "old\n", "the CSV was replaced though its JSON failed (not one set)")
+    check(sorted(os.listdir(one)) == ["pareto-paper.csv", "pareto-paper.json"],
+          f"left behind: {sorted(os.listdir(one))}")
 
     bad = subprocess.run([binary, "--mesh", "1"], capture_output=True, text=True)
     check(bad.returncode == 2, f"--mesh 1 exited with {bad.returncode}, not 2")
