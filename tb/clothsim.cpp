@@ -8,6 +8,7 @@
 // (0 with --keep-going). An error is one line (tb/messages.hpp); --verbose adds
 // SystemC's full report (file, process, simulated time).
 #include "hls/registry.hpp"
+#include "kernel/grid.hpp"
 #include "kernel/scene.hpp"
 #include "kernel/variants.hpp"
 #include "tb/dump.hpp"
@@ -668,6 +669,53 @@ std::string fit_refusal(const std::string& variant, int mesh, int size, bool sle
   return s;
 }
 
+// The host writes the scene's time step, relaxation (BIAS) and rest lengths
+// (CONSTRAINT_TWO, CONSTRAINT_DIA) into the accelerator's float32 registers,
+// which must hold finite positive numbers, and its tolerance and sleep speed,
+// finite and not negative: the conditions of Accelerator::check
+// (model/accel/accelerator.cpp), which otherwise ends the first frame with
+// ERROR bad argument. A scene can be valid and still miss them (a finite
+// 'size' whose diagonal rest length overflows float32): refused before
+// anything is simulated, naming the key. Empty when the registers hold it.
+std::string register_refusal(const clothsoc::kernel::Scene& scene) {
+  const clothsoc::kernel::RestLengths rest = clothsoc::kernel::rest_lengths(scene);
+  const auto number = [](float v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%g", static_cast<double>(v));
+    return std::string(buf);
+  };
+  const auto positive = [](float v) { return std::isfinite(v) && v > 0.0f; };
+  // "'KEY' VALUE[ gives DETAIL], which the accelerator's REG register cannot take: ..."
+  const auto refusal = [&](const std::string& key, float value, const std::string& detail, const char* reg,
+                           const char* need) {
+    return "scene '" + scene.name + "': '" + key + "' " + number(value) + (detail.empty() ? "" : " gives " + detail) +
+           ", which the accelerator's " + reg + " register cannot take: it holds a " + need + " float32; change '" +
+           key + "', or run with --native";
+  };
+  const std::string mesh = " on the " + std::to_string(scene.n) + "x" + std::to_string(scene.n) + " mesh";
+  if (!positive(scene.dt)) {
+    return refusal("dt", scene.dt, "", "TIME_STEP", "finite positive");
+  }
+  if (!positive(scene.relaxation)) {
+    return refusal("relaxation", scene.relaxation, "", "BIAS", "finite positive");
+  }
+  if (!positive(rest.edge)) {
+    return refusal("size", scene.size, "an edge rest length of " + number(rest.edge) + mesh, "CONSTRAINT_TWO",
+                   "finite positive");
+  }
+  if (!positive(rest.diagonal)) {
+    return refusal("size", scene.size, "a diagonal rest length of " + number(rest.diagonal) + mesh, "CONSTRAINT_DIA",
+                   "finite positive");
+  }
+  if (!std::isfinite(scene.tolerance) || scene.tolerance < 0.0f) {
+    return refusal("tolerance", scene.tolerance, "", "TOLERANCE", "finite, not negative,");
+  }
+  if (!std::isfinite(scene.sleep_speed) || scene.sleep_speed < 0.0f) {
+    return refusal("sleep_speed", scene.sleep_speed, "", "SLEEP_SPEED", "finite, not negative,");
+  }
+  return {};
+}
+
 int run(const CLI::App& app, const RunArgs& a) {
   clothsoc::kernel::Scene scene;
   std::set<int> dump_frames;
@@ -759,6 +807,10 @@ int run(const CLI::App& app, const RunArgs& a) {
     const std::string ddr = ddr_refusal(a.mesh ? "--mesh" : "the scene's n =", static_cast<std::uint64_t>(scene.n));
     if (!ddr.empty()) {
       std::cerr << "clothsim: error: " << ddr << "\n";
+      return kUsageError;
+    }
+    if (const std::string regs = register_refusal(scene); !regs.empty()) {
+      std::cerr << "clothsim: error: " << regs << "\n";
       return kUsageError;
     }
     const std::string refusal = fit_refusal(a.variant, scene.n, max_mesh, scene.sleeps(), a.ops);

@@ -728,9 +728,21 @@ non_finite_status)
     ((rc == 3)) || fail "native $field 1e23 --quiet: exit status $rc, expected 3: $out"
     grep -qE "error: the state became non-finite in frame [0-9]+ at vertex [0-9]+" <<<"$out" || fail "native $field: $out"
     [[ -s d.csv && -s r.csv && -s r.json ]] || fail "native $field: the dump and report are not written"
-    # On the SoC a size of 1e23 makes the rest lengths' squares infinite, which the
-    # accelerator refuses (ERROR bad argument, status 1) in the first frame.
-    if [[ $field != size ]]; then
+    # On the SoC a size of 1e23 makes the diagonal rest length infinite, which the
+    # accelerator's register cannot take: refused before simulating (status 2),
+    # naming the key and the register, nothing written.
+    if [[ $field == size ]]; then
+      rm -f r.csv r-phases.csv r.json
+      cs run --scene ./absurd.json --report r.csv -q
+      ((rc == 2)) || fail "SoC size 1e23: exit status $rc, expected 2: $out"
+      grep -q "error: scene 'absurd': 'size' 1e+23 gives a diagonal rest length of inf.*CONSTRAINT_DIA.*finite positive float32" <<<"$out" ||
+        fail "SoC size 1e23: the message: $out"
+      ((${#out} < 400)) && [[ $(wc -l <<<"$out") == 1 ]] || fail "SoC size 1e23: not one line: $out"
+      [[ ! -e r.csv && ! -e r.json ]] || fail "SoC size 1e23: a report was written"
+      printf '{"name": "absurd", "n": 8, "frames": 3, "size": 1e-30}\n' >tiny.json
+      cs run --scene ./tiny.json -q
+      ((rc == 2)) && grep -q "'size' 1e-30 gives a diagonal rest length of 0" <<<"$out" || fail "SoC size 1e-30: $rc $out"
+    else
       cs run --scene ./absurd.json --report r.csv -q
       ((rc == 3)) || fail "SoC $field 1e23: exit status $rc, expected 3: $out"
       grep -qE "non-finite in frame [0-9]+ at vertex [0-9]+" <<<"$out" || fail "SoC $field: $out"
