@@ -4,8 +4,8 @@
 // so does (without the usage) a design that does not fit the device, refused
 // before simulating with the variants that do fit, and a mesh the SoC's DDR or
 // this machine's memory cannot hold; failures while running exit with status 1;
-// a run whose state became non-finite exits with 3 after writing its outputs
-// (0 with --keep-going). An error is one line (tb/messages.hpp); --verbose adds
+// a run (or a sweep point) whose state became non-finite exits with 3 after
+// writing its outputs (0 with --keep-going). An error is one line (tb/messages.hpp); --verbose adds
 // SystemC's full report (file, process, simulated time).
 #include "hls/registry.hpp"
 #include "kernel/grid.hpp"
@@ -295,6 +295,7 @@ struct SweepArgs {
   bool quiet = false;
   double clock_ns = 10.0;
   bool verbose = false;
+  bool keep_going = false; // a point whose state became non-finite exits 0 (with the warning), not 3
 };
 
 std::string scripts_dir() {
@@ -368,6 +369,53 @@ void print_sweep_table(const std::vector<clothsoc::tb::SweepPoint>& points,
   }
 }
 
+// The host writes the scene's time step, relaxation (BIAS) and rest lengths
+// (CONSTRAINT_TWO, CONSTRAINT_DIA) into the accelerator's float32 registers,
+// which must hold finite positive numbers, and its tolerance and sleep speed,
+// finite and not negative: the conditions of Accelerator::check
+// (model/accel/accelerator.cpp), which otherwise ends the first frame with
+// ERROR bad argument. A scene can be valid and still miss them (a finite
+// 'size' whose diagonal rest length overflows float32): refused before
+// anything is simulated, naming the key. Empty when the registers hold it.
+std::string register_refusal(const clothsoc::kernel::Scene& scene) {
+  const clothsoc::kernel::RestLengths rest = clothsoc::kernel::rest_lengths(scene);
+  const auto number = [](float v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%g", static_cast<double>(v));
+    return std::string(buf);
+  };
+  const auto positive = [](float v) { return std::isfinite(v) && v > 0.0f; };
+  // "'KEY' VALUE[ gives DETAIL], which the accelerator's REG register cannot take: ..."
+  const auto refusal = [&](const std::string& key, float value, const std::string& detail, const char* reg,
+                           const char* need) {
+    return "scene '" + scene.name + "': '" + key + "' " + number(value) + (detail.empty() ? "" : " gives " + detail) +
+           ", which the accelerator's " + reg + " register cannot take: it holds a " + need + " float32; change '" +
+           key + "', or run with --native";
+  };
+  const std::string mesh = " on the " + std::to_string(scene.n) + "x" + std::to_string(scene.n) + " mesh";
+  if (!positive(scene.dt)) {
+    return refusal("dt", scene.dt, "", "TIME_STEP", "finite positive");
+  }
+  if (!positive(scene.relaxation)) {
+    return refusal("relaxation", scene.relaxation, "", "BIAS", "finite positive");
+  }
+  if (!positive(rest.edge)) {
+    return refusal("size", scene.size, "an edge rest length of " + number(rest.edge) + mesh, "CONSTRAINT_TWO",
+                   "finite positive");
+  }
+  if (!positive(rest.diagonal)) {
+    return refusal("size", scene.size, "a diagonal rest length of " + number(rest.diagonal) + mesh, "CONSTRAINT_DIA",
+                   "finite positive");
+  }
+  if (!std::isfinite(scene.tolerance) || scene.tolerance < 0.0f) {
+    return refusal("tolerance", scene.tolerance, "", "TOLERANCE", "finite, not negative,");
+  }
+  if (!std::isfinite(scene.sleep_speed) || scene.sleep_speed < 0.0f) {
+    return refusal("sleep_speed", scene.sleep_speed, "", "SLEEP_SPEED", "finite, not negative,");
+  }
+  return {};
+}
+
 int sweep(const CLI::App& app, const SweepArgs& a) {
   const auto t_start = std::chrono::steady_clock::now();
   clothsoc::tb::SweepOptions opt;
@@ -405,6 +453,19 @@ int sweep(const CLI::App& app, const SweepArgs& a) {
     for (const auto& [n, iterations] : opt.extra) {
       if (const std::string ddr = ddr_refusal("--extra mesh", n); !ddr.empty()) {
         throw std::invalid_argument(ddr);
+      }
+    }
+    // The points run the paper scene of the scenes folder at their own mesh and
+    // iterations; each must be one the accelerator's registers can take.
+    opt.scene = clothsoc::kernel::load_scene("paper", scenes_dir());
+    for (const auto& [n, iterations] : clothsoc::tb::sweep_points(opt)) {
+      clothsoc::kernel::Scene point = *opt.scene;
+      point.n = static_cast<int>(n);
+      point.iterations = static_cast<int>(iterations);
+      clothsoc::kernel::validate_scene(point, "the sweep's point " + std::to_string(n) + "@" +
+                                                  std::to_string(iterations) + " of scene 'paper'");
+      if (const std::string regs = register_refusal(point); !regs.empty()) {
+        throw std::invalid_argument(regs);
       }
     }
     check_op_overrides(a.ops);
@@ -525,6 +586,27 @@ int sweep(const CLI::App& app, const SweepArgs& a) {
       }
       std::printf("%zu points in %.1f s\n", points.size(),
                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count());
+    }
+    // As for run: the reports are written (the evidence), then the status says it.
+    std::size_t bad = 0;
+    const clothsoc::tb::SweepPoint* first_bad = nullptr;
+    for (const auto& p : points) {
+      if (p.non_finite_frame >= 0) {
+        bad += 1;
+        first_bad = first_bad != nullptr ? first_bad : &p;
+      }
+    }
+    if (first_bad != nullptr) {
+      std::fprintf(stderr,
+                   "clothsim: %s: the state of %zu point(s) became non-finite, first %s at %ux%u x%u in frame %lld "
+                   "at vertex %lld (non_finite_frame in the report; %s)\n",
+                   a.keep_going ? "warning" : "error", bad, first_bad->variant.c_str(), first_bad->mesh,
+                   first_bad->mesh, first_bad->iterations, static_cast<long long>(first_bad->non_finite_frame),
+                   static_cast<long long>(first_bad->non_finite_vertex),
+                   a.keep_going ? "--keep-going: status 0" : "--keep-going exits 0");
+      if (!a.keep_going) {
+        return kNonFinite;
+      }
     }
   } catch (const std::exception& e) {
     clothsoc::tb::print_error(e);
@@ -667,53 +749,6 @@ std::string fit_refusal(const std::string& variant, int mesh, int size, bool sle
     s += "; choose one with --variant, or run a smaller --mesh";
   }
   return s;
-}
-
-// The host writes the scene's time step, relaxation (BIAS) and rest lengths
-// (CONSTRAINT_TWO, CONSTRAINT_DIA) into the accelerator's float32 registers,
-// which must hold finite positive numbers, and its tolerance and sleep speed,
-// finite and not negative: the conditions of Accelerator::check
-// (model/accel/accelerator.cpp), which otherwise ends the first frame with
-// ERROR bad argument. A scene can be valid and still miss them (a finite
-// 'size' whose diagonal rest length overflows float32): refused before
-// anything is simulated, naming the key. Empty when the registers hold it.
-std::string register_refusal(const clothsoc::kernel::Scene& scene) {
-  const clothsoc::kernel::RestLengths rest = clothsoc::kernel::rest_lengths(scene);
-  const auto number = [](float v) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%g", static_cast<double>(v));
-    return std::string(buf);
-  };
-  const auto positive = [](float v) { return std::isfinite(v) && v > 0.0f; };
-  // "'KEY' VALUE[ gives DETAIL], which the accelerator's REG register cannot take: ..."
-  const auto refusal = [&](const std::string& key, float value, const std::string& detail, const char* reg,
-                           const char* need) {
-    return "scene '" + scene.name + "': '" + key + "' " + number(value) + (detail.empty() ? "" : " gives " + detail) +
-           ", which the accelerator's " + reg + " register cannot take: it holds a " + need + " float32; change '" +
-           key + "', or run with --native";
-  };
-  const std::string mesh = " on the " + std::to_string(scene.n) + "x" + std::to_string(scene.n) + " mesh";
-  if (!positive(scene.dt)) {
-    return refusal("dt", scene.dt, "", "TIME_STEP", "finite positive");
-  }
-  if (!positive(scene.relaxation)) {
-    return refusal("relaxation", scene.relaxation, "", "BIAS", "finite positive");
-  }
-  if (!positive(rest.edge)) {
-    return refusal("size", scene.size, "an edge rest length of " + number(rest.edge) + mesh, "CONSTRAINT_TWO",
-                   "finite positive");
-  }
-  if (!positive(rest.diagonal)) {
-    return refusal("size", scene.size, "a diagonal rest length of " + number(rest.diagonal) + mesh, "CONSTRAINT_DIA",
-                   "finite positive");
-  }
-  if (!std::isfinite(scene.tolerance) || scene.tolerance < 0.0f) {
-    return refusal("tolerance", scene.tolerance, "", "TOLERANCE", "finite, not negative,");
-  }
-  if (!std::isfinite(scene.sleep_speed) || scene.sleep_speed < 0.0f) {
-    return refusal("sleep_speed", scene.sleep_speed, "", "SLEEP_SPEED", "finite, not negative,");
-  }
-  return {};
 }
 
 int run(const CLI::App& app, const RunArgs& a) {
@@ -1102,6 +1137,9 @@ int sc_main(int argc, char* argv[]) {
   sweep_cmd->add_flag("--verbose,-v", sw.verbose,
                       "on an error or warning, print SystemC's full report (source file, process, simulated time) "
                       "after its one-line message; the points' processes too");
+  sweep_cmd->add_flag("--keep-going", sw.keep_going,
+                      "exit with status 0 when the state of a point becomes non-finite (NaN or infinity; without "
+                      "it: status 3 after the reports are written)");
   app.footer("With no subcommand, clothsim runs the paper's sweep: every variant from 32x32 to 1024x1024 at one "
              "iteration and at the paper's 96 iterations at 32x32, with the reference kernel timed natively, the "
              "reports and the plot in out/ and a trace of every variant at 32x32 in traces/ (the same as: "

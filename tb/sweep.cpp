@@ -19,6 +19,7 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <limits>
@@ -33,6 +34,21 @@ namespace clothsoc::tb {
 
 namespace {
 
+// The scene of the point (mesh, iterations) of a sweep.
+kernel::Scene point_scene(const SweepOptions& opt, std::uint32_t mesh, std::uint32_t iterations) {
+  kernel::Scene scene;
+  if (opt.scene) {
+    scene = *opt.scene;
+  } else {
+    scene.name = "paper";
+    scene.sphere = kernel::SphereCollider{};
+  }
+  scene.n = static_cast<int>(mesh);
+  scene.iterations = static_cast<int>(iterations);
+  kernel::validate_scene(scene);
+  return scene;
+}
+
 // The child's side: simulate one point and print its figures, one per line.
 [[noreturn]] void run_point_child(const SweepOptions& opt, const std::string& variant, std::uint32_t mesh,
                                   std::uint32_t iterations, int fd) {
@@ -40,11 +56,7 @@ namespace {
   int status = 0;
   try {
     SocRunOptions run;
-    run.scene.name = "paper";
-    run.scene.n = static_cast<int>(mesh);
-    run.scene.iterations = static_cast<int>(iterations);
-    run.scene.sphere = kernel::SphereCollider{};
-    kernel::validate_scene(run.scene);
+    run.scene = point_scene(opt, mesh, iterations);
     run.frames = 1;
     run.variant = variant;
     run.op_overrides = opt.op_overrides;
@@ -68,6 +80,9 @@ namespace {
     out << "frame_cycles "
         << static_cast<std::uint64_t>(r.frames.back().frame_time.to_seconds() * 1e9 / opt.clock_ns + 0.5) << "\n";
     out << "wall_s " << r.wall_seconds << "\n";
+    if (r.first_non_finite_frame >= 0) {
+      out << "non_finite " << r.first_non_finite_frame << " " << r.first_non_finite_vertex << "\n";
+    }
     // Distance from the reference kernel's frame (the paper's Jacobi order).
     if (!opt.timing_only) {
       kernel::State ref = kernel::make_grid(run.scene);
@@ -165,8 +180,15 @@ SweepPoint run_point(const SweepOptions& opt, const std::string& variant, std::u
       in >> p.frame_cycles;
     } else if (key == "wall_s") {
       in >> p.wall_s;
+    } else if (key == "non_finite") {
+      in >> p.non_finite_frame >> p.non_finite_vertex;
     } else if (key == "ref_distance") {
-      in >> p.ref_max_distance >> p.ref_rms_distance;
+      // strtod, not >>: a non-finite state's distance is "nan", which >> would
+      // fail on, losing the lines after it.
+      std::string max, rms;
+      in >> max >> rms;
+      p.ref_max_distance = std::strtod(max.c_str(), nullptr);
+      p.ref_rms_distance = std::strtod(rms.c_str(), nullptr);
     } else if (key == "phase") {
       std::string name;
       std::uint64_t cycles = 0;
@@ -321,11 +343,7 @@ double published_hls_ms(std::uint32_t mesh, std::uint32_t iterations) {
   return 0.0;
 }
 
-namespace {
-
-// The (mesh, iterations) points of a sweep: every mesh at opt.iterations, then
-// the extra points not already among them.
-std::vector<std::pair<std::uint32_t, std::uint32_t>> sweep_grid(const SweepOptions& opt) {
+std::vector<std::pair<std::uint32_t, std::uint32_t>> sweep_points(const SweepOptions& opt) {
   std::vector<std::pair<std::uint32_t, std::uint32_t>> grid;
   for (std::uint32_t n : opt.meshes) {
     grid.emplace_back(n, opt.iterations);
@@ -338,10 +356,8 @@ std::vector<std::pair<std::uint32_t, std::uint32_t>> sweep_grid(const SweepOptio
   return grid;
 }
 
-} // namespace
-
 std::vector<SweepPoint> run_sweep(const SweepOptions& opt) {
-  const auto grid = sweep_grid(opt);
+  const auto grid = sweep_points(opt);
   Progress progress("sweep", opt.variants.size() * grid.size(), opt.progress);
   std::vector<SweepPoint> points;
   for (const std::string& v : opt.variants) {
@@ -355,19 +371,14 @@ std::vector<SweepPoint> run_sweep(const SweepOptions& opt) {
 }
 
 std::vector<NativeTiming> time_native(const SweepOptions& opt, const std::vector<int>& thread_counts) {
-  const auto grid = sweep_grid(opt);
+  const auto grid = sweep_points(opt);
   Progress progress("native timing", grid.size() * thread_counts.size(), opt.progress);
   std::vector<NativeTiming> out;
   for (const auto& [n, it] : grid) {
     for (int threads : thread_counts) {
       progress.update(out.size(),
                       std::to_string(n) + "x" + std::to_string(n) + ", " + std::to_string(threads) + " thread(s)");
-      kernel::Scene scene;
-      scene.name = "paper";
-      scene.n = static_cast<int>(n);
-      scene.iterations = static_cast<int>(it);
-      scene.sphere = kernel::SphereCollider{};
-      kernel::validate_scene(scene);
+      const kernel::Scene scene = point_scene(opt, n, it);
       kernel::State state = kernel::make_grid(scene);
       const auto k = kernel::make_kernel("reference", scene, state, threads);
       k->frame(state); // warm-up: caches, pages, thread start
@@ -410,7 +421,7 @@ void write_sweep_report(const std::string& path, const std::vector<SweepPoint>& 
                         const std::vector<NativeTiming>& native, const std::string& tool) {
   std::ostringstream s;
   s << "variant,mesh,iterations,kernel_cycles,kernel_ms,published_ms,frame_cycles,frame_ms,fits,bram18k,uram,dsp,"
-       "wall_s,ref_max_distance,ref_rms_distance\n";
+       "wall_s,ref_max_distance,ref_rms_distance,non_finite_frame,non_finite_vertex\n";
   nlohmann::ordered_json jp = nlohmann::ordered_json::array();
   char line[512];
   for (const SweepPoint& p : points) {
@@ -423,12 +434,17 @@ void write_sweep_report(const std::string& path, const std::vector<SweepPoint>& 
     if (std::isfinite(p.ref_max_distance)) {
       std::snprintf(refs, sizeof refs, "%.9g,%.9g", p.ref_max_distance, p.ref_rms_distance);
     }
-    std::snprintf(line, sizeof line, "%s,%u,%u,%llu,%.9g,%s,%llu,%.9g,%s,%llu,%llu,%u,%.9g,%s\n", p.variant.c_str(),
+    char bad[64] = ",";
+    if (p.non_finite_frame >= 0) {
+      std::snprintf(bad, sizeof bad, "%lld,%lld", static_cast<long long>(p.non_finite_frame),
+                    static_cast<long long>(p.non_finite_vertex));
+    }
+    std::snprintf(line, sizeof line, "%s,%u,%u,%llu,%.9g,%s,%llu,%.9g,%s,%llu,%llu,%u,%.9g,%s,%s\n", p.variant.c_str(),
                   p.mesh, p.iterations, static_cast<unsigned long long>(p.kernel_cycles), p.kernel_ms(), pubs,
                   static_cast<unsigned long long>(p.frame_cycles),
                   static_cast<double>(p.frame_cycles) * p.clock_ns * 1e-6, p.fits ? "yes" : "no",
                   static_cast<unsigned long long>(p.bram18k), static_cast<unsigned long long>(p.uram), p.dsp, p.wall_s,
-                  refs);
+                  refs, bad);
     s << line;
     nlohmann::ordered_json phases = nlohmann::ordered_json::array();
     for (const auto& [name, cycles] : p.phases) {
@@ -450,6 +466,10 @@ void write_sweep_report(const std::string& path, const std::vector<SweepPoint>& 
                   {"wall_s", p.wall_s},
                   {"ref_max_distance", finite_or_null(p.ref_max_distance)},
                   {"ref_rms_distance", finite_or_null(p.ref_rms_distance)},
+                  {"non_finite_frame", p.non_finite_frame >= 0 ? nlohmann::ordered_json(p.non_finite_frame)
+                                                               : nlohmann::ordered_json(nullptr)},
+                  {"non_finite_vertex", p.non_finite_frame >= 0 ? nlohmann::ordered_json(p.non_finite_vertex)
+                                                                : nlohmann::ordered_json(nullptr)},
                   {"trace", p.trace.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(p.trace)},
                   {"phases", phases}});
   }

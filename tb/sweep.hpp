@@ -4,6 +4,7 @@
 // the paper's published figures; reports as CSV and JSON.
 #pragma once
 
+#include "kernel/scene.hpp"
 #include "tb/trace.hpp"
 
 #include <cstdint>
@@ -32,6 +33,9 @@ struct SweepPoint {
   // kernel's (0 for the variants that implement the reference's order).
   double ref_max_distance = 0.0, ref_rms_distance = 0.0;
   std::string trace; // the VCD of the point, when traced
+  // The first frame (1-based) whose result had a NaN or infinity, and its first
+  // such vertex; -1: none.
+  std::int64_t non_finite_frame = -1, non_finite_vertex = -1;
   double kernel_ms() const { return static_cast<double>(kernel_cycles) * clock_ns * 1e-6; }
 };
 
@@ -55,6 +59,9 @@ const std::vector<PublishedFigure>& published_figures();
 double published_hls_ms(std::uint32_t mesh, std::uint32_t iterations);
 
 struct SweepOptions {
+  // The points' scene, whose n and iterations each point sets; default the
+  // paper's (the unit sphere, the reference model).
+  std::optional<kernel::Scene> scene;
   std::vector<std::string> variants;
   std::vector<std::uint32_t> meshes;
   std::uint32_t iterations = 1;
@@ -83,6 +90,10 @@ std::vector<std::uint32_t> parse_mesh_list(const std::string& text);
 // "32@96,64@8" (mesh@iterations). Throws std::invalid_argument.
 std::vector<std::pair<std::uint32_t, std::uint32_t>> parse_extra_points(const std::string& text);
 
+// The (mesh, iterations) points of a sweep, in order: every mesh at
+// opt.iterations, then the extra points not already among them.
+std::vector<std::pair<std::uint32_t, std::uint32_t>> sweep_points(const SweepOptions& opt);
+
 // The trace path of a point (in opt.traces_dir).
 std::string trace_path(const SweepOptions& opt, const std::string& variant, std::uint32_t mesh);
 
@@ -95,7 +106,8 @@ std::vector<SweepPoint> run_sweep(const SweepOptions& opt);
 std::vector<NativeTiming> time_native(const SweepOptions& opt, const std::vector<int>& thread_counts);
 
 // Writes PATH (variant,mesh,iterations,kernel_cycles,kernel_ms,published_ms,frame_cycles,frame_ms,fits,bram18k,
-// uram,dsp,wall_s,ref_max_distance,ref_rms_distance), PATH-phases (variant,mesh,iterations,phase,cycles),
+// uram,dsp,wall_s,ref_max_distance,ref_rms_distance,non_finite_frame,non_finite_vertex: the last two empty when the
+// state stayed finite), PATH-phases (variant,mesh,iterations,phase,cycles),
 // PATH-native (kernel,mesh,iterations,threads,ms_per_frame,frames) and PATH.json with all of it and the
 // published figures, each through a temporary file, committed as one set (all replaced or none, see
 // tb/output.hpp). Throws std::runtime_error naming the file and the cause.

@@ -257,7 +257,7 @@ sweep_report)
   # The latency sweep: one row per variant and point, the phases and the native
   # timings beside it, the same numbers in the JSON.
   expect_ok sweep --variants paper,paper-fixed --mesh 32:64 --extra 32@96 --report sweep.csv
-  [[ $(head -n 1 sweep.csv) == "variant,mesh,iterations,kernel_cycles,kernel_ms,published_ms,frame_cycles,frame_ms,fits,bram18k,uram,dsp,wall_s,ref_max_distance,ref_rms_distance" ]] ||
+  [[ $(head -n 1 sweep.csv) == "variant,mesh,iterations,kernel_cycles,kernel_ms,published_ms,frame_cycles,frame_ms,fits,bram18k,uram,dsp,wall_s,ref_max_distance,ref_rms_distance,non_finite_frame,non_finite_vertex" ]] ||
     fail "sweep.csv header: $(head -n 1 sweep.csv)"
   (($(wc -l <sweep.csv) == 7)) || fail "sweep.csv has $(($(wc -l <sweep.csv) - 1)) rows, expected 6"
   grep -q "^paper,32,1,49833,0.49833,0.499," sweep.csv || fail "paper at 32x32: $(grep '^paper,32' sweep.csv)"
@@ -753,6 +753,40 @@ non_finite_status)
     echo "ok: $field 1e23 -> 3, --keep-going -> 0"
   done
   pass "a non-finite state exits with 3 (outputs written), 0 with --keep-going"
+  ;;
+sweep_non_finite)
+  # The sweep's points run the scenes folder's paper scene: one with an absurd but
+  # finite time step runs to NaN, which is flagged in the report (the first frame
+  # and vertex) and exits with 3 after the report is written (0 with --keep-going,
+  # with the warning); a size the registers cannot take is refused up front (2).
+  mkdir scenes
+  printf '{"name": "paper", "n": 32, "frames": 1, "sphere": {"center": [0, 0, 0], "radius": 1}, "dt": 1e23}\n' \
+    >scenes/paper.json
+  out=$(CLOTHSOC_SCENES_DIR=scenes timeout 60 "$clothsim" sweep --variants paper --mesh 8 --report s.csv --no-native -q 2>&1)
+  rc=$?
+  ((rc == 3)) || fail "a non-finite point: exit status $rc, expected 3: $out"
+  grep -q "error: the state of 1 point(s) became non-finite, first paper at 8x8 x1 in frame 1 at vertex [0-9]" <<<"$out" ||
+    fail "a non-finite point: the message: $out"
+  [[ $(tail -n 1 s.csv) =~ ,1,[0-9]+$ ]] || fail "the CSV does not flag the point: $(tail -n 1 s.csv)"
+  /usr/bin/python3 -c 'import json, sys; p = json.load(open(sys.argv[1]))["points"][0]; sys.exit(p["non_finite_frame"] != 1)' s.json ||
+    fail "the JSON does not flag the point"
+  /usr/bin/python3 "$here/report_check.py" sweep s.csv || fail "the flagged report's CSV and JSON differ"
+  # Every line of the point's figures arrives (a "nan" distance once cut them short).
+  [[ $(wc -l <s-phases.csv) -gt 4 ]] || fail "the flagged point has no phases: $(cat s-phases.csv)"
+  [[ $(tail -n 1 s.csv) == *,yes,*,,,1,* ]] || fail "the flagged point's distances are not empty (NaN): $(tail -n 1 s.csv)"
+  out=$(CLOTHSOC_SCENES_DIR=scenes timeout 60 "$clothsim" sweep --variants paper --mesh 8 --no-native -q --keep-going 2>&1)
+  rc=$?
+  ((rc == 0)) && grep -q "warning: the state of 1 point(s) became non-finite" <<<"$out" || fail "--keep-going: $rc $out"
+  expect_ok sweep --variants paper --mesh 8 --report ok.csv --no-native -q
+  [[ $(tail -n 1 ok.csv) == *,, ]] || fail "a finite point is flagged: $(tail -n 1 ok.csv)"
+  printf '{"name": "paper", "n": 32, "frames": 1, "sphere": {"center": [0, 0, 0], "radius": 1}, "size": 1e23}\n' \
+    >scenes/paper.json
+  out=$(CLOTHSOC_SCENES_DIR=scenes timeout 60 "$clothsim" sweep --variants paper --mesh 8 --report b.csv --no-native 2>&1)
+  rc=$?
+  ((rc == 2)) && grep -q "error: scene 'paper': 'size' 1e+23 gives a diagonal rest length of inf on the 8x8 mesh" <<<"$out" ||
+    fail "size 1e23: $rc $(grep -m1 error <<<"$out")"
+  [[ ! -e b.csv ]] || fail "size 1e23: a report was written"
+  pass "a sweep point that became non-finite: flagged in the report, status 3 (0 with --keep-going)"
   ;;
 scene_file_limits)
   # Scene files that are not regular, too large or too deep: refused at once

@@ -9,6 +9,7 @@
 #include "tb/native_run.hpp"
 #include "tb/soc.hpp"
 #include "tb/soc_run.hpp"
+#include "tb/sweep.hpp"
 
 #include "tb/testing/helpers.hpp"
 
@@ -455,6 +456,42 @@ TEST(Soc, StreamingRefusesApproximateTiming) {
         }
       },
       "modelled loosely timed only");
+}
+
+// A sweep point whose state becomes non-finite (a finite but absurd time step)
+// is flagged with its first frame and vertex, in the point and in the report;
+// the points that stay finite are not.
+TEST(Sweep, NonFinitePointIsFlaggedInThePointAndTheReport) {
+  tb::SweepOptions opt;
+  opt.variants = {"paper"};
+  opt.meshes = {8};
+  kernel::Scene scene;
+  scene.name = "absurd";
+  scene.sphere = kernel::SphereCollider{};
+  scene.dt = 1e23f;
+  opt.scene = scene;
+  const auto bad = tb::run_sweep(opt);
+  ASSERT_EQ(bad.size(), 1u);
+  EXPECT_EQ(bad[0].non_finite_frame, 1);
+  EXPECT_GE(bad[0].non_finite_vertex, 0);
+  opt.scene.reset();
+  const auto good = tb::run_sweep(opt);
+  ASSERT_EQ(good.size(), 1u);
+  EXPECT_EQ(good[0].non_finite_frame, -1);
+
+  const std::string report = temp_path("sweep.csv");
+  tb::write_sweep_report(report, {bad[0], good[0]}, {}, "test");
+  std::istringstream csv(slurp(report));
+  std::string header, row_bad, row_good;
+  std::getline(csv, header);
+  std::getline(csv, row_bad);
+  std::getline(csv, row_good);
+  EXPECT_TRUE(header.ends_with(",non_finite_frame,non_finite_vertex")) << header;
+  EXPECT_TRUE(row_bad.ends_with(",1," + std::to_string(bad[0].non_finite_vertex))) << row_bad;
+  EXPECT_TRUE(row_good.ends_with(",,")) << row_good;
+  const std::string json = slurp(report.substr(0, report.size() - 4) + ".json");
+  EXPECT_NE(json.find("\"non_finite_frame\": 1"), std::string::npos);
+  EXPECT_NE(json.find("\"non_finite_frame\": null"), std::string::npos);
 }
 
 // Every connection of the SoC under a protocol checker (model/bus/protocol_checker.hpp):
