@@ -51,7 +51,7 @@ constexpr int kNonFinite = 3;
 // Every option's value is checked by CLI11 before any work: CLI11 names the
 // option ("--clock: ..."), clothsim prints it with the usage and exits with 2.
 // Options that take a value are never empty (options_checked() below), and none
-// but --op may be given twice.
+// but --op may be given twice (repeated_option()).
 
 // A number that is finite: CLI11's Range lets NaN through (every comparison with
 // it is false), so Finite comes first.
@@ -93,9 +93,11 @@ const CLI::Validator kNoDuplicates(
     },
     "", "NoDuplicates");
 
-// Applies the rules every option follows: a value is never empty, and an option
-// is given at most once unless it is `repeatable` (the option's own validators
-// come after, in the order added).
+// Applies the rules every option follows: a value is never empty (the option's
+// own validators come after, in the order added), and an option is given at
+// most once unless it is `repeatable`. The second is checked after parsing
+// (repeated_option), in clothsim's words rather than CLI11's ("At Most 1
+// required but received 2"): CLI11 is told to keep every occurrence.
 void options_checked(CLI::App& app, const std::set<std::string>& repeatable) {
   for (CLI::Option* o : app.get_options()) {
     if (o->get_name() == "--help" || o->get_name() == "--version") {
@@ -105,9 +107,30 @@ void options_checked(CLI::App& app, const std::set<std::string>& repeatable) {
       o->transform(kNonEmpty); // a transform runs before the option's checks
     }
     if (repeatable.count(o->get_name()) == 0) {
-      o->multi_option_policy(CLI::MultiOptionPolicy::Throw);
+      o->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
     }
   }
+}
+
+// "--frames given twice; give it once" for the first option of `app` given more
+// than once and not in `repeatable` (named as given on the command line when it
+// has several names); empty when there is none.
+std::string repeated_option(const CLI::App& app, const std::set<std::string>& repeatable) {
+  for (const CLI::Option* o : app.get_options()) {
+    if (o->count() <= 1 || repeatable.count(o->get_name()) != 0) {
+      continue;
+    }
+    std::string names;
+    for (const std::string& n : o->get_lnames()) {
+      names += (names.empty() ? "--" : " or --") + n;
+    }
+    for (const std::string& n : o->get_snames()) {
+      names += (names.empty() ? "-" : " or -") + n;
+    }
+    const std::string times = o->count() == 2 ? "twice" : std::to_string(o->count()) + " times";
+    return names + " given " + times + "; give it once";
+  }
+  return {};
 }
 
 // Runs `parse`, the parsing of option `name`'s value; a message that does not
@@ -1145,9 +1168,11 @@ int sc_main(int argc, char* argv[]) {
              "reports and the plot in out/ and a trace of every variant at 32x32 in traces/ (the same as: "
              "clothsim sweep --extra 32@96 --out out --traces traces).");
   app.require_subcommand(0, 1);
-  options_checked(app, {});
-  options_checked(*run_cmd, {"--op"});
-  options_checked(*sweep_cmd, {"--op"});
+  // --op repeats (each operator at most once: check_op_overrides); nothing else does.
+  const std::set<std::string> repeatable = {"--op"};
+  options_checked(app, repeatable);
+  options_checked(*run_cmd, repeatable);
+  options_checked(*sweep_cmd, repeatable);
 
   // Ctrl-C (or SIGTERM, SIGHUP) leaves no half-written dump, trace or report.
   clothsoc::tb::install_output_signal_cleanup();
@@ -1159,6 +1184,11 @@ int sc_main(int argc, char* argv[]) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     return usage_error(app, e.what());
+  }
+  for (const CLI::App* cmd : std::vector<const CLI::App*>{&app, run_cmd, sweep_cmd}) {
+    if (const std::string twice = repeated_option(*cmd, repeatable); !twice.empty()) {
+      return usage_error(app, twice);
+    }
   }
   // One line per SystemC error or warning; the full report with --verbose.
   clothsoc::tb::install_report_handler("clothsim",

@@ -674,6 +674,13 @@ hostile_options)
     [[ -z $(ls -A empty) ]] || fail "clothsim $*: left files behind: $(ls -A empty)"
     checked=$((checked + 1))
   }
+  # given_twice OPTION: the last refusal said so in one line, in clothsim's words.
+  given_twice() {
+    local line
+    line=$(grep -m1 error <<<"$out")
+    [[ $line =~ error:\ $1(\ or\ -[-a-z]+)?\ given\ twice\;\ give\ it\ once$ ]] ||
+      fail "$1 given twice: '$line', expected '$1 given twice; give it once'"
+  }
   for cmd in run sweep; do
     help=$("$clothsim" "$cmd" --help)
     # "  --mesh INT:INT in [2 - 46340]", "  -q,--quiet", "  --variants,--variant TEXT".
@@ -685,6 +692,7 @@ hostile_options)
       opt=$(grep -oE -- '--[a-z-]+' <<<"$names" | head -n 1)
       if [[ -z ${type:-} ]]; then # a flag
         refused "$opt" "$cmd" "$opt" "$opt"
+        given_twice "$opt"
         continue
       fi
       key="$cmd $opt"
@@ -692,6 +700,7 @@ hostile_options)
       refused "$opt" "$cmd" "$opt" ""
       # Twice with a valid value (--op repeats, but each operator once).
       refused "$opt" "$cmd" "$opt" "${valid[$key]}" "$opt" "${valid[$key]}"
+      [[ $opt == --op ]] || given_twice "$opt"
       case $type in
       INT* | UINT* | FLOAT*)
         range=$(grep -oE 'in \[[^]]*\]' <<<"$line") || fail "$key: a number without a range in --help: $line"
@@ -712,7 +721,16 @@ hostile_options)
   # The top-level flags, given twice.
   for opt in --list-scenes --list-kernels --list-variants; do
     refused "$opt" "$opt" "$opt"
+    given_twice "$opt"
   done
+  # Three times, and under another of the option's names.
+  refused --frames run --frames 1 --frames 2 --frames 3
+  grep -q "error: --frames given 3 times; give it once" <<<"$out" || fail "--frames 3 times: $out"
+  refused --variants sweep --variant paper --variants paper
+  grep -q "error: --variants or --variant given twice; give it once" <<<"$out" || fail "--variant, --variants: $out"
+  # --op repeats, each operator once.
+  refused --op run --op fdiv=12 --op fdiv=13
+  grep -q "error: --op: operator 'fdiv' is given twice" <<<"$out" || fail "--op fdiv twice: $out"
   pass "$checked hostile command lines over every option of run and sweep: status 2, the option named, nothing written"
   ;;
 non_finite_status)
