@@ -22,4 +22,16 @@ const char* phase_name(Phase p) {
   return "?";
 }
 
+std::string build_refusal(const Schedule& s, bool sleep, bool approximately_timed) {
+  if (sleep && !s.can_sleep()) {
+    return "variant " + s.name() +
+           " has no sleeping hardware: its update is a stage of the streamed pass, so skipping it would save nothing";
+  }
+  if (s.streams() && approximately_timed) {
+    return "the streaming variants are modelled loosely timed only: their read and write streams share one AXI "
+           "master port here, which an approximately timed transfer holds for its whole duration";
+  }
+  return {};
+}
+
 } // namespace clothsoc::hls

@@ -127,4 +127,11 @@ public:
   }
 };
 
+// Why the accelerator cannot be built with design `s` as asked (with sleeping
+// hardware; approximately timed), in the words the accelerator refuses it with
+// at elaboration; empty when it can. Pure, so a driver can ask before it builds
+// anything: a design without sleeping hardware cannot sleep, and the streaming
+// designs are modelled loosely timed only.
+std::string build_refusal(const Schedule& s, bool sleep, bool approximately_timed);
+
 } // namespace clothsoc::hls

@@ -741,7 +741,7 @@ std::string fit_refusal(const std::string& variant, int mesh, int size, bool sle
     return (!sleep || v->can_sleep()) && v->resources(static_cast<std::uint32_t>(n), device, sleep).fits(device);
   };
   const auto chosen = clothsoc::hls::make_variant(variant, ops);
-  // A design without sleeping hardware is the accelerator's to refuse (it says why).
+  // A design without sleeping hardware is refused before this (hls::build_refusal).
   const bool chosen_sleeps = sleep && chosen->can_sleep();
   const clothsoc::hls::Resources r = chosen->resources(static_cast<std::uint32_t>(size), device, chosen_sleeps);
   if (r.fits(device)) {
@@ -869,6 +869,14 @@ int run(const CLI::App& app, const RunArgs& a) {
     }
     if (const std::string regs = register_refusal(scene); !regs.empty()) {
       std::cerr << "clothsim: error: " << regs << "\n";
+      return kUsageError;
+    }
+    // What the accelerator would refuse at elaboration (status 1 there), refused
+    // before anything is built, in its words.
+    const std::string build =
+        clothsoc::hls::build_refusal(*clothsoc::hls::make_variant(a.variant), scene.sleeps(), a.at);
+    if (!build.empty()) {
+      std::cerr << "clothsim: error: " << build << "\n";
       return kUsageError;
     }
     const std::string refusal = fit_refusal(a.variant, scene.n, max_mesh, scene.sleeps(), a.ops);

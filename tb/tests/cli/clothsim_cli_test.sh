@@ -228,12 +228,17 @@ one_line_errors)
   [[ $(head -n 1 err.txt) == "clothsim: error: watchdog: no interrupt from the accelerator within 3600 s" ]] ||
     fail "--verbose changed the error line: $(cat err.txt)"
   full_report err.txt "^Error: /clothsoc/host: watchdog" "^In file: .*host_cpu\.cpp:[0-9]+$" "^In process: soc\.host\.run @ [0-9]"
-  # The accelerator refusing its configuration while it is elaborated (no process).
-  cs2 run --scene paper --variant streaming --at --frames 1
-  ((rc == 1)) || fail "streaming with --at exited with $rc, expected 1"
-  one_line err.txt "^clothsim: error: the streaming variants are modelled loosely timed only"
-  cs2 run --scene paper --variant streaming --at --frames 1 -v
-  full_report err.txt "^Error: /clothsoc/model/accelerator: the streaming" "^In file: .*accelerator\.cpp:[0-9]+$"
+  # A configuration the accelerator would refuse while it is elaborated: refused
+  # before anything is built (status 2), in its words, one line with or without
+  # --verbose (there is no SystemC report to add), nothing written.
+  for v in "" -v; do
+    # shellcheck disable=SC2086
+    cs2 run --scene paper --variant streaming --at --frames 1 --report r.csv --vcd t.vcd $v
+    ((rc == 2)) || fail "streaming with --at $v exited with $rc, expected 2"
+    one_line err.txt "^clothsim: error: the streaming variants are modelled loosely timed only: their read and write streams share one AXI master port"
+    no_files_like r.csv
+    no_files_like t.
+  done
   # A warning: one line on stderr, the run goes on; the full report with --verbose.
   cs2 run --scene paper --mesh 64 --iterations 1 --frames 8 --vcd-limit 0.2 --vcd lim.vcd
   ((rc == 0)) || fail "the size-limited trace exited with $rc"
@@ -555,7 +560,9 @@ PY
   cs run --scene ./sleep.json --frames 1 --timing-only
   ((rc == 2)) && grep -q "sleep" <<<"$out" || fail "timing-only accepted a sleeping scene: $rc $out"
   cs run --scene ./sleep.json --frames 1 --variant streaming:4
-  ((rc == 1)) && grep -q "no sleeping hardware" <<<"$out" || fail "streaming accepted a sleeping scene: $rc $out"
+  ((rc == 2)) && grep -q "error: variant streaming:4 has no sleeping hardware: its update is a stage of the streamed pass" <<<"$out" ||
+    fail "streaming accepted a sleeping scene (or refused it only at elaboration): $rc $out"
+  [[ $(wc -l <<<"$out") == 1 ]] || fail "streaming with a sleeping scene: not one line: $out"
   pass "sleeping: the native result, latency minus the skipped update trips ($slept)"
   ;;
 timing_only)

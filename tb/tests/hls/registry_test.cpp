@@ -22,6 +22,26 @@ std::string error_of(const std::string& name) {
   return "";
 }
 
+// What the accelerator refuses to be built as, asked before building it: only
+// the streaming designs, approximately timed or with sleeping hardware (which
+// they lack); every other design is built either way.
+TEST(HlsRegistry, BuildRefusalNamesWhatTheDesignCannotBeBuiltAs) {
+  for (const VariantEntry& e : variant_registry()) {
+    const auto v = make_variant(e.name);
+    EXPECT_EQ(build_refusal(*v, false, false), "") << e.name;
+    const std::string at = build_refusal(*v, false, true);
+    const std::string sleep = build_refusal(*v, true, false);
+    if (v->streams()) {
+      EXPECT_NE(at.find("modelled loosely timed only"), std::string::npos) << e.name << ": " << at;
+      EXPECT_NE(sleep.find("variant " + v->name() + " has no sleeping hardware"), std::string::npos)
+          << e.name << ": " << sleep;
+    } else {
+      EXPECT_EQ(at, "") << e.name;
+      EXPECT_EQ(sleep.empty(), v->can_sleep()) << e.name << ": " << sleep;
+    }
+  }
+}
+
 TEST(HlsRegistry, EveryRowMakesItsDesignUnderItsName) {
   std::set<std::string> names;
   for (const VariantEntry& e : variant_registry()) {
