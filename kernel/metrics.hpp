@@ -53,6 +53,8 @@ struct FrameMetrics {
 // and colliders. Throws std::invalid_argument unless state is scene.n x scene.n.
 FrameMetrics compute_metrics(const Scene& scene, const State& state);
 
+class VertexTerms; // kernel/metrics.cpp: the per-vertex part of FrameMeter
+
 // compute_metrics for the frames of one run, with the same results bit for bit:
 // the rest lengths are computed once and the stretch buffers kept between
 // frames, the p99 found from a sampled threshold and the values above it (the
@@ -64,10 +66,13 @@ public:
   FrameMetrics operator()(const State& state); // throws like compute_metrics
 
 private:
+  void stretch(const State& state, FrameMetrics& m, VertexTerms& vertices, double& kinetic, double& potential);
+
   Scene scene_;
   RestLengths rest_{};
-  std::array<std::vector<double>, kFamilies> values_; // this frame's stretch values, per family
+  std::array<std::vector<double>, kFamilies> chunks_; // the stretch values being summed, per family
   std::array<std::vector<double>, kFamilies> tails_;  // the values at or above a sampled threshold
+  std::array<std::vector<double>, kFamilies> values_; // every value, when the threshold missed the p99
   std::vector<double> sample_;
 };
 

@@ -9,11 +9,16 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <initializer_list>
 #include <limits>
 #include <stdexcept>
+#include <string>
 #include <utility>
+#include <vector>
 
 namespace {
 
@@ -52,6 +57,162 @@ std::size_t family_count(Family f, int n) {
 
 Eigen::Index at(int n, int r, int c) {
   return static_cast<Eigen::Index>(r) * n + c;
+}
+
+// The metrics by their definition, in plain loops: each family's values in the
+// passes' order, summed in that order, the p99 from a full sort; the energy,
+// penetration and non-finite vertices in one sweep in vertex order. What
+// FrameMeter's faster paths must give bit for bit.
+FrameMetrics plain_metrics(const Scene& scene, const State& s) {
+  FrameMetrics m;
+  const int n = scene.n;
+  const auto rest = clothsoc::kernel::rest_lengths(scene);
+  for (const Family f : kAllFamilies) {
+    std::vector<double> v;
+    const double l0 = static_cast<double>(rest.of(f));
+    for (const auto& p : kPasses) {
+      if (p.family != f) {
+        continue;
+      }
+      for (int r = p.r_lo; r <= n - 1 - p.r_hi; ++r) {
+        for (int c = p.c_lo; c <= n - 1 - p.c_hi; ++c) {
+          const Eigen::Index a = at(n, r, c), b = at(n, r + p.dr, c + p.dc);
+          const double dx = static_cast<double>(s.x[a]) - static_cast<double>(s.x[b]);
+          const double dy = static_cast<double>(s.y[a]) - static_cast<double>(s.y[b]);
+          const double dz = static_cast<double>(s.z[a]) - static_cast<double>(s.z[b]);
+          const double l = std::sqrt(dx * dx + dy * dy + dz * dz);
+          if (std::isfinite(l)) {
+            v.push_back(std::abs(l - l0) / l0);
+          }
+        }
+      }
+    }
+    auto& st = m.stretch[static_cast<std::size_t>(f)];
+    st.count = v.size();
+    if (v.empty()) {
+      continue;
+    }
+    double sum = 0.0;
+    for (const double x : v) {
+      sum += x;
+      st.max = std::max(st.max, x);
+    }
+    st.mean = sum / static_cast<double>(v.size());
+    std::sort(v.begin(), v.end());
+    const auto rank = static_cast<std::size_t>(std::ceil(0.99 * static_cast<double>(v.size())));
+    st.p99 = v[std::max<std::size_t>(rank, 1) - 1];
+  }
+  const bool reference = scene.model == Model::Reference;
+  const double gx = reference ? 0.0 : static_cast<double>(scene.gravity[0]);
+  const double gy = reference ? 0.0 : static_cast<double>(scene.gravity[1]);
+  const double gz = reference ? -1.0 : static_cast<double>(scene.gravity[2]);
+  for (Eigen::Index i = 0; i < s.x.size(); ++i) {
+    const double px = s.x[i], py = s.y[i], pz = s.z[i], vx = s.vx[i], vy = s.vy[i], vz = s.vz[i];
+    if (!(std::isfinite(px) && std::isfinite(py) && std::isfinite(pz) && std::isfinite(vx) && std::isfinite(vy) &&
+          std::isfinite(vz))) {
+      m.first_non_finite = m.non_finite == 0 ? i : m.first_non_finite;
+      ++m.non_finite;
+    }
+    const auto deeper = [&](double depth) {
+      if (depth > m.penetration) {
+        m.penetration = depth;
+        m.penetration_vertex = i;
+      }
+    };
+    if (scene.sphere) {
+      const double cx = px - static_cast<double>(scene.sphere->center[0]);
+      const double cy = py - static_cast<double>(scene.sphere->center[1]);
+      const double cz = pz - static_cast<double>(scene.sphere->center[2]);
+      deeper(static_cast<double>(scene.sphere->radius) - std::sqrt(cx * cx + cy * cy + cz * cz));
+    }
+    if (scene.plane) {
+      const auto& nrm = scene.plane->normal;
+      deeper(static_cast<double>(scene.plane->offset) -
+             (static_cast<double>(nrm[0]) * px + static_cast<double>(nrm[1]) * py + static_cast<double>(nrm[2]) * pz));
+    }
+    m.energy.kinetic += 0.5 * (vx * vx + vy * vy + vz * vz);
+    m.energy.potential -= gx * px + gy * py + gz * pz;
+  }
+  m.energy.total = m.energy.kinetic + m.energy.potential;
+  return m;
+}
+
+void expect_same_bits(const FrameMetrics& got, const FrameMetrics& want, const std::string& what) {
+  for (const Family f : kAllFamilies) {
+    const auto& g = got.of(f);
+    const auto& w = want.of(f);
+    EXPECT_EQ(g.count, w.count) << what;
+    // Bits, not values: -0 and NaN would pass a value comparison they should not.
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(g.mean), std::bit_cast<std::uint64_t>(w.mean)) << what << " mean";
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(g.p99), std::bit_cast<std::uint64_t>(w.p99)) << what << " p99";
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(g.max), std::bit_cast<std::uint64_t>(w.max)) << what << " max";
+  }
+  EXPECT_EQ(std::bit_cast<std::uint64_t>(got.penetration), std::bit_cast<std::uint64_t>(want.penetration)) << what;
+  EXPECT_EQ(got.penetration_vertex, want.penetration_vertex) << what;
+  for (const auto& [g, w] :
+       {std::pair{got.energy.kinetic, want.energy.kinetic}, std::pair{got.energy.potential, want.energy.potential},
+        std::pair{got.energy.total, want.energy.total}}) {
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(g), std::bit_cast<std::uint64_t>(w)) << what << " energy";
+  }
+  EXPECT_EQ(got.non_finite, want.non_finite) << what;
+  EXPECT_EQ(got.first_non_finite, want.first_non_finite) << what;
+}
+
+// A grid moved by deterministic noise of the given amplitude (relative to its
+// spacing), so that the stretch values spread and the p99 is not a tie.
+State noisy_grid(const Scene& scene, float amplitude, std::uint32_t seed) {
+  State s = make_grid(scene);
+  const float h = scene.size / static_cast<float>(scene.n - 1);
+  std::uint32_t x = seed;
+  const auto noise = [&] {
+    x = x * 1664525u + 1013904223u;
+    return (static_cast<float>(x >> 8) / 16777216.0f - 0.5f) * amplitude * h;
+  };
+  for (Eigen::Index i = 0; i < s.x.size(); ++i) {
+    s.x[i] += noise();
+    s.y[i] += noise();
+    s.z[i] += noise() - 1.2f;
+    s.vx[i] = noise();
+    s.vy[i] = noise();
+    s.vz[i] = noise();
+  }
+  return s;
+}
+
+TEST(KernelMetrics, FrameMeterGivesThePlainDefinitionBitForBit) {
+  for (const int n : {2, 3, 17, 130, 300}) {
+    for (const bool textbook : {false, true}) {
+      Scene scene = standard_scene();
+      scene.n = n;
+      if (textbook) {
+        scene.model = Model::Textbook;
+        scene.gravity = {0.1f, -0.3f, -9.8f};
+        scene.plane = clothsoc::kernel::PlaneCollider{{0.0f, 0.6f, 0.8f}, 0.4f};
+      }
+      clothsoc::kernel::FrameMeter meter(scene);
+      // Several frames through one meter (its buffers kept): the grid, noise of
+      // growing amplitude (the p99's threshold moves), non-finite values, then
+      // the noise again (buffers emptied and refilled).
+      for (int frame = 0; frame < 6; ++frame) {
+        State s = frame == 0 ? make_grid(scene)
+                             : noisy_grid(scene, 0.02f * static_cast<float>(frame * frame),
+                                          7u + static_cast<std::uint32_t>(frame));
+        if (frame == 3 && n > 2) {
+          s.z[s.x.size() / 2] = std::numeric_limits<float>::infinity();
+          s.vx[1] = std::numeric_limits<float>::quiet_NaN();
+          s.x[s.x.size() - 1] = std::numeric_limits<float>::quiet_NaN();
+        }
+        if (frame == 4) {
+          s.y[0] = std::numeric_limits<float>::quiet_NaN(); // every constraint of vertex 0 left out
+        }
+        const std::string what =
+            "n " + std::to_string(n) + (textbook ? " textbook" : " reference") + " frame " + std::to_string(frame);
+        const FrameMetrics want = plain_metrics(scene, s);
+        expect_same_bits(meter(s), want, what);
+        expect_same_bits(compute_metrics(scene, s), want, what + " (compute_metrics)");
+      }
+    }
+  }
 }
 
 TEST(KernelMetrics, InitialGridHasNoStretch) {
