@@ -4,10 +4,11 @@
 // so does (without the usage) a design that does not fit the device, refused
 // before simulating with the variants that do fit, and a mesh the SoC's DDR or
 // this machine's memory cannot hold; failures while running exit with status 1;
-// a run whose state became non-finite exits with 3 after writing its outputs
-// (0 with --keep-going). An error is one line (tb/messages.hpp); --verbose adds
+// a run (or a sweep point) whose state became non-finite exits with 3 after
+// writing its outputs (0 with --keep-going). An error is one line (tb/messages.hpp); --verbose adds
 // SystemC's full report (file, process, simulated time).
 #include "hls/registry.hpp"
+#include "kernel/grid.hpp"
 #include "kernel/scene.hpp"
 #include "kernel/variants.hpp"
 #include "tb/dump.hpp"
@@ -50,7 +51,7 @@ constexpr int kNonFinite = 3;
 // Every option's value is checked by CLI11 before any work: CLI11 names the
 // option ("--clock: ..."), clothsim prints it with the usage and exits with 2.
 // Options that take a value are never empty (options_checked() below), and none
-// but --op may be given twice.
+// but --op may be given twice (repeated_option()).
 
 // A number that is finite: CLI11's Range lets NaN through (every comparison with
 // it is false), so Finite comes first.
@@ -92,9 +93,11 @@ const CLI::Validator kNoDuplicates(
     },
     "", "NoDuplicates");
 
-// Applies the rules every option follows: a value is never empty, and an option
-// is given at most once unless it is `repeatable` (the option's own validators
-// come after, in the order added).
+// Applies the rules every option follows: a value is never empty (the option's
+// own validators come after, in the order added), and an option is given at
+// most once unless it is `repeatable`. The second is checked after parsing
+// (repeated_option), in clothsim's words rather than CLI11's ("At Most 1
+// required but received 2"): CLI11 is told to keep every occurrence.
 void options_checked(CLI::App& app, const std::set<std::string>& repeatable) {
   for (CLI::Option* o : app.get_options()) {
     if (o->get_name() == "--help" || o->get_name() == "--version") {
@@ -104,9 +107,30 @@ void options_checked(CLI::App& app, const std::set<std::string>& repeatable) {
       o->transform(kNonEmpty); // a transform runs before the option's checks
     }
     if (repeatable.count(o->get_name()) == 0) {
-      o->multi_option_policy(CLI::MultiOptionPolicy::Throw);
+      o->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
     }
   }
+}
+
+// "--frames given twice; give it once" for the first option of `app` given more
+// than once and not in `repeatable` (named as given on the command line when it
+// has several names); empty when there is none.
+std::string repeated_option(const CLI::App& app, const std::set<std::string>& repeatable) {
+  for (const CLI::Option* o : app.get_options()) {
+    if (o->count() <= 1 || repeatable.count(o->get_name()) != 0) {
+      continue;
+    }
+    std::string names;
+    for (const std::string& n : o->get_lnames()) {
+      names += (names.empty() ? "--" : " or --") + n;
+    }
+    for (const std::string& n : o->get_snames()) {
+      names += (names.empty() ? "-" : " or -") + n;
+    }
+    const std::string times = o->count() == 2 ? "twice" : std::to_string(o->count()) + " times";
+    return names + " given " + times + "; give it once";
+  }
+  return {};
 }
 
 // Runs `parse`, the parsing of option `name`'s value; a message that does not
@@ -333,6 +357,7 @@ struct SweepArgs {
   bool quiet = false;
   double clock_ns = 10.0;
   bool verbose = false;
+  bool keep_going = false; // a point whose state became non-finite exits 0 (with the warning), not 3
 };
 
 std::string scripts_dir() {
@@ -406,6 +431,53 @@ void print_sweep_table(const std::vector<clothsoc::tb::SweepPoint>& points,
   }
 }
 
+// The host writes the scene's time step, relaxation (BIAS) and rest lengths
+// (CONSTRAINT_TWO, CONSTRAINT_DIA) into the accelerator's float32 registers,
+// which must hold finite positive numbers, and its tolerance and sleep speed,
+// finite and not negative: the conditions of Accelerator::check
+// (model/accel/accelerator.cpp), which otherwise ends the first frame with
+// ERROR bad argument. A scene can be valid and still miss them (a finite
+// 'size' whose diagonal rest length overflows float32): refused before
+// anything is simulated, naming the key. Empty when the registers hold it.
+std::string register_refusal(const clothsoc::kernel::Scene& scene) {
+  const clothsoc::kernel::RestLengths rest = clothsoc::kernel::rest_lengths(scene);
+  const auto number = [](float v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%g", static_cast<double>(v));
+    return std::string(buf);
+  };
+  const auto positive = [](float v) { return std::isfinite(v) && v > 0.0f; };
+  // "'KEY' VALUE[ gives DETAIL], which the accelerator's REG register cannot take: ..."
+  const auto refusal = [&](const std::string& key, float value, const std::string& detail, const char* reg,
+                           const char* need) {
+    return "scene '" + scene.name + "': '" + key + "' " + number(value) + (detail.empty() ? "" : " gives " + detail) +
+           ", which the accelerator's " + reg + " register cannot take: it holds a " + need + " float32; change '" +
+           key + "', or run with --native";
+  };
+  const std::string mesh = " on the " + std::to_string(scene.n) + "x" + std::to_string(scene.n) + " mesh";
+  if (!positive(scene.dt)) {
+    return refusal("dt", scene.dt, "", "TIME_STEP", "finite positive");
+  }
+  if (!positive(scene.relaxation)) {
+    return refusal("relaxation", scene.relaxation, "", "BIAS", "finite positive");
+  }
+  if (!positive(rest.edge)) {
+    return refusal("size", scene.size, "an edge rest length of " + number(rest.edge) + mesh, "CONSTRAINT_TWO",
+                   "finite positive");
+  }
+  if (!positive(rest.diagonal)) {
+    return refusal("size", scene.size, "a diagonal rest length of " + number(rest.diagonal) + mesh, "CONSTRAINT_DIA",
+                   "finite positive");
+  }
+  if (!std::isfinite(scene.tolerance) || scene.tolerance < 0.0f) {
+    return refusal("tolerance", scene.tolerance, "", "TOLERANCE", "finite, not negative,");
+  }
+  if (!std::isfinite(scene.sleep_speed) || scene.sleep_speed < 0.0f) {
+    return refusal("sleep_speed", scene.sleep_speed, "", "SLEEP_SPEED", "finite, not negative,");
+  }
+  return {};
+}
+
 int sweep(const CLI::App& app, const SweepArgs& a) {
   const auto t_start = std::chrono::steady_clock::now();
   clothsoc::tb::SweepOptions opt;
@@ -443,6 +515,19 @@ int sweep(const CLI::App& app, const SweepArgs& a) {
     for (const auto& [n, iterations] : opt.extra) {
       if (const std::string ddr = ddr_refusal("--extra mesh", n); !ddr.empty()) {
         throw std::invalid_argument(ddr);
+      }
+    }
+    // The points run the paper scene of the scenes folder at their own mesh and
+    // iterations; each must be one the accelerator's registers can take.
+    opt.scene = clothsoc::kernel::load_scene("paper", scenes_dir());
+    for (const auto& [n, iterations] : clothsoc::tb::sweep_points(opt)) {
+      clothsoc::kernel::Scene point = *opt.scene;
+      point.n = static_cast<int>(n);
+      point.iterations = static_cast<int>(iterations);
+      clothsoc::kernel::validate_scene(point, "the sweep's point " + std::to_string(n) + "@" +
+                                                  std::to_string(iterations) + " of scene 'paper'");
+      if (const std::string regs = register_refusal(point); !regs.empty()) {
+        throw std::invalid_argument(regs);
       }
     }
     check_op_overrides(a.ops);
@@ -511,6 +596,8 @@ int sweep(const CLI::App& app, const SweepArgs& a) {
     return 1;
   }
   try {
+    // The points' traces and the report: one set, all written or none.
+    clothsoc::tb::OutputSet outputs;
     const auto points = clothsoc::tb::run_sweep(opt);
     std::vector<clothsoc::tb::NativeTiming> native;
     if (!a.no_native) {
@@ -526,6 +613,9 @@ int sweep(const CLI::App& app, const SweepArgs& a) {
     }
     if (!report.empty()) {
       clothsoc::tb::write_sweep_report(report, points, native, tool_version());
+    }
+    outputs.commit(); // before the plot, which reads the JSON report
+    if (!report.empty()) {
       if (!a.quiet) {
         std::printf("\nreport:");
         for (const std::string& path : clothsoc::tb::sweep_report_paths(report)) {
@@ -558,6 +648,27 @@ int sweep(const CLI::App& app, const SweepArgs& a) {
       }
       std::printf("%zu points in %.1f s\n", points.size(),
                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count());
+    }
+    // As for run: the reports are written (the evidence), then the status says it.
+    std::size_t bad = 0;
+    const clothsoc::tb::SweepPoint* first_bad = nullptr;
+    for (const auto& p : points) {
+      if (p.non_finite_frame >= 0) {
+        bad += 1;
+        first_bad = first_bad != nullptr ? first_bad : &p;
+      }
+    }
+    if (first_bad != nullptr) {
+      std::fprintf(stderr,
+                   "clothsim: %s: the state of %zu point(s) became non-finite, first %s at %ux%u x%u in frame %lld "
+                   "at vertex %lld (non_finite_frame in the report; %s)\n",
+                   a.keep_going ? "warning" : "error", bad, first_bad->variant.c_str(), first_bad->mesh,
+                   first_bad->mesh, first_bad->iterations, static_cast<long long>(first_bad->non_finite_frame),
+                   static_cast<long long>(first_bad->non_finite_vertex),
+                   a.keep_going ? "--keep-going: status 0" : "--keep-going exits 0");
+      if (!a.keep_going) {
+        return kNonFinite;
+      }
     }
   } catch (const std::exception& e) {
     clothsoc::tb::print_error(e);
@@ -669,7 +780,7 @@ std::string fit_refusal(const std::string& variant, int mesh, int size, bool sle
     return (!sleep || v->can_sleep()) && v->resources(static_cast<std::uint32_t>(n), device, sleep).fits(device);
   };
   const auto chosen = clothsoc::hls::make_variant(variant, ops);
-  // A design without sleeping hardware is the accelerator's to refuse (it says why).
+  // A design without sleeping hardware is refused before this (hls::build_refusal).
   const bool chosen_sleeps = sleep && chosen->can_sleep();
   const clothsoc::hls::Resources r = chosen->resources(static_cast<std::uint32_t>(size), device, chosen_sleeps);
   if (r.fits(device)) {
@@ -796,6 +907,18 @@ int run(const CLI::App& app, const RunArgs& a) {
       std::cerr << "clothsim: error: " << ddr << "\n";
       return kUsageError;
     }
+    if (const std::string regs = register_refusal(scene); !regs.empty()) {
+      std::cerr << "clothsim: error: " << regs << "\n";
+      return kUsageError;
+    }
+    // What the accelerator would refuse at elaboration (status 1 there), refused
+    // before anything is built, in its words.
+    const std::string build =
+        clothsoc::hls::build_refusal(*clothsoc::hls::make_variant(a.variant), scene.sleeps(), a.at);
+    if (!build.empty()) {
+      std::cerr << "clothsim: error: " << build << "\n";
+      return kUsageError;
+    }
     const std::string refusal = fit_refusal(a.variant, scene.n, max_mesh, scene.sleeps(), a.ops);
     if (!refusal.empty()) {
       std::cerr << "clothsim: error: " << refusal << "\n";
@@ -809,6 +932,36 @@ int run(const CLI::App& app, const RunArgs& a) {
   std::string report_path = a.report;
   if (!a.out.empty() && report_path.empty()) {
     report_path = a.out + "/run.csv";
+  }
+  // The outputs are one set, which cannot hold two files for one path: refused
+  // here rather than after the run.
+  {
+    std::vector<std::pair<std::string, std::string>> outputs; // option, file
+    if (dump_path) {
+      outputs.emplace_back("--dump", *dump_path);
+    }
+    if (!report_path.empty()) {
+      const char* opt = a.report.empty() ? "--out" : "--report";
+      for (const std::string& f :
+           {report_path, clothsoc::tb::phases_path(report_path), clothsoc::tb::json_path(report_path)}) {
+        outputs.emplace_back(opt, f);
+      }
+    }
+    if (!a.vcd.empty() && !a.native) {
+      const std::string base = a.vcd.size() > 4 && a.vcd.ends_with(".vcd") ? a.vcd.substr(0, a.vcd.size() - 4) : a.vcd;
+      outputs.emplace_back("--vcd", base + ".vcd");
+      outputs.emplace_back("--vcd", base + ".gtkw");
+    }
+    for (std::size_t i = 0; i < outputs.size(); ++i) {
+      for (std::size_t j = 0; j < i; ++j) {
+        const auto same = std::filesystem::absolute(outputs[i].second).lexically_normal() ==
+                          std::filesystem::absolute(outputs[j].second).lexically_normal();
+        if (same) {
+          return usage_error(app, outputs[j].first + " and " + outputs[i].first + " both write '" + outputs[i].second +
+                                      "': give each output its own path");
+        }
+      }
+    }
   }
   if (!report_path.empty()) {
     try {
@@ -852,6 +1005,8 @@ int run(const CLI::App& app, const RunArgs& a) {
   report.iterations = scene.iterations;
   report.substeps = scene.substeps;
   try {
+    // The dump, the trace and the report: one set, all written or none.
+    clothsoc::tb::OutputSet outputs;
     if (a.native) {
       clothsoc::tb::NativeRunOptions opt;
       opt.scene = scene;
@@ -918,15 +1073,16 @@ int run(const CLI::App& app, const RunArgs& a) {
       report.clock_ns = a.clock_ns;
       report.frames = std::move(r.per_frame);
     }
+    if (!report_path.empty()) {
+      clothsoc::tb::write_run_report(report_path, report);
+    }
+    outputs.commit();
     if (dump_path && !a.quiet) {
       std::printf("dump: %zu frame(s) written to %s\n", dump_frames.size(), dump_path->c_str());
     }
-    if (!report_path.empty()) {
-      clothsoc::tb::write_run_report(report_path, report);
-      if (!a.quiet) {
-        std::printf("report: %s, %s and %s (per frame: cycles, times, metrics; per phase)\n", report_path.c_str(),
-                    clothsoc::tb::phases_path(report_path).c_str(), clothsoc::tb::json_path(report_path).c_str());
-      }
+    if (!report_path.empty() && !a.quiet) {
+      std::printf("report: %s, %s and %s (per frame: cycles, times, metrics; per phase)\n", report_path.c_str(),
+                  clothsoc::tb::phases_path(report_path).c_str(), clothsoc::tb::json_path(report_path).c_str());
     }
   } catch (const std::invalid_argument& e) {
     return usage_error(app, e.what());
@@ -1071,14 +1227,19 @@ int sc_main(int argc, char* argv[]) {
   sweep_cmd->add_flag("--verbose,-v", sw.verbose,
                       "on an error or warning, print SystemC's full report (source file, process, simulated time) "
                       "after its one-line message; the points' processes too");
+  sweep_cmd->add_flag("--keep-going", sw.keep_going,
+                      "exit with status 0 when the state of a point becomes non-finite (NaN or infinity; without "
+                      "it: status 3 after the reports are written)");
   app.footer("With no subcommand, clothsim runs the paper's sweep: every variant from 32x32 to 1024x1024 at one "
              "iteration and at the paper's 96 iterations at 32x32, with the reference kernel timed natively, the "
              "reports and the plot in out/ and a trace of every variant at 32x32 in traces/ (the same as: "
              "clothsim sweep --extra 32@96 --out out --traces traces).");
   app.require_subcommand(0, 1);
-  options_checked(app, {});
-  options_checked(*run_cmd, {"--op"});
-  options_checked(*sweep_cmd, {"--op"});
+  // --op repeats (each operator at most once: check_op_overrides); nothing else does.
+  const std::set<std::string> repeatable = {"--op"};
+  options_checked(app, repeatable);
+  options_checked(*run_cmd, repeatable);
+  options_checked(*sweep_cmd, repeatable);
 
   // Ctrl-C (or SIGTERM, SIGHUP) leaves no half-written dump, trace or report.
   clothsoc::tb::install_output_signal_cleanup();
@@ -1090,6 +1251,11 @@ int sc_main(int argc, char* argv[]) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     return usage_error(app, e.what());
+  }
+  for (const CLI::App* cmd : std::vector<const CLI::App*>{&app, run_cmd, sweep_cmd}) {
+    if (const std::string twice = repeated_option(*cmd, repeatable); !twice.empty()) {
+      return usage_error(app, twice);
+    }
   }
   // One line per SystemC error or warning; the full report with --verbose.
   clothsoc::tb::install_report_handler("clothsim",

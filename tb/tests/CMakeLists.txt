@@ -88,8 +88,8 @@ set_tests_properties(plot_sweep.smoke PROPERTIES TIMEOUT 120)
 
 # ---- cli/: the clothsim command line (cli/clothsim_cli_test.sh), one test per case,
 # each in its own work folder.
-foreach(case dump_format trains_identical soc_matches_native sweep_report default_job run_report progress sigint_report skip_latency sleep_latency timing_only non_finite_report drape_targets vcd_trace vcd_levels threads_identical default_dump_frame bad_options hostile_options non_finite_status scene_file_limits size_limits
-             unwritable_dump no_partial_dump full_disk stale_temporaries
+foreach(case dump_format trains_identical soc_matches_native sweep_report default_job run_report progress sigint_report skip_latency sleep_latency timing_only non_finite_report drape_targets vcd_trace vcd_levels threads_identical default_dump_frame bad_options hostile_options non_finite_status sweep_non_finite scene_file_limits size_limits
+             unwritable_dump no_partial_dump full_disk stale_temporaries outputs_one_set
              list_scenes textbook_scenes render mesh_builds_accelerator one_line_errors new_variant_tutorial)
   add_test(NAME clothsim_cli.${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/clothsim_cli_test.sh ${case} $<TARGET_FILE:clothsim>
@@ -113,4 +113,9 @@ if(CLOTHSOC_BUILD_BENCH)
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/bench/pareto_smoke.py $<TARGET_FILE:pareto>
                    ${PROJECT_SOURCE_DIR}/scripts/plot_pareto.py ${CMAKE_CURRENT_BINARY_DIR}/pareto_smoke)
   set_tests_properties(pareto.smoke PROPERTIES TIMEOUT 300)
+  # The stress study's JSON report (bench/stress, docs/stress.md): checked and atomic.
+  add_test(NAME stress.smoke
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench/stress_smoke.sh $<TARGET_FILE:stress>
+                   ${CMAKE_CURRENT_BINARY_DIR}/stress_smoke)
+  set_tests_properties(stress.smoke PROPERTIES TIMEOUT 120)
 endif()

@@ -228,12 +228,17 @@ one_line_errors)
   [[ $(head -n 1 err.txt) == "clothsim: error: watchdog: no interrupt from the accelerator within 3600 s" ]] ||
     fail "--verbose changed the error line: $(cat err.txt)"
   full_report err.txt "^Error: /clothsoc/host: watchdog" "^In file: .*host_cpu\.cpp:[0-9]+$" "^In process: soc\.host\.run @ [0-9]"
-  # The accelerator refusing its configuration while it is elaborated (no process).
-  cs2 run --scene paper --variant streaming --at --frames 1
-  ((rc == 1)) || fail "streaming with --at exited with $rc, expected 1"
-  one_line err.txt "^clothsim: error: the streaming variants are modelled loosely timed only"
-  cs2 run --scene paper --variant streaming --at --frames 1 -v
-  full_report err.txt "^Error: /clothsoc/model/accelerator: the streaming" "^In file: .*accelerator\.cpp:[0-9]+$"
+  # A configuration the accelerator would refuse while it is elaborated: refused
+  # before anything is built (status 2), in its words, one line with or without
+  # --verbose (there is no SystemC report to add), nothing written.
+  for v in "" -v; do
+    # shellcheck disable=SC2086
+    cs2 run --scene paper --variant streaming --at --frames 1 --report r.csv --vcd t.vcd $v
+    ((rc == 2)) || fail "streaming with --at $v exited with $rc, expected 2"
+    one_line err.txt "^clothsim: error: the streaming variants are modelled loosely timed only: their read and write streams share one AXI master port"
+    no_files_like r.csv
+    no_files_like t.
+  done
   # A warning: one line on stderr, the run goes on; the full report with --verbose.
   cs2 run --scene paper --mesh 64 --iterations 1 --frames 8 --vcd-limit 0.2 --vcd lim.vcd
   ((rc == 0)) || fail "the size-limited trace exited with $rc"
@@ -257,7 +262,7 @@ sweep_report)
   # The latency sweep: one row per variant and point, the phases and the native
   # timings beside it, the same numbers in the JSON.
   expect_ok sweep --variants paper,paper-fixed --mesh 32:64 --extra 32@96 --report sweep.csv
-  [[ $(head -n 1 sweep.csv) == "variant,mesh,iterations,kernel_cycles,kernel_ms,published_ms,frame_cycles,frame_ms,fits,bram18k,uram,dsp,wall_s,ref_max_distance,ref_rms_distance" ]] ||
+  [[ $(head -n 1 sweep.csv) == "variant,mesh,iterations,kernel_cycles,kernel_ms,published_ms,frame_cycles,frame_ms,fits,bram18k,uram,dsp,wall_s,ref_max_distance,ref_rms_distance,non_finite_frame,non_finite_vertex" ]] ||
     fail "sweep.csv header: $(head -n 1 sweep.csv)"
   (($(wc -l <sweep.csv) == 7)) || fail "sweep.csv has $(($(wc -l <sweep.csv) - 1)) rows, expected 6"
   grep -q "^paper,32,1,49833,0.49833,0.499," sweep.csv || fail "paper at 32x32: $(grep '^paper,32' sweep.csv)"
@@ -555,7 +560,9 @@ PY
   cs run --scene ./sleep.json --frames 1 --timing-only
   ((rc == 2)) && grep -q "sleep" <<<"$out" || fail "timing-only accepted a sleeping scene: $rc $out"
   cs run --scene ./sleep.json --frames 1 --variant streaming:4
-  ((rc == 1)) && grep -q "no sleeping hardware" <<<"$out" || fail "streaming accepted a sleeping scene: $rc $out"
+  ((rc == 2)) && grep -q "error: variant streaming:4 has no sleeping hardware: its update is a stage of the streamed pass" <<<"$out" ||
+    fail "streaming accepted a sleeping scene (or refused it only at elaboration): $rc $out"
+  [[ $(wc -l <<<"$out") == 1 ]] || fail "streaming with a sleeping scene: not one line: $out"
   pass "sleeping: the native result, latency minus the skipped update trips ($slept)"
   ;;
 timing_only)
@@ -697,6 +704,13 @@ hostile_options)
     [[ -z $(ls -A empty) ]] || fail "clothsim $*: left files behind: $(ls -A empty)"
     checked=$((checked + 1))
   }
+  # given_twice OPTION: the last refusal said so in one line, in clothsim's words.
+  given_twice() {
+    local line
+    line=$(grep -m1 error <<<"$out")
+    [[ $line =~ error:\ $1(\ or\ -[-a-z]+)?\ given\ twice\;\ give\ it\ once$ ]] ||
+      fail "$1 given twice: '$line', expected '$1 given twice; give it once'"
+  }
   for cmd in run sweep; do
     help=$("$clothsim" "$cmd" --help)
     # "  --mesh INT:INT in [2 - 46340]", "  -q,--quiet", "  --variants,--variant TEXT".
@@ -708,6 +722,7 @@ hostile_options)
       opt=$(grep -oE -- '--[a-z-]+' <<<"$names" | head -n 1)
       if [[ -z ${type:-} ]]; then # a flag
         refused "$opt" "$cmd" "$opt" "$opt"
+        given_twice "$opt"
         continue
       fi
       key="$cmd $opt"
@@ -715,6 +730,7 @@ hostile_options)
       refused "$opt" "$cmd" "$opt" ""
       # Twice with a valid value (--op repeats, but each operator once).
       refused "$opt" "$cmd" "$opt" "${valid[$key]}" "$opt" "${valid[$key]}"
+      [[ $opt == --op ]] || given_twice "$opt"
       case $type in
       INT* | UINT* | FLOAT*)
         range=$(grep -oE 'in \[[^]]*\]' <<<"$line") || fail "$key: a number without a range in --help: $line"
@@ -735,7 +751,16 @@ hostile_options)
   # The top-level flags, given twice.
   for opt in --list-scenes --list-kernels --list-variants; do
     refused "$opt" "$opt" "$opt"
+    given_twice "$opt"
   done
+  # Three times, and under another of the option's names.
+  refused --frames run --frames 1 --frames 2 --frames 3
+  grep -q "error: --frames given 3 times; give it once" <<<"$out" || fail "--frames 3 times: $out"
+  refused --variants sweep --variant paper --variants paper
+  grep -q "error: --variants or --variant given twice; give it once" <<<"$out" || fail "--variant, --variants: $out"
+  # --op repeats, each operator once.
+  refused --op run --op fdiv=12 --op fdiv=13
+  grep -q "error: --op: operator 'fdiv' is given twice" <<<"$out" || fail "--op fdiv twice: $out"
   pass "$checked hostile command lines over every option of run and sweep: status 2, the option named, nothing written"
   ;;
 non_finite_status)
@@ -751,9 +776,21 @@ non_finite_status)
     ((rc == 3)) || fail "native $field 1e23 --quiet: exit status $rc, expected 3: $out"
     grep -qE "error: the state became non-finite in frame [0-9]+ at vertex [0-9]+" <<<"$out" || fail "native $field: $out"
     [[ -s d.csv && -s r.csv && -s r.json ]] || fail "native $field: the dump and report are not written"
-    # On the SoC a size of 1e23 makes the rest lengths' squares infinite, which the
-    # accelerator refuses (ERROR bad argument, status 1) in the first frame.
-    if [[ $field != size ]]; then
+    # On the SoC a size of 1e23 makes the diagonal rest length infinite, which the
+    # accelerator's register cannot take: refused before simulating (status 2),
+    # naming the key and the register, nothing written.
+    if [[ $field == size ]]; then
+      rm -f r.csv r-phases.csv r.json
+      cs run --scene ./absurd.json --report r.csv -q
+      ((rc == 2)) || fail "SoC size 1e23: exit status $rc, expected 2: $out"
+      grep -q "error: scene 'absurd': 'size' 1e+23 gives a diagonal rest length of inf.*CONSTRAINT_DIA.*finite positive float32" <<<"$out" ||
+        fail "SoC size 1e23: the message: $out"
+      ((${#out} < 400)) && [[ $(wc -l <<<"$out") == 1 ]] || fail "SoC size 1e23: not one line: $out"
+      [[ ! -e r.csv && ! -e r.json ]] || fail "SoC size 1e23: a report was written"
+      printf '{"name": "absurd", "n": 8, "frames": 3, "size": 1e-30}\n' >tiny.json
+      cs run --scene ./tiny.json -q
+      ((rc == 2)) && grep -q "'size' 1e-30 gives a diagonal rest length of 0" <<<"$out" || fail "SoC size 1e-30: $rc $out"
+    else
       cs run --scene ./absurd.json --report r.csv -q
       ((rc == 3)) || fail "SoC $field 1e23: exit status $rc, expected 3: $out"
       grep -qE "non-finite in frame [0-9]+ at vertex [0-9]+" <<<"$out" || fail "SoC $field: $out"
@@ -764,6 +801,40 @@ non_finite_status)
     echo "ok: $field 1e23 -> 3, --keep-going -> 0"
   done
   pass "a non-finite state exits with 3 (outputs written), 0 with --keep-going"
+  ;;
+sweep_non_finite)
+  # The sweep's points run the scenes folder's paper scene: one with an absurd but
+  # finite time step runs to NaN, which is flagged in the report (the first frame
+  # and vertex) and exits with 3 after the report is written (0 with --keep-going,
+  # with the warning); a size the registers cannot take is refused up front (2).
+  mkdir scenes
+  printf '{"name": "paper", "n": 32, "frames": 1, "sphere": {"center": [0, 0, 0], "radius": 1}, "dt": 1e23}\n' \
+    >scenes/paper.json
+  out=$(CLOTHSOC_SCENES_DIR=scenes timeout 60 "$clothsim" sweep --variants paper --mesh 8 --report s.csv --no-native -q 2>&1)
+  rc=$?
+  ((rc == 3)) || fail "a non-finite point: exit status $rc, expected 3: $out"
+  grep -q "error: the state of 1 point(s) became non-finite, first paper at 8x8 x1 in frame 1 at vertex [0-9]" <<<"$out" ||
+    fail "a non-finite point: the message: $out"
+  [[ $(tail -n 1 s.csv) =~ ,1,[0-9]+$ ]] || fail "the CSV does not flag the point: $(tail -n 1 s.csv)"
+  /usr/bin/python3 -c 'import json, sys; p = json.load(open(sys.argv[1]))["points"][0]; sys.exit(p["non_finite_frame"] != 1)' s.json ||
+    fail "the JSON does not flag the point"
+  /usr/bin/python3 "$here/report_check.py" sweep s.csv || fail "the flagged report's CSV and JSON differ"
+  # Every line of the point's figures arrives (a "nan" distance once cut them short).
+  [[ $(wc -l <s-phases.csv) -gt 4 ]] || fail "the flagged point has no phases: $(cat s-phases.csv)"
+  [[ $(tail -n 1 s.csv) == *,yes,*,,,1,* ]] || fail "the flagged point's distances are not empty (NaN): $(tail -n 1 s.csv)"
+  out=$(CLOTHSOC_SCENES_DIR=scenes timeout 60 "$clothsim" sweep --variants paper --mesh 8 --no-native -q --keep-going 2>&1)
+  rc=$?
+  ((rc == 0)) && grep -q "warning: the state of 1 point(s) became non-finite" <<<"$out" || fail "--keep-going: $rc $out"
+  expect_ok sweep --variants paper --mesh 8 --report ok.csv --no-native -q
+  [[ $(tail -n 1 ok.csv) == *,, ]] || fail "a finite point is flagged: $(tail -n 1 ok.csv)"
+  printf '{"name": "paper", "n": 32, "frames": 1, "sphere": {"center": [0, 0, 0], "radius": 1}, "size": 1e23}\n' \
+    >scenes/paper.json
+  out=$(CLOTHSOC_SCENES_DIR=scenes timeout 60 "$clothsim" sweep --variants paper --mesh 8 --report b.csv --no-native 2>&1)
+  rc=$?
+  ((rc == 2)) && grep -q "error: scene 'paper': 'size' 1e+23 gives a diagonal rest length of inf on the 8x8 mesh" <<<"$out" ||
+    fail "size 1e23: $rc $(grep -m1 error <<<"$out")"
+  [[ ! -e b.csv ]] || fail "size 1e23: a report was written"
+  pass "a sweep point that became non-finite: flagged in the report, status 3 (0 with --keep-going)"
   ;;
 scene_file_limits)
   # Scene files that are not regular, too large or too deep: refused at once
@@ -1053,6 +1124,39 @@ full_disk)
     echo "SKIP (plot sub-checks): /usr/bin/python3 cannot import matplotlib"
   fi
   pass "dump, report sets, trace and plots on a full disk: status 1, path and cause named, nothing partial left"
+  ;;
+outputs_one_set)
+  # Everything one run writes (dump, report, trace and its save file) and a
+  # sweep's traces with its report are one set: when the last file cannot be
+  # moved into place (its path is a folder) the command exits with 1 naming it,
+  # and none of the others is replaced or left.
+  echo old >d.csv
+  mkdir r.json
+  for mode in --native ""; do
+    vcd=()
+    [[ -z $mode ]] && vcd=(--vcd t.vcd)
+    # shellcheck disable=SC2086
+    cs run $mode --scene paper --iterations 1 --frames 2 --dump d.csv --report r.csv "${vcd[@]}"
+    ((rc == 1)) || fail "run $mode with r.json a folder: exit status $rc, expected 1: $out"
+    grep -q "error: .*'r.json': Is a directory" <<<"$out" || fail "run $mode: the message: $out"
+    [[ $(cat d.csv) == old ]] || fail "run $mode: the dump was replaced though the report failed"
+    [[ $(ls -A) == $'d.csv\nr.json' ]] || fail "run $mode: left behind: $(ls -A | tr '\n' ' ')"
+  done
+  mkdir s.json
+  cs sweep --variants paper --mesh 32:32 --report s.csv --traces tdir --no-native -q
+  ((rc == 1)) || fail "sweep with s.json a folder: exit status $rc, expected 1: $out"
+  grep -q "error: .*'s.json': Is a directory" <<<"$out" || fail "sweep: the message: $out"
+  [[ -z $(ls -A tdir) ]] || fail "sweep: traces left though the report failed: $(ls -A tdir | tr '\n' ' ')"
+  ! compgen -G "s*.csv*" >/dev/null || fail "sweep: report files left: $(ls -A | tr '\n' ' ')"
+  rmdir r.json s.json
+  expect_ok sweep --variants paper --mesh 32:32 --report s.csv --traces tdir --no-native -q
+  [[ -s tdir/paper-32x32.vcd && -s tdir/paper-32x32.gtkw && -s s.json ]] || fail "sweep: $(ls -A . tdir)"
+  # One set cannot write two files at one path: refused before the run.
+  cs run --native --scene paper --frames 1 --dump x.csv --report x.csv
+  ((rc == 2)) || fail "--dump and --report at one path: exit status $rc, expected 2: $out"
+  grep -q "error: --dump and --report both write 'x.csv'" <<<"$out" || fail "one path twice: $out"
+  [[ ! -e x.csv ]] || fail "one path twice: x.csv written"
+  pass "a run's dump, report and trace, and a sweep's traces and report, are all written or none"
   ;;
 stale_temporaries)
   # A run killed by SIGKILL leaves its temporaries; the next run writing the
