@@ -29,21 +29,15 @@ Accelerator::Accelerator(sc_core::sc_module_name name, const AcceleratorConfig& 
   if (cfg_.max_resolution < 2) {
     SC_REPORT_ERROR(kMsgType, "max_resolution must be at least 2");
   }
-  if (cfg_.sleep && !schedule_->can_sleep()) {
-    SC_REPORT_ERROR(kMsgType, ("variant " + schedule_->name() +
-                               " has no sleeping hardware: its update is a stage of the streamed pass, so "
-                               "skipping it would save nothing")
-                                  .c_str());
+  // The same refusals the command line makes before elaborating (one predicate).
+  if (const std::string why = hls::build_refusal(*schedule_, cfg_.sleep, cfg_.style == TimingStyle::ApproximatelyTimed);
+      !why.empty()) {
+    SC_REPORT_ERROR(kMsgType, why.c_str());
   }
   const std::vector<hls::BufferSpec> buffers = schedule_->built_buffers(cfg_.max_resolution, cfg_.sleep);
   allocation_ = hls::allocate(buffers, cfg_.device,
                               std::string(basename()) + " (" + schedule_->name() + ", N up to " +
                                   std::to_string(cfg_.max_resolution) + ")");
-  if (schedule_->streams() && cfg_.style == TimingStyle::ApproximatelyTimed) {
-    SC_REPORT_ERROR(kMsgType, "the streaming variants are modelled loosely timed only: their read and write "
-                              "streams share one AXI master port here, which an approximately timed transfer "
-                              "holds for its whole duration");
-  }
   try {
     if (cfg_.refuse_unfit) {
       hls::require_fit(allocation_);
