@@ -7,11 +7,103 @@
 #include "tb/progress.hpp"
 
 #include <chrono>
+#include <condition_variable>
+#include <exception>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <stdexcept>
+#include <thread>
+#include <utility>
 
 namespace clothsoc::tb {
+
+namespace {
+
+// The metrics of one frame at a time, on a thread of their own: hand_over(f, s)
+// waits for the frame before (and returns its metrics), copies s, and starts
+// measuring it; finish() returns the last. An exception of the meter's is
+// rethrown by the call that would have returned its frame.
+class MetricsStage {
+public:
+  using Done = std::optional<std::pair<int, kernel::FrameMetrics>>;
+
+  explicit MetricsStage(kernel::FrameMeter& meter) : meter_(meter), worker_([this] { work(); }) {}
+  ~MetricsStage() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    cv_.notify_all();
+    worker_.join();
+  }
+
+  Done hand_over(int frame, const kernel::State& s) {
+    Done done = wait_idle();
+    copy_ = s; // the kernel goes on with s at once
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      frame_ = frame;
+      busy_ = true;
+    }
+    cv_.notify_all();
+    return done;
+  }
+
+  Done finish() { return wait_idle(); }
+
+private:
+  Done wait_idle() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    cv_.wait(lock, [this] { return !busy_; });
+    if (error_) {
+      std::exception_ptr e = error_;
+      error_ = nullptr;
+      std::rethrow_exception(e);
+    }
+    Done done;
+    if (frame_ >= 0) {
+      done.emplace(frame_, result_);
+      frame_ = -1;
+    }
+    return done;
+  }
+
+  void work() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    for (;;) {
+      cv_.wait(lock, [this] { return busy_ || stop_; });
+      if (stop_ && !busy_) {
+        return;
+      }
+      lock.unlock();
+      kernel::FrameMetrics m;
+      std::exception_ptr error;
+      try {
+        m = meter_(copy_);
+      } catch (...) {
+        error = std::current_exception();
+      }
+      lock.lock();
+      result_ = m;
+      error_ = error;
+      busy_ = false;
+      cv_.notify_all();
+    }
+  }
+
+  kernel::FrameMeter& meter_;
+  kernel::State copy_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  int frame_ = -1; // the frame being measured or measured and not yet returned
+  bool busy_ = false, stop_ = false;
+  kernel::FrameMetrics result_;
+  std::exception_ptr error_;
+  std::thread worker_; // last: starts once the rest is ready
+};
+
+} // namespace
 
 NativeRunResult run_native(const NativeRunOptions& opt) {
   check_dump_frames(opt.dump_frames, opt.frames);
@@ -33,16 +125,23 @@ NativeRunResult run_native(const NativeRunOptions& opt) {
   }
   const bool metrics = opt.metrics || opt.per_frame;
   std::optional<kernel::FrameMeter> meter;
-  const auto measure = [&](int f) {
-    if (metrics) {
-      res.last = (*meter)(state);
-      if (f > 0) {
-        res.run.add(res.last);
+  // Frame f's metrics, taken in frame order (RunMetrics adds them in order).
+  const auto take = [&](int f, const kernel::FrameMetrics& m) {
+    res.last = m;
+    if (f > 0) {
+      res.run.add(res.last);
+      if (opt.per_frame) {
+        res.per_frame[static_cast<std::size_t>(f - 1)].metrics = m;
       }
     }
+    if (res.first_non_finite_frame < 0 && m.first_non_finite >= 0) {
+      res.first_non_finite_frame = f;
+      res.first_non_finite_vertex = m.first_non_finite;
+    }
+  };
+  const auto scan = [&](int f) { // without metrics: only the first non-finite vertex
     if (res.first_non_finite_frame < 0) {
-      const std::int64_t v = metrics ? res.last.first_non_finite : kernel::first_non_finite(state);
-      if (v >= 0) {
+      if (const std::int64_t v = kernel::first_non_finite(state); v >= 0) {
         res.first_non_finite_frame = f;
         res.first_non_finite_vertex = v;
       }
@@ -50,8 +149,29 @@ NativeRunResult run_native(const NativeRunOptions& opt) {
   };
   if (metrics) {
     meter.emplace(scene);
+    take(0, (*meter)(state));
+  } else {
+    scan(0);
   }
-  measure(0);
+  // With a core to spare, a frame's metrics are measured on a copy of its state
+  // by a thread of their own while the kernel computes the next frame; the
+  // figures are the same (the same meter, the same state, in frame order).
+  const unsigned cores = std::thread::hardware_concurrency();
+  std::unique_ptr<MetricsStage> stage;
+  if (metrics && opt.frames > 1 && cores > static_cast<unsigned>(opt.threads)) {
+    stage = std::make_unique<MetricsStage>(*meter);
+  }
+  const auto measure = [&](int f) {
+    if (stage) {
+      if (auto done = stage->hand_over(f, state)) {
+        take(done->first, done->second);
+      }
+    } else if (metrics) {
+      take(f, (*meter)(state));
+    } else {
+      scan(f);
+    }
+  };
   double wall = 0.0;
   Progress progress("running " + scene.name + " " + std::to_string(scene.n) + "x" + std::to_string(scene.n),
                     static_cast<std::uint64_t>(opt.frames), opt.progress);
@@ -60,7 +180,6 @@ NativeRunResult run_native(const NativeRunOptions& opt) {
     k->frame(state);
     const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     wall += dt;
-    measure(f);
     const kernel::FrameStats& st = k->last_stats();
     for (int it : st.iterations) {
       res.iterations_run += static_cast<std::uint64_t>(it);
@@ -75,12 +194,17 @@ NativeRunResult run_native(const NativeRunOptions& opt) {
       FrameReport r;
       r.frame = f;
       r.wall_ms = dt * 1e3;
-      r.metrics = res.last;
-      res.per_frame.push_back(std::move(r));
+      res.per_frame.push_back(std::move(r)); // its metrics: take()
     }
+    measure(f);
     progress.update(static_cast<std::uint64_t>(f), "frames");
     if (dump && opt.dump_frames.count(f) != 0) {
       dump->write_frame(f, state);
+    }
+  }
+  if (stage) {
+    if (auto done = stage->finish()) {
+      take(done->first, done->second);
     }
   }
   progress.finish();

@@ -645,9 +645,12 @@ drape_targets)
   ;;
 threads_identical)
   for t in 1 2; do
-    expect_ok run --native --scene paper --frames 80 --threads $t --dump t$t.csv --dump-frames 0,1,10,50,80
+    expect_ok run --native --scene paper --frames 80 --threads $t --dump t$t.csv --dump-frames 0,1,10,50,80 --report r$t.csv
     check_dump t$t.csv 32 0 1 10 50 80
   done
+  # --threads 1 on a machine with a core to spare measures each frame's metrics
+  # on a thread of their own beside the kernel; --threads 2 in line: the same figures.
+  [[ $(cut -d, -f1-5,7- r1.csv) == $(cut -d, -f1-5,7- r2.csv) ]] || fail "the reports of --threads 1 and --threads 2 differ"
   # Frame 80 must be past the first contact with the unit sphere, or this shows little.
   closest=$(awk -F, 'NR > 1 && $1 == 80 { d = sqrt($3 * $3 + $4 * $4 + $5 * $5); if (m == "" || d < m) m = d } END { print m }' t1.csv)
   awk -v d="$closest" 'BEGIN { exit !(d < 1.01) }' || fail "no contact by frame 80: closest vertex at distance $closest from the sphere's centre"
