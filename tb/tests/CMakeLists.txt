@@ -105,6 +105,11 @@ add_test(NAME fidelity.smoke
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench/fidelity_smoke.sh $<TARGET_FILE:clothsim>
                  ${PROJECT_SOURCE_DIR}/bench/fidelity.py ${CMAKE_CURRENT_BINARY_DIR}/fidelity_smoke)
 set_tests_properties(fidelity.smoke PROPERTIES TIMEOUT 120)
+# The SoC model's cost against the native kernel (bench/soc_bench.py, docs/bench-soc.md).
+add_test(NAME soc_bench.smoke
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench/soc_bench_smoke.sh $<TARGET_FILE:clothsim>
+                 ${PROJECT_SOURCE_DIR}/bench/soc_bench.py ${CMAKE_CURRENT_BINARY_DIR}/soc_bench_smoke)
+set_tests_properties(soc_bench.smoke PROPERTIES TIMEOUT 120)
 
 # The run-time-against-error study (bench/pareto, docs/pareto.md) on a quick 16x16 grid;
 # pareto is a bench target, so only with the benchmarks.
