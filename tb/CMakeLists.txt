@@ -10,6 +10,7 @@ add_library(clothsoc_tb_io STATIC
   process.cpp
   progress.cpp
   report.cpp
+  suggest.cpp
 )
 target_include_directories(clothsoc_tb_io PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(clothsoc_tb_io PUBLIC clothsoc_kernel PRIVATE nlohmann_json::nlohmann_json)

@@ -18,6 +18,7 @@
 #include "tb/process.hpp"
 #include "tb/report.hpp"
 #include "tb/soc_run.hpp"
+#include "tb/suggest.hpp"
 #include "tb/sweep.hpp"
 
 #include <CLI/CLI.hpp>
@@ -478,6 +479,78 @@ std::string register_refusal(const clothsoc::kernel::Scene& scene) {
   return {};
 }
 
+// The names a misspelt one is compared with.
+std::vector<std::string> option_names(const CLI::App& cmd) {
+  std::vector<std::string> names;
+  for (const CLI::Option* o : cmd.get_options()) {
+    for (const std::string& l : o->get_lnames()) {
+      names.push_back("--" + l);
+    }
+    for (const std::string& sh : o->get_snames()) {
+      names.push_back("-" + sh);
+    }
+  }
+  return names;
+}
+
+std::vector<std::string> scene_names() {
+  std::vector<std::string> names;
+  std::error_code ec;
+  for (std::filesystem::directory_iterator it(scenes_dir(), ec), end; !ec && it != end; it.increment(ec)) {
+    if (it->path().extension() == ".json") {
+      names.push_back(it->path().stem().string());
+    }
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+// A variant as given (NAME or NAME:PARAMETER) against the registry's names,
+// keeping the parameter: 'streming:4' -> 'streaming:4'.
+std::string variant_suggestion(const std::string& given) {
+  std::vector<std::string> names;
+  for (const auto& v : clothsoc::hls::variant_list()) {
+    names.push_back(v.name.substr(0, v.name.find(':')));
+  }
+  const std::size_t colon = given.find(':');
+  const std::string base = given.substr(0, colon);
+  const std::optional<std::string> c = clothsoc::tb::closest(base, names);
+  return c ? "; did you mean '" + *c + (colon == std::string::npos ? "" : given.substr(colon)) + "'?" : "";
+}
+
+// Runs `check`; an E it throws gets `suggestion` appended.
+template <class E = std::invalid_argument, class F> auto suggesting(const std::string& suggestion, F&& check) {
+  try {
+    return check();
+  } catch (const E& e) {
+    if (suggestion.empty()) {
+      throw;
+    }
+    throw E(e.what() + suggestion);
+  }
+}
+
+// CLI11's "The following arguments were not expected: ..." as one line that
+// names the unknown option or command and the one it most likely meant.
+std::string unexpected_arguments(const CLI::App& app, const CLI::App* run_cmd, const CLI::App* sweep_cmd,
+                                 const std::string& fallback) {
+  for (const CLI::App* cmd : {run_cmd, sweep_cmd, &app}) {
+    if (cmd != &app && !cmd->parsed()) {
+      continue;
+    }
+    for (const std::string& x : cmd->remaining()) {
+      if (x.starts_with("-")) {
+        const std::string word = x.substr(0, x.find('='));
+        return "unknown option '" + word + "'" + clothsoc::tb::did_you_mean(word, option_names(*cmd));
+      }
+      if (cmd == &app) {
+        return "unknown command '" + x + "'" + clothsoc::tb::did_you_mean(x, {"run", "sweep"});
+      }
+    }
+  }
+  return fallback;
+}
+
 int sweep(const CLI::App& app, const SweepArgs& a) {
   const auto t_start = std::chrono::steady_clock::now();
   clothsoc::tb::SweepOptions opt;
@@ -491,7 +564,9 @@ int sweep(const CLI::App& app, const SweepArgs& a) {
     } else {
       opt.variants = split_list(a.variants);
       for (const std::string& v : opt.variants) {
-        (void)named("--variants", [&] { return clothsoc::hls::make_variant(v); }); // names the known variants
+        (void)named("--variants", [&] {
+          return suggesting(variant_suggestion(v), [&] { return clothsoc::hls::make_variant(v); });
+        }); // names the known variants
       }
     }
     opt.meshes = named("--mesh", [&] { return clothsoc::tb::parse_mesh_list(a.meshes); });
@@ -677,8 +752,14 @@ int sweep(const CLI::App& app, const SweepArgs& a) {
   return 0;
 }
 
+// One line naming the problem, and where the options are described (the
+// command that was being parsed; the whole usage would bury the message).
 int usage_error(const CLI::App& app, const std::string& message) {
-  std::cerr << "clothsim: error: " << message << "\n\n" << app.help();
+  std::string command = "clothsim";
+  for (const CLI::App* sub : app.get_subcommands()) {
+    command += " " + sub->get_name();
+  }
+  std::cerr << "clothsim: error: " << message << "\nsee '" << command << " --help'\n";
   return kUsageError;
 }
 
@@ -817,7 +898,9 @@ int run(const CLI::App& app, const RunArgs& a) {
   clothsoc::kernel::Scene scene;
   std::set<int> dump_frames;
   try {
-    scene = clothsoc::kernel::load_scene(a.scene, scenes_dir());
+    scene = suggesting<clothsoc::kernel::SceneError>(clothsoc::tb::did_you_mean(a.scene, scene_names()), [&] {
+      return clothsoc::kernel::load_scene(a.scene, scenes_dir());
+    });
     std::string origin = a.scene;
     const auto over = [&](const std::optional<int>& v, int& field, const char* flag) {
       if (v) {
@@ -831,10 +914,20 @@ int run(const CLI::App& app, const RunArgs& a) {
     over(a.frames, scene.frames, "--frames");
     clothsoc::kernel::validate_scene(scene, origin);
     if (!a.kernel.empty()) {
-      named("--kernel", [&] { clothsoc::kernel::check_kernel_name(a.kernel); });
+      std::vector<std::string> kernels;
+      for (const auto& k : clothsoc::kernel::kernel_list()) {
+        kernels.push_back(k.name);
+      }
+      named("--kernel", [&] {
+        suggesting(clothsoc::tb::did_you_mean(a.kernel, kernels),
+                   [&] { clothsoc::kernel::check_kernel_name(a.kernel); });
+      });
     }
     check_op_overrides(a.ops);
-    auto ops = named("--variant", [&] { return clothsoc::hls::make_variant(a.variant)->operators(); });
+    auto ops = named("--variant", [&] {
+      return suggesting(variant_suggestion(a.variant),
+                        [&] { return clothsoc::hls::make_variant(a.variant)->operators(); });
+    });
     for (const std::string& o : a.ops) {
       named("--op", [&] { ops.apply_override(o); });
     }
@@ -1249,6 +1342,8 @@ int sc_main(int argc, char* argv[]) {
     return app.exit(e);
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
+  } catch (const CLI::ExtrasError& e) {
+    return usage_error(app, unexpected_arguments(app, run_cmd, sweep_cmd, e.what()));
   } catch (const CLI::ParseError& e) {
     return usage_error(app, e.what());
   }

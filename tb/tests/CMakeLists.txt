@@ -58,6 +58,8 @@ clothsoc_test(model_protocol_checker_test SOURCES model/protocol_checker_test.cp
 clothsoc_test(soc_test SCENES SOURCES tb/soc_test.cpp LIBS clothsoc_tb)
 # The output files (tb/output.hpp): checked writes, sets, stale temporaries.
 clothsoc_test(output_test NO_SYSTEMC SOURCES tb/output_test.cpp LIBS clothsoc_tb_io)
+# "Did you mean" for misspelt options, commands, variants, scenes and kernels (tb/suggest.hpp).
+clothsoc_test(suggest_test NO_SYSTEMC SOURCES tb/suggest_test.cpp LIBS clothsoc_tb_io)
 
 # ---- the layering check (cmake/check_layers.cmake) refuses what it must
 add_test(NAME layers.check_refuses_violations

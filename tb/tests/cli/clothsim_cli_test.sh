@@ -159,7 +159,7 @@ mesh_builds_accelerator)
   ((rc == 2)) || fail "--max-mesh 32 below --mesh 64 exited with $rc, expected 2"
   grep -q "^clothsim: error: --max-mesh 32 is smaller than the mesh (64).*--max-mesh 64 or more" <<<"$out" ||
     fail "no clear message for --max-mesh below the mesh: $out"
-  grep -q "Usage" <<<"$out" || fail "--max-mesh below the mesh: no usage"
+  grep -q "see 'clothsim run --help'" <<<"$out" || fail "--max-mesh below the mesh: no pointer to the help"
   no_files_like d.csv
   # A design that does not fit the VU9P (the paper's buffers at 1024x1024 take
   # 36,864 BRAM_18K of its 4,320) is refused before anything is simulated or
@@ -288,7 +288,7 @@ sweep_report)
     # shellcheck disable=SC2086
     cs sweep $bad
     ((rc == 2)) || fail "sweep $bad exited with $rc, expected 2"
-    grep -q "Usage:" <<<"$out" || fail "sweep $bad: no usage"
+    grep -q "see 'clothsim sweep --help'" <<<"$out" || fail "sweep $bad: no pointer to the help"
   done
   cs sweep --variants warp
   grep -q "unknown variant 'warp'" <<<"$out" || fail "no clear message for an unknown variant: $out"
@@ -426,7 +426,7 @@ vcd_levels)
     # shellcheck disable=SC2086
     cs run --scene paper --frames 1 --vcd bad.vcd $bad
     ((rc == 2)) || fail "$bad exited with $rc, expected 2"
-    grep -q "Usage:" <<<"$out" || fail "$bad: no usage printed"
+    grep -q "see 'clothsim run --help'" <<<"$out" || fail "$bad: no pointer to the help"
   done
   [[ ! -e bad.vcd ]] || fail "a refused run left a trace"
   expect_ok run --scene paper --mesh 64 --iterations 1 --frames 8 --vcd-limit 0.2 --vcd lim.vcd
@@ -921,6 +921,13 @@ bad_options)
     "needs --dump|run --native --dump-frames 3"
     "kernel 'nosuch'|run --native --kernel nosuch"
     "'substeps'.*reference|run --native --scene paper --substeps 4"
+    "unknown option '--frmaes'; did you mean '--frames'\?|run --native --frmaes 3"
+    "unknown option '--list-variant'; did you mean '--list-variants'\?|--list-variant"
+    "unknown command 'swep'; did you mean 'sweep'\?|swep"
+    "did you mean 'streaming:4'\?|run --variant streming:4"
+    "did you mean 'pipelined'\?|sweep --variants paper,pipelind"
+    "did you mean 'drape'\?|run --native --scene drap"
+    "did you mean 'reference'\?|run --native --kernel refrence"
   )
   for entry in "${checks[@]}"; do
     pattern=${entry%%|*}
@@ -934,14 +941,16 @@ bad_options)
       printf '%s\n' "$out"
       fail "clothsim ${args[*]}: no error line matching: $pattern"
     fi
-    if ! grep -q "Usage" <<<"$out"; then
+    # Two lines: the problem, and where the options are described (not the
+    # whole usage, which buried the message).
+    if [[ $(wc -l <<<"$out") -ne 2 ]] || ! grep -q "^see 'clothsim.* --help'$" <<<"$out" || grep -q "Usage" <<<"$out"; then
       printf '%s\n' "$out"
-      fail "clothsim ${args[*]}: the usage (a line with 'Usage') is not printed"
+      fail "clothsim ${args[*]}: not one error line and a pointer to the help"
     fi
     no_files_like out.csv
     echo "ok: clothsim ${args[*]} -> 2: $(grep -m1 -E 'error' <<<"$out")"
   done
-  pass "${#checks[@]} bad command lines: status 2, a telling error and the usage"
+  pass "${#checks[@]} bad command lines: status 2, one telling error line (with a 'did you mean' for a slip) and where the help is"
   ;;
 unwritable_dump)
   # expect_refused PATH: refused before simulating (100000 frames take minutes), the
