@@ -1067,11 +1067,11 @@ int run(const CLI::App& app, const RunArgs& a) {
       return 1;
     }
   }
+  const std::string kernel = !a.kernel.empty() ? a.kernel
+                             : a.native        ? clothsoc::kernel::default_kernel(scene)
+                                               : clothsoc::hls::make_variant(a.variant)->functional_kernel();
+  const Estimate est = estimate_run(scene, a.native, a.timing_only, a.cycle_accurate, kernel, a.threads, a.variant);
   if (!a.quiet) {
-    const std::string kernel = !a.kernel.empty() ? a.kernel
-                               : a.native        ? clothsoc::kernel::default_kernel(scene)
-                                                 : clothsoc::hls::make_variant(a.variant)->functional_kernel();
-    const Estimate est = estimate_run(scene, a.native, a.timing_only, a.cycle_accurate, kernel, a.threads, a.variant);
     if (est.seconds > 60.0) {
       std::string how = est.projections_per_second > 0.0
                             ? "kernel " + kernel + " at about " +
@@ -1112,6 +1112,7 @@ int run(const CLI::App& app, const RunArgs& a) {
       opt.per_frame = !report_path.empty();
       opt.metrics = !a.quiet; // print_summary's; --quiet without a report computes none
       opt.progress = !a.quiet;
+      opt.estimated_seconds = est.seconds;
       clothsoc::tb::NativeRunResult r = clothsoc::tb::run_native(opt);
       if (!a.quiet) {
         print_summary(scene, r);
@@ -1152,6 +1153,7 @@ int run(const CLI::App& app, const RunArgs& a) {
       opt.soc.host.quantum = sc_core::sc_time(a.quantum_ns, sc_core::SC_NS);
       opt.per_frame = !report_path.empty();
       opt.progress = !a.quiet;
+      opt.estimated_seconds = est.seconds;
       clothsoc::tb::SocRunResult r = clothsoc::tb::run_soc(opt);
       if (!a.quiet) {
         print_soc_summary(scene, opt.variant, r, opt.soc);

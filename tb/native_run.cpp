@@ -175,6 +175,7 @@ NativeRunResult run_native(const NativeRunOptions& opt) {
   double wall = 0.0;
   Progress progress("running " + scene.name + " " + std::to_string(scene.n) + "x" + std::to_string(scene.n),
                     static_cast<std::uint64_t>(opt.frames), opt.progress);
+  progress.set_estimate(opt.estimated_seconds);
   for (int f = 1; f <= opt.frames; ++f) {
     const auto t0 = std::chrono::steady_clock::now();
     k->frame(state);

@@ -25,7 +25,8 @@ struct NativeRunOptions {
   // Compute the metrics of every frame (last, run). Off, only the first
   // non-finite vertex is looked for (a cheap scan); per_frame computes them anyway.
   bool metrics = true;
-  bool progress = false; // a status line on a terminal
+  bool progress = false;          // a status line on a terminal
+  double estimated_seconds = 0.0; // the run's expected wall time, for the status line until a frame is done
 };
 
 struct NativeRunResult {

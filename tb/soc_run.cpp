@@ -162,6 +162,7 @@ SocRunResult run_soc(const SocRunOptions& opt) {
   }
   Progress progress("simulating " + scene.name + " " + std::to_string(scene.n) + "x" + std::to_string(scene.n),
                     static_cast<std::uint64_t>(opt.frames), opt.progress);
+  progress.set_estimate(opt.estimated_seconds);
   std::unique_ptr<FrameWatch> watch;
   {
     watch =

@@ -30,7 +30,8 @@ struct SocRunOptions {
   // Record a FrameReport per frame (the tb reads each result from DDR without
   // bus traffic, so the run's timing is unchanged).
   bool per_frame = false;
-  bool progress = false; // a status line on a terminal
+  bool progress = false;          // a status line on a terminal
+  double estimated_seconds = 0.0; // the run's expected wall time, for the status line until a frame is done
 };
 
 struct SocRunResult {

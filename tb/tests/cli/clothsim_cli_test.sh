@@ -348,7 +348,11 @@ progress)
   ! grep -q $'\r' <<<"$out" || fail "a status line was printed without a terminal"
   script -qec "$clothsim sweep --variants paper --mesh 32:128 --no-native --quiet" quiet.log >/dev/null
   ! grep -q $'\r''sweep \[\|^paper ' quiet.log || fail "--quiet printed: $(head -c 300 quiet.log)"
-  pass "status line on a terminal, none in a pipe or with --quiet"
+  # A run's status line says how long is left (at the rate so far).
+  script -qec "$clothsim run --native --scene paper --mesh 256 --frames 40" run.log >/dev/null
+  grep -aqE $'\r''running paper 256x256 \[[#.]+\] [0-9]+/40 frames [0-9.]+ s, about [0-9.]+ s left' run.log ||
+    fail "no time left on the status line: $(tr '\r' '\n' <run.log | head -c 600)"
+  pass "status line with the time left on a terminal, none in a pipe or with --quiet"
   ;;
 sigint_report)
   # Ctrl-C in the middle of a sweep: no report, no trace, no temporary file.
