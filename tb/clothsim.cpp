@@ -1179,6 +1179,11 @@ int run(const CLI::App& app, const RunArgs& a) {
       std::printf("report: %s, %s and %s (per frame: cycles, times, metrics; per phase)\n", report_path.c_str(),
                   clothsoc::tb::phases_path(report_path).c_str(), clothsoc::tb::json_path(report_path).c_str());
     }
+    if (!a.native && !a.vcd.empty() && !a.quiet) {
+      const std::string gtkw = clothsoc::tb::vcd_base(a.vcd) + ".gtkw";
+      std::printf("trace: %s, with its GTKWave save file %s (open it with: gtkwave %s)\n", a.vcd.c_str(), gtkw.c_str(),
+                  gtkw.c_str());
+    }
   } catch (const std::invalid_argument& e) {
     return usage_error(app, e.what());
   } catch (const std::exception& e) {
@@ -1338,6 +1343,7 @@ int sc_main(int argc, char* argv[]) {
 
   // Ctrl-C (or SIGTERM, SIGHUP) leaves no half-written dump, trace or report.
   clothsoc::tb::install_output_signal_cleanup();
+  clothsoc::tb::say_on_interrupt(true);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

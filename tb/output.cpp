@@ -23,7 +23,9 @@ namespace {
 // the PendingFile and never changes). A path is registered before the file is
 // created and unregistered only after it is renamed or removed, so a signal at
 // any point leaves no temporary (an unlink of a path already gone is harmless).
-std::array<std::atomic<const char*>, 32> g_tmp_paths{};
+std::array<std::atomic<const char*>, 256> g_tmp_paths{};
+std::atomic<bool> g_say_on_interrupt{false};
+std::atomic<unsigned> g_sets_committed{0}; // by this process
 static_assert(std::atomic<const char*>::is_always_lock_free);
 
 void register_tmp(const char* path) {
@@ -51,6 +53,15 @@ extern "C" void remove_tmp_and_die(int sig) {
       ::unlink(p);
     }
   }
+  if (g_say_on_interrupt.load()) {
+    // write(2) with constant strings: async-signal-safe.
+    static const char nothing[] =
+        "\nclothsim: interrupted: nothing was written; every file it would have replaced is as it was\n";
+    static const char kept[] = "\nclothsim: interrupted: the outputs it had written (listed above) are kept\n";
+    const bool any = g_sets_committed.load() > 0;
+    const ssize_t ignored = ::write(STDERR_FILENO, any ? kept : nothing, (any ? sizeof kept : sizeof nothing) - 1);
+    (void)ignored;
+  }
   // End by the same signal, as if uncaught: back to the default action, raised
   // again (pending, as the handler blocks it) and unblocked, which delivers it.
   // _exit is only the fallback. All of these are async-signal-safe.
@@ -74,6 +85,11 @@ void forget_inherited_temporaries() {
   for (auto& slot : g_tmp_paths) {
     slot.store(nullptr);
   }
+  g_say_on_interrupt.store(false);
+}
+
+void say_on_interrupt(bool on) {
+  g_say_on_interrupt.store(on);
 }
 
 void install_output_signal_cleanup() {
@@ -332,6 +348,7 @@ void commit_together(const std::vector<PendingFile*>& files) {
       ::unlink(steps[k].backup.c_str());
     }
   }
+  g_sets_committed.fetch_add(1);
   for (PendingFile* f : files) {
     sync_dir(f->target_);
   }

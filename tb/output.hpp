@@ -45,6 +45,11 @@ void forget_inherited_temporaries();
 // SIGINT). A signal ignored at start (nohup, a background job) stays ignored.
 // For programs (clothsim); call it once, before the first PendingFile.
 void install_output_signal_cleanup();
+// With it on, such a signal also says on stderr what was kept: nothing written
+// yet (every file the command would replace is as it was), or the outputs it
+// had already committed. A sweep's point processes say nothing (their parent
+// speaks): forget_inherited_temporaries() turns it off.
+void say_on_interrupt(bool on);
 
 // A file being written: `tmp()` is where to write it (registered for removal on
 // a signal), commit() renames it onto `target()`; destroyed uncommitted, the

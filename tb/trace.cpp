@@ -86,6 +86,8 @@ public:
   }
 };
 
+} // namespace
+
 std::string vcd_base(const std::string& path) {
   std::string base = path;
   if (base.size() > 4 && base.compare(base.size() - 4, 4, ".vcd") == 0) {
@@ -93,8 +95,6 @@ std::string vcd_base(const std::string& path) {
   }
   return base;
 }
-
-} // namespace
 
 TraceLevel parse_trace_level(const std::string& text) {
   if (text == "phase") {

@@ -65,6 +65,9 @@ struct TraceGroup {
   std::vector<TracedSignal> signals;
 };
 
+// A trace's path without its ".vcd" (the save file is BASE.gtkw).
+std::string vcd_base(const std::string& path);
+
 // A GTKWave save file showing the groups (collapsible, in order); with vcd
 // non-empty it names that trace as its dump file.
 std::string gtkwave_save_file(const std::vector<TraceGroup>& groups, const std::string& vcd);

@@ -356,8 +356,11 @@ progress)
   ;;
 sigint_report)
   # Ctrl-C in the middle of a sweep: no report, no trace, no temporary file.
+  # The traces of an earlier sweep stay as they were (the new set replaces them
+  # whole or not at all), and the sweep says so, once (not once per point).
   mkdir -p rep tr
-  timeout 300 "$clothsim" sweep --mesh 32:1024 --report rep/s.csv --traces tr >/dev/null 2>&1 &
+  echo "an earlier trace" >tr/paper_32.vcd
+  timeout 300 "$clothsim" sweep --mesh 32:1024 --report rep/s.csv --traces tr >/dev/null 2>err.txt &
   pid=$!
   sleep 3
   kill -INT "$pid"
@@ -367,7 +370,10 @@ sigint_report)
   sleep 1 # the point being simulated ends with the sweep
   [[ -z $(ls rep) ]] || fail "an interrupted sweep left: $(ls rep)"
   ! compgen -G "tr/*.tmp.*" >/dev/null || fail "an interrupted sweep left temporaries: $(ls tr)"
-  pass "no report or temporary after Ctrl-C"
+  [[ $(ls tr) == paper_32.vcd && $(cat tr/paper_32.vcd) == "an earlier trace" ]] || fail "the earlier traces changed: $(ls tr)"
+  [[ $(grep -c "clothsim: interrupted: nothing was written; every file it would have replaced is as it was" err.txt) == 1 ]] ||
+    fail "the interrupted sweep does not say (once) that nothing was written: $(cat err.txt)"
+  pass "no report or temporary after Ctrl-C, the earlier traces kept, and said so once"
   ;;
 vcd_trace)
   # For every variant at 32x32 (bus level, the default): the trace's
@@ -380,6 +386,8 @@ vcd_trace)
   [[ -n $variants ]] || fail "no variants listed"
   for v in $variants; do
     expect_ok run --scene paper --iterations 1 --frames 2 --variant "$v" --vcd "$v.vcd"
+    grep -qF "trace: $v.vcd, with its GTKWave save file $v.gtkw (open it with: gtkwave $v.gtkw)" <<<"$out" ||
+      fail "$v: the run does not say where its trace went: $out"
     cycles=$(sed -n 's/^kernel latency (ap_start to ap_done): \([0-9]*\) cycles.*/\1/p' <<<"$out")
     read -r rd wr < <(sed -n 's/.*DDR read \([0-9]*\) bytes, written \([0-9]*\) bytes$/\1 \2/p' <<<"$out")
     [[ -n $cycles && -n $rd && -n $wr ]] || fail "$v: no kernel latency or DDR totals in the output: $out"
