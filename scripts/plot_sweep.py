@@ -10,7 +10,8 @@ Only the fields named above are read (and checked); the others are ignored.
 "native" and "published" may be absent or empty, and hls_ms / cpp_ms may be null.
 
 The main panel draws kernel ms (log scale) against N (log2 scale) for the points
-with one iteration per frame: a line per variant (hollow markers where the design
+with one iteration per frame (or, in a sweep without such points, those of the
+iteration count with the most meshes): a line per variant (hollow markers where the design
 does not fit the device), the paper's published Vitis HLS and C++ figures, and the
 native kernels timed on this machine. Points with another iteration count (the
 paper's 96 iterations at 32x32) go to a second, smaller bar panel, with the
@@ -86,10 +87,6 @@ def read_sweep(path):
             c.fail(f"the same variant, mesh and iterations as points[{seen[key]}]")
         seen[key] = i
         points.append((variant, mesh, iterations, ms, fits))
-    if not any(p[2] == 1 for p in points):
-        counts = ", ".join(str(n) for n in sorted({p[2] for p in points}))
-        raise ReportError(f"{path}: no point with iterations == 1 (the main panel plots those); "
-                          f"the report has iterations {counts} only")
 
     native, seen = [], {}
     for i, raw in enumerate(entry_list(path, report, "native", required=False)):
@@ -122,7 +119,19 @@ def read_sweep(path):
         raise ReportError(f"{path}: clock_ns is {json.dumps(clock_ns)}, not a positive number of ns")
     meta = {k: report.get(k) for k in ("tool", "systemc") if isinstance(report.get(k), str)}
     meta["clock_ns"] = clock_ns
-    return {"meta": meta, "points": points, "native": native, "published": published}
+    return {"meta": meta, "points": points, "native": native, "published": published,
+            "main_iterations": main_iterations(points)}
+
+
+def main_iterations(points):
+    """The iteration count the main panel draws: 1 (the paper's sweep) when the
+    report has it, else the count with the most meshes (the smallest of equals);
+    the points at other counts go to the bar panel."""
+    counts = {p[2] for p in points}
+    if not counts or 1 in counts:
+        return 1
+    meshes = {k: len({p[1] for p in points if p[2] == k}) for k in counts}
+    return min(counts, key=lambda k: (-meshes[k], k))
 
 
 # --- drawing --------------------------------------------------------------------------
@@ -174,7 +183,8 @@ def draw_main(ax, sweep, variants, series, colors, markers):
     # The paper's figures, thin and above the variants: the `paper` variant matches the
     # published HLS figures to within a fraction of a percent, and a line drawn under it
     # would vanish. The thin dashes and x markers show through the variant's line instead.
-    pub = sorted((m, h, c) for m, it, h, c in sweep["published"] if it == 1)
+    k = sweep["main_iterations"]
+    pub = sorted((m, h, c) for m, it, h, c in sweep["published"] if it == k)
     for index, label, style in ((1, HLS_LABEL, dict(color="black", linestyle="--", marker="x")),
                                 (2, CPP_LABEL, dict(color="0.45", linestyle=":", marker="+"))):
         xy = [(p[0], p[index]) for p in pub if p[index] is not None]
@@ -184,7 +194,7 @@ def draw_main(ax, sweep, variants, series, colors, markers):
             meshes.update(x for x, _ in xy)
 
     for s in series:
-        xy = sorted((n[2], n[4]) for n in sweep["native"] if (n[0], n[1]) == s and n[3] == 1)
+        xy = sorted((n[2], n[4]) for n in sweep["native"] if (n[0], n[1]) == s and n[3] == k)
         if xy:
             line, = ax.plot(*zip(*xy), color=colors[s], linestyle="-.", marker="*", markersize=8,
                             linewidth=1.3, label=native_label(*s), zorder=3)
@@ -194,7 +204,7 @@ def draw_main(ax, sweep, variants, series, colors, markers):
     any_hollow = False
     variant_handles = []
     for v in variants:
-        pts = sorted((p[1], p[3], p[4]) for p in sweep["points"] if p[0] == v and p[2] == 1)
+        pts = sorted((p[1], p[3], p[4]) for p in sweep["points"] if p[0] == v and p[2] == k)
         if not pts:
             continue  # the variant only ran at other iteration counts: bar panel only
         meshes.update(p[0] for p in pts)
@@ -231,12 +241,12 @@ def draw_main(ax, sweep, variants, series, colors, markers):
     legend_handles += handles
     # Outside the axes, to the right: with up to a dozen series no corner is ever free of data.
     ax.legend(handles=legend_handles, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0,
-              fontsize="small", title="1 iteration per frame", title_fontsize="small")
+              fontsize="small", title=f"{k} iteration{'s' if k != 1 else ''} per frame", title_fontsize="small")
 
 
 def bar_entries(sweep, colors):
-    """(label, ms, colour, hollow, group) for every bar of the iterations != 1 panel."""
-    groups = sorted({(p[1], p[2]) for p in sweep["points"] if p[2] != 1})
+    """(label, ms, colour, hollow, group) for every bar of the panel of the other iteration counts."""
+    groups = sorted({(p[1], p[2]) for p in sweep["points"] if p[2] != sweep["main_iterations"]})
     bars = []
     for mesh, iterations in groups:
         group = (mesh, iterations)

@@ -570,14 +570,6 @@ int sweep(const CLI::App& app, const SweepArgs& a) {
       }
     }
     opt.meshes = named("--mesh", [&] { return clothsoc::tb::parse_mesh_list(a.meshes); });
-    // The plot's main panel draws the points at one iteration (scripts/plot_sweep.py):
-    // refused here, before the points are simulated, rather than by the plot after.
-    if (a.iterations != 1 && (!a.plot.empty() || !a.out.empty())) {
-      throw std::invalid_argument("--iterations " + std::to_string(a.iterations) +
-                                  ": the plot (--plot, or --out's latency.png) draws the points at 1 iteration; give "
-                                  "--iterations 1 (other counts with --extra MESH@ITERATIONS), or --report without "
-                                  "--plot and --out");
-    }
     opt.iterations = static_cast<std::uint32_t>(a.iterations);
     if (!a.extra.empty()) {
       opt.extra = named("--extra", [&] { return clothsoc::tb::parse_extra_points(a.extra); });

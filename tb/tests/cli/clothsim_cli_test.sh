@@ -893,7 +893,6 @@ size_limits)
     "'iterations'.*at most 100000|run --scene ./many.json"
     "--mesh 8192.*DDR|sweep --variants paper --mesh 32,8192 --no-native"
     "--extra mesh 8192.*DDR|sweep --variants paper --mesh 32 --extra 8192@1 --no-native"
-    "--iterations 4.*plot|sweep --variants paper --mesh 32 --iterations 4 --out o"
   )
   printf '{"n": 8, "iterations": 100001}\n' >many.json
   for entry in "${checks[@]}"; do
@@ -907,6 +906,9 @@ size_limits)
     echo "ok: clothsim ${args[*]} -> 2: $(grep -m1 error <<<"$out")"
   done
   ((SECONDS - start < 30)) || fail "the refusals took $((SECONDS - start)) s"
+  # A sweep at another iteration count plots it (the plot draws what the sweep holds).
+  expect_ok sweep --variants paper,streaming:4 --mesh 32:64 --iterations 4 --extra 32@96 --out it4 --no-native
+  [[ -s it4/latency.png ]] || fail "the sweep at 4 iterations has no plot"
   # The largest mesh the DDR holds is not refused for the DDR (only for the device).
   cs run --variant streaming:4 --mesh 4729 --frames 0
   grep -q "two frame buffers" <<<"$out" && fail "--mesh 4729 refused for the DDR: $out"

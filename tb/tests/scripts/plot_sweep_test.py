@@ -188,9 +188,15 @@ def main():
         data["native"][0]["ms_per_frame"] = -0.1
         bad_input("negative_native", write_json("negative_native.json", data), ["ms_per_frame", "native[0]"])
 
+        # A sweep without 1-iteration points (clothsim sweep --iterations 4): the main
+        # panel draws the count with the most meshes, the others go to the bar panel.
         data = report(with_96=True)
-        data["points"] = [p for p in data["points"] if p["iterations"] != 1]
-        bad_input("no_1_iteration_points", write_json("only96.json", data), ["iterations == 1"])
+        for p in data["points"]:
+            if p["iterations"] == 1:
+                p["iterations"] = 4
+        r = run(write_json("only4.json", data), path("only4.png"))
+        check("a sweep at 4 iterations (and 96 at one mesh) plots", r.returncode == 0, r)
+        good_png("only4.png", r)
 
         # An existing output is not clobbered by a failed run.
         keep = path("keep.png")
