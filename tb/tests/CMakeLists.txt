@@ -107,6 +107,16 @@ add_test(NAME fidelity.smoke
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench/fidelity_smoke.sh $<TARGET_FILE:clothsim>
                  ${PROJECT_SOURCE_DIR}/bench/fidelity.py ${CMAKE_CURRENT_BINARY_DIR}/fidelity_smoke)
 set_tests_properties(fidelity.smoke PROPERTIES TIMEOUT 120)
+# Every command README.md and docs/*.md show, read from them and run as a reader
+# would (with the shorter frame counts their doc-test comments give); the docs
+# name the benchmarks, so only with them.
+if(CLOTHSOC_BUILD_BENCH)
+  add_test(NAME docs.commands
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/doc_commands_test.py ${PROJECT_SOURCE_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR}/doc_commands --clothsim $<TARGET_FILE:clothsim>)
+  set_tests_properties(docs.commands PROPERTIES TIMEOUT 900)
+endif()
+
 # The SoC model's cost against the native kernel (bench/soc_bench.py, docs/bench-soc.md).
 add_test(NAME soc_bench.smoke
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench/soc_bench_smoke.sh $<TARGET_FILE:clothsim>
