@@ -8,6 +8,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <thread>
 
 namespace {
@@ -16,14 +17,14 @@ using namespace clothsoc::kernel;
 
 constexpr double kPaperCppProjectionsPerSecond = 5.5e6; // the paper's C++: 5-6 M/s
 
-// proj/s: constraint projections per second. vs_paper_cpp: the same rate divided
-// by the paper's C++ rate (Google Benchmark prints it with a "/s" suffix, but it
-// is a plain ratio).
-void set_counters(benchmark::State& st, int n, int iterations) {
+// proj/s: constraint projections per second. vs_paper_cpp: that rate over the
+// paper's C++ rate, a plain ratio (a rate counter would print it with "/s"), from
+// the wall time of the timed loop, `seconds`.
+void set_counters(benchmark::State& st, int n, int iterations, double seconds) {
   const double per_frame = static_cast<double>(constraint_count(n)) * iterations;
   st.counters["proj/s"] = benchmark::Counter(per_frame, benchmark::Counter::kIsIterationInvariantRate);
-  st.counters["vs_paper_cpp"] =
-      benchmark::Counter(per_frame / kPaperCppProjectionsPerSecond, benchmark::Counter::kIsIterationInvariantRate);
+  const double rate = seconds > 0.0 ? per_frame * static_cast<double>(st.iterations()) / seconds : 0.0;
+  st.counters["vs_paper_cpp"] = benchmark::Counter(rate / kPaperCppProjectionsPerSecond);
 }
 
 void run_reference(benchmark::State& st, bool scalar, int threads) {
@@ -37,6 +38,7 @@ void run_reference(benchmark::State& st, bool scalar, int threads) {
   p.rest = rest_lengths(initial);
   ReferenceKernel kernel(threads);
   State s = initial;
+  const auto t0 = std::chrono::steady_clock::now();
   for (auto _ : st) {
     if (scalar) {
       reference_frame_scalar(s, p);
@@ -45,7 +47,7 @@ void run_reference(benchmark::State& st, bool scalar, int threads) {
     }
     benchmark::DoNotOptimize(s.x.data());
   }
-  set_counters(st, n, iterations);
+  set_counters(st, n, iterations, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   st.SetLabel("paper C++: 5-6 M proj/s");
 }
 
@@ -67,11 +69,13 @@ void run_variant(benchmark::State& st, const char* name) {
   scene.sphere = SphereCollider{};
   State s = make_grid(scene);
   const auto kernel = make_kernel(name, scene, s, 1);
+  const auto t0 = std::chrono::steady_clock::now();
   for (auto _ : st) {
     kernel->frame(s);
     benchmark::DoNotOptimize(s.x.data());
   }
-  set_counters(st, scene.n, scene.iterations);
+  set_counters(st, scene.n, scene.iterations,
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   st.SetLabel("paper C++: 5-6 M proj/s");
 }
 

@@ -583,9 +583,12 @@ std::string to_csv(const Json& rows) {
   return out.str();
 }
 
+// A stretch as a percentage; a run whose stretch is not finite or beyond
+// 1000 % (the cloth more than eleven times its rest lengths) has blown up:
+// "diverged", not a 20-digit percentage.
 std::string pct(double v) {
-  if (!std::isfinite(v)) {
-    return "nan";
+  if (!std::isfinite(v) || v > 10.0) {
+    return "diverged";
   }
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.3f%%", 100.0 * v);

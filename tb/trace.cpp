@@ -310,7 +310,8 @@ private:
     if (!ec && size >= opt_.limit_bytes) {
       stopped_at_ = sc_core::sc_time_stamp();
       std::ostringstream os;
-      os << "bus detail stopped at " << stopped_at_ << ": the trace reached its size limit of "
+      os << "bus detail stopped at " << stopped_at_.to_seconds() * 1e6
+         << " us of simulated time (--vcd-window takes microseconds): the trace reached its size limit of "
          << static_cast<double>(opt_.limit_bytes) / 1e6 << " MB (--vcd-limit; --vcd-window picks the part to see)";
       tf_->write_comment(os.str());
       SC_REPORT_WARNING("/clothsoc/tb/trace", os.str().c_str());

@@ -133,6 +133,16 @@ def main(argv):
                          text=True)
     check(bad.returncode == 2 and "one step" in bad.stderr, f"paper with 4 substeps: {bad.returncode} {bad.stderr!r}")
 
+    # A run that blows up (the reference model with a relaxation of 4) prints
+    # "diverged", not a twenty-digit percentage.
+    scene = os.path.join(work, "blowup.json")
+    with open(scene, "w") as f:
+        json.dump({"name": "blowup", "n": 8, "relaxation": 4.0}, f)
+    blow = subprocess.run([binary, "--scene", scene, "--frames", "60", "--budgets", "1x8", "--variants", "paper",
+                           "--no-plot", "--out", os.path.join(work, "blowup")], capture_output=True, text=True)
+    check(blow.returncode == 0 and "stretch mean diverged" in blow.stdout,
+          f"a blown-up run: {blow.returncode} {blow.stdout[-400:]!r} {blow.stderr[-400:]!r}")
+
     # The plot script on its own: a report without rows, a row with a negative
     # error, and no arguments at all.
     for name, doc in (("norows.json", {"tool": "pareto"}),

@@ -242,7 +242,7 @@ one_line_errors)
   # A warning: one line on stderr, the run goes on; the full report with --verbose.
   cs2 run --scene paper --mesh 64 --iterations 1 --frames 8 --vcd-limit 0.2 --vcd lim.vcd
   ((rc == 0)) || fail "the size-limited trace exited with $rc"
-  one_line err.txt "^clothsim: warning: bus detail stopped at [0-9]+ ns"
+  one_line err.txt "^clothsim: warning: bus detail stopped at [0-9.e+]+ us of simulated time \(--vcd-window takes microseconds\)"
   ! grep -q "Warning" out.txt || fail "a warning on stdout: $(cat out.txt)"
   cs2 run --scene paper --mesh 64 --iterations 1 --frames 8 --vcd-limit 0.2 --vcd lim.vcd --verbose
   full_report err.txt "^clothsim: warning: bus detail stopped" "^Warning: /clothsoc/tb/trace: bus detail stopped" \
