@@ -345,12 +345,14 @@ struct SweepArgs {
   std::string variants; // comma-separated; empty: all
   std::string meshes = "32:1024";
   int iterations = 1;
-  std::string extra;  // MESH@ITERATIONS,...
-  std::string report; // CSV (+ -phases, -native, .json)
-  std::string out;    // DIR: DIR/sweep.csv ... and DIR/latency.png
-  std::string plot;   // PNG
-  std::string traces; // DIR for the VCDs of the points at --trace-mesh
-  std::uint32_t trace_mesh = 32;
+  std::string extra;             // MESH@ITERATIONS,...
+  std::string report;            // CSV (+ -phases, -native, .json)
+  std::string out;               // DIR: DIR/sweep.csv ... and DIR/latency.png
+  std::string plot;              // PNG
+  std::string traces;            // DIR for the VCDs of the points at --trace-mesh
+  std::string trace_mesh = "32"; // meshes traced at --vcd-level: a list, or "all"
+  bool phase_traces = false;     // every other point at the phase level
+  double traces_budget_mb = 1000.0;
   std::string vcd_level = "bus";
   bool no_native = false;
   bool timing_only = false;
@@ -609,7 +611,37 @@ int sweep(const CLI::App& app, const SweepArgs& a) {
       throw std::invalid_argument("--vcd-level cycle needs the cycle-stepped mode, which the sweep does not use: "
                                   "trace one point with clothsim run --cycle-accurate --vcd-level cycle");
     }
-    opt.trace_mesh = a.trace_mesh;
+    if (a.trace_mesh == "all") {
+      opt.trace_meshes = opt.meshes;
+    } else {
+      opt.trace_meshes = named("--trace-mesh", [&] { return clothsoc::tb::parse_mesh_list(a.trace_mesh); });
+    }
+    opt.phase_traces = a.phase_traces;
+    if (!(a.traces_budget_mb > 0.0) || !std::isfinite(a.traces_budget_mb)) {
+      throw std::invalid_argument("--traces-budget must be a positive number of MB");
+    }
+    if (!a.traces.empty()) {
+      // The bus-level traces are each capped at --vcd-limit's default (100 MB):
+      // their worst case must fit the budget before anything is simulated.
+      std::size_t bus = 0;
+      clothsoc::tb::SweepOptions traced = opt;
+      traced.traces_dir = a.traces;
+      for (const auto& [mesh, iterations] : clothsoc::tb::sweep_points(traced)) {
+        if (const auto level = clothsoc::tb::traced_level(traced, mesh, iterations);
+            level && *level != clothsoc::tb::TraceLevel::Phase) {
+          bus += opt.variants.size();
+        }
+      }
+      const double worst_mb = static_cast<double>(bus) * static_cast<double>(opt.trace.limit_bytes) / 1e6;
+      if (worst_mb > a.traces_budget_mb) {
+        throw std::invalid_argument(
+            "--trace-mesh " + a.trace_mesh + ": " + std::to_string(bus) + " bus-level traces of up to " +
+            std::to_string(static_cast<long long>(opt.trace.limit_bytes / 1000000)) + " MB each may take " +
+            std::to_string(static_cast<long long>(worst_mb)) + " MB, over the --traces-budget of " +
+            std::to_string(static_cast<long long>(a.traces_budget_mb)) +
+            " MB; trace fewer meshes at the bus level (--phase-traces for the others)");
+      }
+    }
     opt.progress = !a.quiet;
     opt.timing_only = a.timing_only;
     opt.verbose = a.verbose;
@@ -653,10 +685,13 @@ int sweep(const CLI::App& app, const SweepArgs& a) {
       std::filesystem::create_directories(a.traces);
       opt.traces_dir = a.traces;
       for (const std::string& v : opt.variants) {
-        if (std::find(opt.meshes.begin(), opt.meshes.end(), opt.trace_mesh) != opt.meshes.end()) {
-          clothsoc::tb::check_trace_path(clothsoc::tb::trace_path(opt, v, opt.trace_mesh));
+        for (const auto& [mesh, iterations] : clothsoc::tb::sweep_points(opt)) {
+          if (clothsoc::tb::traced_level(opt, mesh, iterations)) {
+            clothsoc::tb::check_trace_path(clothsoc::tb::trace_path(opt, v, mesh, iterations));
+          }
         }
       }
+      clothsoc::tb::check_writable(a.traces + "/index.csv", "trace index");
     }
   } catch (const std::exception& e) {
     clothsoc::tb::print_error(e);
@@ -681,6 +716,21 @@ int sweep(const CLI::App& app, const SweepArgs& a) {
     if (!report.empty()) {
       clothsoc::tb::write_sweep_report(report, points, native, tool_version());
     }
+    if (opt.traces_dir) {
+      // Which file is which point: its level, its kernel latency, its size.
+      std::ostringstream index;
+      index << "file,variant,mesh,iterations,level,kernel_cycles,kernel_ms,bytes\n";
+      for (const auto& p : points) {
+        if (!p.trace.empty()) {
+          index << std::filesystem::path(p.trace).filename().string() << "," << p.variant << "," << p.mesh << ","
+                << p.iterations << "," << p.trace_level << "," << p.kernel_cycles << "," << p.kernel_ms() << ","
+                << p.trace_bytes << "\n";
+        }
+      }
+      clothsoc::tb::PendingFile file(*opt.traces_dir + "/index.csv", "trace index");
+      file.write(index.str());
+      file.commit(); // into the set
+    }
     outputs.commit(); // before the plot, which reads the JSON report
     if (!report.empty()) {
       if (!a.quiet) {
@@ -704,14 +754,20 @@ int sweep(const CLI::App& app, const SweepArgs& a) {
     }
     if (!a.quiet) {
       std::vector<std::string> traces;
+      std::size_t bus = 0;
+      std::uint64_t bytes = 0;
       for (const auto& p : points) {
         if (!p.trace.empty()) {
           traces.push_back(p.trace);
+          bus += p.trace_level == "phase" ? 0 : 1;
+          bytes += p.trace_bytes;
         }
       }
       if (!traces.empty()) {
-        std::printf("traces (%zu, each with a GTKWave save file beside it): gtkwave %s\n", traces.size(),
-                    (traces.front().substr(0, traces.front().size() - 4) + ".gtkw").c_str());
+        std::printf("traces: %zu (%zu at the bus level, %zu at the phase level), %.1f MB in all (budget %.0f MB), each "
+                    "with a GTKWave save file beside it; which is which: %s/index.csv; open one with: gtkwave %s\n",
+                    traces.size(), bus, traces.size() - bus, static_cast<double>(bytes) / 1e6, a.traces_budget_mb,
+                    opt.traces_dir->c_str(), (traces.front().substr(0, traces.front().size() - 4) + ".gtkw").c_str());
       }
       std::printf("%zu points in %.1f s\n", points.size(),
                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count());
@@ -1301,9 +1357,21 @@ int sc_main(int argc, char* argv[]) {
                         "write the report to PATH (CSV) and PATH-phases, PATH-native, PATH.json");
   sweep_cmd->add_option("--out", sw.out, "write the report (DIR/sweep.csv ...) and the plot (DIR/latency.png) to DIR");
   sweep_cmd->add_option("--plot", sw.plot, "draw the latency plot (PNG) from the JSON report");
-  sweep_cmd->add_option("--traces", sw.traces, "write a VCD trace of every variant at --trace-mesh to DIR");
-  sweep_cmd->add_option("--trace-mesh", sw.trace_mesh, "the mesh size traced with --traces")
-      ->check(CLI::Range(2, 46340))
+  sweep_cmd->add_option("--traces", sw.traces,
+                        "write a VCD trace of every variant at --trace-mesh to DIR (and DIR/index.csv: which file is "
+                        "which point)");
+  sweep_cmd
+      ->add_option("--trace-mesh", sw.trace_mesh,
+                   "the meshes traced at --vcd-level with --traces: a list (32,64 or 32:256) or all")
+      ->capture_default_str();
+  sweep_cmd->add_flag("--phase-traces", sw.phase_traces,
+                      "with --traces: a phase-level trace (handshake, phases, iterations; small at any mesh) of every "
+                      "point not traced at --vcd-level");
+  sweep_cmd
+      ->add_option("--traces-budget", sw.traces_budget_mb,
+                   "MB the traces may take at most (the bus-level ones' worst case, at --vcd-limit's 100 MB "
+                   "each, is checked before simulating)")
+      ->check(CLI::Range(0.001, 1e9))
       ->capture_default_str();
   sweep_cmd->add_option("--vcd-level", sw.vcd_level, "what the traces show: phase or bus")->capture_default_str();
   sweep_cmd->add_flag("--no-native", sw.no_native, "do not time the reference kernel on this CPU");
@@ -1324,8 +1392,9 @@ int sc_main(int argc, char* argv[]) {
                       "it: status 3 after the reports are written)");
   app.footer("With no subcommand, clothsim runs the paper's sweep: every variant from 32x32 to 1024x1024 at one "
              "iteration and at the paper's 96 iterations at 32x32, with the reference kernel timed natively, the "
-             "reports and the plot in out/ and a trace of every variant at 32x32 in traces/ (the same as: "
-             "clothsim sweep --extra 32@96 --out out --traces traces).");
+             "reports and the plot in out/, a bus-level trace of every variant at 32x32 and a phase-level trace of "
+             "every other point in traces/ (the same as: clothsim sweep --extra 32@96 --out out --traces traces "
+             "--phase-traces).");
   app.require_subcommand(0, 1);
   // --op repeats (each operator at most once: check_op_overrides); nothing else does.
   const std::set<std::string> repeatable = {"--op"};
@@ -1400,5 +1469,6 @@ int sc_main(int argc, char* argv[]) {
   paper.extra = "32@96";
   paper.out = "out";
   paper.traces = "traces";
+  paper.phase_traces = true;
   return sweep(app, paper);
 }

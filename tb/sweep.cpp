@@ -21,6 +21,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <optional>
@@ -65,16 +66,23 @@ kernel::Scene point_scene(const SweepOptions& opt, std::uint32_t mesh, std::uint
     run.soc.accelerator.refuse_unfit = false; // reported as not fitting, still timed
     run.soc.accelerator.kernel = hls::make_variant(variant)->functional_kernel();
     run.soc.accelerator.timing_only = opt.timing_only;
-    if (opt.traces_dir && mesh == opt.trace_mesh && iterations == opt.iterations) {
-      run.vcd_path = trace_path(opt, variant, mesh);
+    if (const std::optional<TraceLevel> level = traced_level(opt, mesh, iterations)) {
+      run.vcd_path = trace_path(opt, variant, mesh, iterations);
       run.trace = opt.trace;
+      run.trace.level = *level;
       out << "trace " << *run.vcd_path << "\n";
+      out << "trace_level " << (*level == TraceLevel::Phase ? "phase" : "bus") << "\n";
     }
     // The trace is handed to the sweep, which commits it with its report.
     OutputSet traces;
     const SocRunResult r = run_soc(run);
     for (const OutputSet::Handed& h : traces.release()) {
       out << "pending\t" << h.what << "\t" << h.target << "\t" << h.tmp << "\n";
+      if (run.vcd_path && h.target == *run.vcd_path) {
+        std::error_code ec;
+        const auto bytes = std::filesystem::file_size(h.tmp, ec);
+        out << "trace_bytes " << (ec ? 0 : bytes) << "\n";
+      }
     }
     out << "kernel_cycles " << r.frames.back().kernel_cycles << "\n";
     out << "frame_cycles "
@@ -196,6 +204,10 @@ SweepPoint run_point(const SweepOptions& opt, const std::string& variant, std::u
       p.phases.emplace_back(name, cycles);
     } else if (key == "trace") {
       in >> p.trace;
+    } else if (key == "trace_level") {
+      in >> p.trace_level;
+    } else if (key == "trace_bytes") {
+      in >> p.trace_bytes;
     } else if (key == "error") {
       std::getline(in, error);
     }
@@ -318,10 +330,27 @@ std::vector<std::pair<std::uint32_t, std::uint32_t>> parse_extra_points(const st
   return out;
 }
 
-std::string trace_path(const SweepOptions& opt, const std::string& variant, std::uint32_t mesh) {
+std::string trace_path(const SweepOptions& opt, const std::string& variant, std::uint32_t mesh,
+                       std::uint32_t iterations) {
   std::string name = variant;
   std::replace(name.begin(), name.end(), ':', '-');
-  return opt.traces_dir.value_or(".") + "/" + name + "-" + std::to_string(mesh) + "x" + std::to_string(mesh) + ".vcd";
+  const std::string it = iterations == 0 || iterations == opt.iterations ? "" : "-" + std::to_string(iterations) + "it";
+  return opt.traces_dir.value_or(".") + "/" + name + "-" + std::to_string(mesh) + "x" + std::to_string(mesh) + it +
+         ".vcd";
+}
+
+std::optional<TraceLevel> traced_level(const SweepOptions& opt, std::uint32_t mesh, std::uint32_t iterations) {
+  if (!opt.traces_dir) {
+    return std::nullopt;
+  }
+  if (iterations == opt.iterations &&
+      std::find(opt.trace_meshes.begin(), opt.trace_meshes.end(), mesh) != opt.trace_meshes.end()) {
+    return opt.trace.level;
+  }
+  if (opt.phase_traces) {
+    return TraceLevel::Phase;
+  }
+  return std::nullopt;
 }
 
 const std::vector<PublishedFigure>& published_figures() {

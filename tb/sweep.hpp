@@ -32,7 +32,9 @@ struct SweepPoint {
   // The variant's functional result after the frame against the reference
   // kernel's (0 for the variants that implement the reference's order).
   double ref_max_distance = 0.0, ref_rms_distance = 0.0;
-  std::string trace; // the VCD of the point, when traced
+  std::string trace;             // the VCD of the point, when traced
+  std::string trace_level;       // its level (phase, bus)
+  std::uint64_t trace_bytes = 0; // its size
   // The first frame (1-based) whose result had a NaN or infinity, and its first
   // such vertex; -1: none.
   std::int64_t non_finite_frame = -1, non_finite_vertex = -1;
@@ -70,10 +72,14 @@ struct SweepOptions {
   std::vector<std::pair<std::uint32_t, std::uint32_t>> extra;
   std::vector<std::string> op_overrides;
   double clock_ns = 10.0; // the accelerator's clock period (the paper's 100 MHz)
-  // A VCD of every point at trace_mesh with `iterations` into this folder, as
-  // VARIANT-NxN.vcd (':' in a variant's name becomes '-').
+  // Traces into this folder: every point at a mesh of trace_meshes with
+  // `iterations` at trace.level (bus by default); with phase_traces, every
+  // other point at the phase level (handshake, phases, iterations: small at any
+  // mesh). Named VARIANT-NxN.vcd, VARIANT-NxN-Kit.vcd for K iterations other
+  // than `iterations` (':' in a variant's name becomes '-').
   std::optional<std::string> traces_dir;
-  std::uint32_t trace_mesh = 32;
+  std::vector<std::uint32_t> trace_meshes = {32};
+  bool phase_traces = false;
   TraceOptions trace;
   bool progress = false; // a status line on a terminal
   // Time the points without computing the physics (the paper's scene: its
@@ -94,8 +100,11 @@ std::vector<std::pair<std::uint32_t, std::uint32_t>> parse_extra_points(const st
 // opt.iterations, then the extra points not already among them.
 std::vector<std::pair<std::uint32_t, std::uint32_t>> sweep_points(const SweepOptions& opt);
 
-// The trace path of a point (in opt.traces_dir).
-std::string trace_path(const SweepOptions& opt, const std::string& variant, std::uint32_t mesh);
+// The trace path of a point (in opt.traces_dir); iterations 0: opt.iterations.
+std::string trace_path(const SweepOptions& opt, const std::string& variant, std::uint32_t mesh,
+                       std::uint32_t iterations = 0);
+// The level a point is traced at, or none.
+std::optional<TraceLevel> traced_level(const SweepOptions& opt, std::uint32_t mesh, std::uint32_t iterations);
 
 // Throws std::runtime_error when a point fails (with the point's message).
 std::vector<SweepPoint> run_sweep(const SweepOptions& opt);

@@ -299,6 +299,7 @@ sweep_report)
 default_job)
   # clothsim with no arguments: the paper's sweep into out/ and traces/.
   expect_ok
+  out0=$out
   for f in out/sweep.csv out/sweep-phases.csv out/sweep-native.csv out/sweep.json out/latency.png; do
     [[ -s $f ]] || fail "the default run did not write $f"
   done
@@ -311,10 +312,27 @@ default_job)
     [[ -s traces/$n-32x32.vcd && -s traces/$n-32x32.gtkw ]] || fail "no trace of $v at 32x32 in traces/"
     grep -q "^$v,1024,1," out/sweep.csv || fail "no $v at 1024x1024 in the report"
     grep -q "^$v,32,96," out/sweep.csv || fail "no $v at 32x32 x 96 in the report"
+    # Bus level at 32x32, the phase level at every other point, all in the index.
+    grep -q "^$n-32x32.vcd,$v,32,1,bus," traces/index.csv || fail "$v at 32x32 is not in the index at the bus level"
+    for m in 64 128 256 512 1024; do
+      grep -q "^$n-${m}x$m.vcd,$v,$m,1,phase," traces/index.csv || fail "no phase-level trace of $v at ${m}x$m"
+      ! grep -Eq 'scope module (axi|ddr|bram)' "traces/$n-${m}x$m.vcd" || fail "$v at ${m}x$m: bus signals in a phase trace"
+    done
+    grep -q "^$n-32x32-96it.vcd,$v,32,96,phase," traces/index.csv || fail "no phase-level trace of $v at 32x32 x 96"
   done
+  # The index's cycles are the report's; its sizes the files'.
+  /usr/bin/python3 - <<'PY' || fail "traces/index.csv disagrees with the report or the files"
+import csv, os
+report = {(r["variant"], r["mesh"], r["iterations"]): r for r in csv.DictReader(open("out/sweep.csv"))}
+for r in csv.DictReader(open("traces/index.csv")):
+    assert report[(r["variant"], r["mesh"], r["iterations"])]["kernel_cycles"] == r["kernel_cycles"], r
+    assert os.path.getsize("traces/" + r["file"]) == int(r["bytes"]), r
+PY
+  grep -qE "^traces: 35 \(5 at the bus level, 30 at the phase level\), [0-9.]+ MB in all \(budget 1000 MB\)" <<<"$out0" ||
+    fail "the default run does not sum up its traces: $out0"
   ! grep -q '^paper-banked' out/sweep.csv || fail "the default sweep ran paper-banked, which its registry row keeps out"
   ! compgen -G "out/*.tmp.*" >/dev/null && ! compgen -G "traces/*.tmp.*" >/dev/null || fail "temporary files left"
-  pass "the default run wrote the reports, the plot and a trace per variant"
+  pass "the default run wrote the reports, the plot, a bus-level trace per variant at 32x32, a phase-level one of every other point, and their index"
   ;;
 run_report)
   # Per-frame reports of SoC and native runs: CSV = JSON; refused before simulating when unwritable.
@@ -688,7 +706,7 @@ hostile_options)
     [run --out]=outdir [run --quantum]=1000 [run --max-mesh]=32 [run --variant]=paper [run --op]=fdiv=12
     [run --clock]=10 [run --vcd]=t.vcd [run --vcd-level]=bus [run --vcd-window]=0:1 [run --vcd-limit]=1
     [sweep --variants]=paper [sweep --mesh]=32:32 [sweep --iterations]=1 [sweep --extra]=32@96
-    [sweep --report]=r.csv [sweep --out]=outdir [sweep --plot]=p.png [sweep --traces]=tdir [sweep --trace-mesh]=32
+    [sweep --report]=r.csv [sweep --out]=outdir [sweep --plot]=p.png [sweep --traces]=tdir [sweep --trace-mesh]=32 [sweep --traces-budget]=100
     [sweep --vcd-level]=bus [sweep --op]=fdiv=12 [sweep --clock]=10
   )
   # Values each list or text option refuses beyond the generic ones.
@@ -704,6 +722,7 @@ hostile_options)
     [sweep --extra]="32@96,32@96 32@nan nan@1 32@100001 32@ 8192@1"
     [sweep --op]="fdiv=nan fdiv=0 fdiv=1000000000000"
     [sweep --vcd-level]="nosuch cycle"
+    [sweep --trace-mesh]="nan 1 32,32 alll 32:65536"
   )
   mkdir empty
   checked=0
@@ -893,6 +912,7 @@ size_limits)
     "'iterations'.*at most 100000|run --scene ./many.json"
     "--mesh 8192.*DDR|sweep --variants paper --mesh 32,8192 --no-native"
     "--extra mesh 8192.*DDR|sweep --variants paper --mesh 32 --extra 8192@1 --no-native"
+    "12 bus-level traces.*1200 MB.*--traces-budget of 1000 MB|sweep --variants paper,streaming:4 --mesh 32:1024 --traces tt --trace-mesh all --no-native"
   )
   printf '{"n": 8, "iterations": 100001}\n' >many.json
   for entry in "${checks[@]}"; do
