@@ -387,9 +387,11 @@ std::vector<std::string> split_list(const std::string& text) {
 
 void print_sweep_table(const std::vector<clothsoc::tb::SweepPoint>& points,
                        const std::vector<clothsoc::tb::NativeTiming>& native) {
-  std::printf("%-12s %6s %5s %13s %12s %12s %8s %5s %8s %5s %5s %8s %10s\n", "variant", "mesh", "iters",
-              "kernel_cycles", "kernel_ms", "published_ms", "diff", "fits", "bram18k", "uram", "dsp", "wall_s",
-              "vs_ref_max");
+  // kernel_ms: ap_start to ap_done (the paper's figure); frame_ms: the host's
+  // whole frame, with its transfers (what an application waits for).
+  std::printf("%-12s %6s %5s %13s %12s %12s %12s %8s %5s %8s %5s %5s %8s %10s\n", "variant", "mesh", "iters",
+              "kernel_cycles", "kernel_ms", "frame_ms", "published_ms", "diff", "fits", "bram18k", "uram", "dsp",
+              "wall_s", "vs_ref_max");
   for (const auto& p : points) {
     const double ms = p.kernel_ms();
     const double pub =
@@ -404,10 +406,11 @@ void print_sweep_table(const std::vector<clothsoc::tb::SweepPoint>& points,
     if (std::isfinite(p.ref_max_distance)) {
       std::snprintf(ref, sizeof ref, "%.3g", p.ref_max_distance);
     }
-    std::printf("%-12s %6u %5u %13llu %12.4f %12s %8s %5s %8llu %5llu %5u %8.3f %10s\n", p.variant.c_str(), p.mesh,
-                p.iterations, static_cast<unsigned long long>(p.kernel_cycles), ms, pubs, diff, p.fits ? "yes" : "no",
-                static_cast<unsigned long long>(p.bram18k), static_cast<unsigned long long>(p.uram), p.dsp, p.wall_s,
-                ref);
+    const double frame_ms = static_cast<double>(p.frame_cycles) * p.clock_ns * 1e-6;
+    std::printf("%-12s %6u %5u %13llu %12.4f %12.4f %12s %8s %5s %8llu %5llu %5u %8.3f %10s\n", p.variant.c_str(),
+                p.mesh, p.iterations, static_cast<unsigned long long>(p.kernel_cycles), ms, frame_ms, pubs, diff,
+                p.fits ? "yes" : "no", static_cast<unsigned long long>(p.bram18k),
+                static_cast<unsigned long long>(p.uram), p.dsp, p.wall_s, ref);
   }
   for (const auto& p : points) {
     if (!p.fits) {
