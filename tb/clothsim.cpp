@@ -868,7 +868,8 @@ void print_soc_summary(const clothsoc::kernel::Scene& scene, const std::string& 
   const auto& f = r.frames.back();
   const double period_ns = soc.accelerator.clock.to_seconds() * 1e9;
   std::printf("kernel latency (ap_start to ap_done): %llu cycles = %.6f ms at %.0f MHz (host saw %.6f ms); "
-              "frame latency with transfers %.6f ms\n",
+              "frame latency with transfers %.6f ms (the last frame's, with the host's read-back of the result; "
+              "every frame's: --report)\n",
               static_cast<unsigned long long>(f.kernel_cycles), static_cast<double>(f.kernel_cycles) * period_ns * 1e-6,
               1e3 / period_ns, f.kernel_seen.to_seconds() * 1e3, f.frame_time.to_seconds() * 1e3);
   std::printf("phases of the last frame:");
