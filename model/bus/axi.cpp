@@ -74,21 +74,20 @@ void split_bursts(std::uint64_t address, std::uint64_t bytes, const AxiPortConfi
 
 namespace {
 
-// The rules of one burst of `length` bytes at `address`: its extension's
-// attributes (beats of beat_bytes as given, or those of a train's burst), the
-// 4 KB boundary. The message is built only for a burst that fails: this check
-// runs on every burst of every transfer, and a stream's construction costs
-// more than the check.
-tlm::tlm_response_status check_one(const tlm::tlm_generic_payload& p, const AxiExtension* ext, unsigned beats,
-                                   std::uint64_t address, std::uint64_t length, std::string* why) {
+// The rules of a single burst (a payload without a train): its extension's
+// attributes, or a single beat without one, and the 4 KB boundary. The message
+// is built only for a burst that fails: this check runs on every burst, and a
+// stream's construction costs more than the check.
+tlm::tlm_response_status check_one(const tlm::tlm_generic_payload& p, const AxiExtension* ext, std::uint64_t address,
+                                   std::uint64_t length, std::string* why) {
   if (ext != nullptr) {
     if (ext->burst != AxiBurstType::Incr) {
       return fail(why, ext->burst == AxiBurstType::Wrap ? "WRAP bursts are not supported (INCR only)"
                                                         : "FIXED bursts are not supported (INCR only)");
     }
-    if (beats < 1 || beats > kAxiMaxBeats) {
+    if (ext->beats < 1 || ext->beats > kAxiMaxBeats) {
       std::ostringstream os;
-      os << "burst of " << beats << " beats (1.." << kAxiMaxBeats << ")";
+      os << "burst of " << ext->beats << " beats (1.." << kAxiMaxBeats << ")";
       return fail(why, os.str());
     }
     if (ext->beat_bytes < 4 || ext->beat_bytes > 128 || !is_power_of_two(ext->beat_bytes)) {
@@ -96,10 +95,10 @@ tlm::tlm_response_status check_one(const tlm::tlm_generic_payload& p, const AxiE
       os << "beat of " << ext->beat_bytes << " bytes (a power of two in 4..128)";
       return fail(why, os.str());
     }
-    const std::uint64_t full = static_cast<std::uint64_t>(beats) * ext->beat_bytes;
+    const std::uint64_t full = static_cast<std::uint64_t>(ext->beats) * ext->beat_bytes;
     if (length > full || length <= full - ext->beat_bytes) {
       std::ostringstream os;
-      os << "data length " << length << " does not fill " << beats << " beats of " << ext->beat_bytes << " bytes";
+      os << "data length " << length << " does not fill " << ext->beats << " beats of " << ext->beat_bytes << " bytes";
       return fail(why, os.str());
     }
     if ((p.is_read() && ext->write) || (p.is_write() && !ext->write)) {
@@ -147,8 +146,7 @@ tlm::tlm_response_status check_burst(const tlm::tlm_generic_payload& p, std::str
       os << "a burst train of " << train->count << " bursts where its range makes " << n;
       return fail(why, os.str());
     }
-  } else if (const auto s = check_one(p, ext, ext != nullptr ? ext->beats : 1, address, length, why);
-             s != tlm::TLM_OK_RESPONSE) {
+  } else if (const auto s = check_one(p, ext, address, length, why); s != tlm::TLM_OK_RESPONSE) {
     return s;
   }
   if (p.get_byte_enable_ptr() != nullptr) {

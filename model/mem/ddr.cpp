@@ -72,6 +72,15 @@ sc_core::sc_time Ddr::busy_time(std::uint64_t bytes) {
   return busy_;
 }
 
+template <class F> void Ddr::for_each_piece(std::uint64_t address, std::uint64_t length, F&& f) const {
+  while (length > 0) {
+    const std::uint64_t piece = std::min(length, cfg_.interleave_bytes - address % cfg_.interleave_bytes);
+    f(static_cast<std::size_t>((address / cfg_.interleave_bytes) % cfg_.channels), address, piece);
+    address += piece;
+    length -= piece;
+  }
+}
+
 sc_core::sc_time Ddr::serve(tlm::tlm_generic_payload& p, const sc_core::sc_time& arrival) {
   if (AxiTrainExtension* train = p.get_extension<AxiTrainExtension>(); train != nullptr && train->count > 0) {
     return serve_train(p, *train);
@@ -113,12 +122,10 @@ sc_core::sc_time Ddr::serve_train(tlm::tlm_generic_payload& p, AxiTrainExtension
     if (at_clean_point(now)) {
       close_epoch();
     }
-    TrainKey key{train.shape, p.get_address(), p.get_data_length(), 0, 0, ext != nullptr && ext->write};
-    const bool first = mode_ == EpochMode::None;
-    if (first) {
-      origin_ = now;
+    if (mode_ == EpochMode::None) {
+      origin_ = now; // this train starts an epoch
     }
-    key.now_offset = now - origin_;
+    TrainKey key{train.shape, p.get_address(), p.get_data_length(), now - origin_, 0, ext->write};
     if (mode_ == EpochMode::None) {
       const auto hit = std::find_if(memos_.begin(), memos_.end(),
                                     [&](const Epoch& e) { return e.trains.front().key.same_but_start(key); });
@@ -160,9 +167,10 @@ sc_core::sc_time Ddr::serve_train(tlm::tlm_generic_payload& p, AxiTrainExtension
 sc_core::sc_time Ddr::serve_train_bursts(tlm::tlm_generic_payload& p, const AxiExtension* ext, AxiTrainExtension& train,
                                          TrainRecord* record, const sc_core::sc_time* first_issue) {
   std::uint8_t* data = p.get_data_ptr();
-  split_bursts(p.get_address(), p.get_data_length(), train_port(ext->beat_bytes, train.max_burst_beats), bursts_);
+  const AxiPortConfig port = train_port(ext->beat_bytes, train.max_burst_beats);
+  split_bursts(p.get_address(), p.get_data_length(), port, bursts_);
   if (record != nullptr) {
-    record->bursts = bursts_;
+    record->port = port;
   }
   sc_core::sc_time last = sc_core::sc_time_stamp();
   for (std::size_t k = 0; k < bursts_.size(); ++k) {
@@ -273,17 +281,13 @@ void Ddr::drop_recording() {
 void Ddr::materialize() {
   for (const TrainRecord* r : replayed_) {
     const sc_dt::uint64 now = origin_ + r->key.now_offset;
-    for (std::size_t k = 0; k < r->bursts.size(); ++k) {
-      std::uint64_t a = r->bursts[k].address;
-      std::uint64_t left = r->bursts[k].bytes;
+    split_bursts(r->key.address, r->key.length, r->port, bursts_);
+    for (std::size_t k = 0; k < bursts_.size(); ++k) {
       const sc_dt::uint64 arrival = origin_ + r->arrival[k];
-      while (left > 0) {
-        const std::uint64_t piece = std::min(left, cfg_.interleave_bytes - a % cfg_.interleave_bytes);
-        const auto channel = static_cast<std::size_t>((a / cfg_.interleave_bytes) % cfg_.channels);
-        (void)channel_busy_[channel].book(now, arrival, busy_time(piece).value());
-        a += piece;
-        left -= piece;
-      }
+      for_each_piece(bursts_[k].address, bursts_[k].bytes,
+                     [&](std::size_t channel, std::uint64_t, std::uint64_t piece) {
+                       (void)channel_busy_[channel].book(now, arrival, busy_time(piece).value());
+                     });
     }
   }
   replayed_.clear();
@@ -340,11 +344,7 @@ sc_core::sc_time Ddr::occupy(const tlm::tlm_generic_payload& p, const AxiExtensi
   // Each interleave-sized piece occupies its channel; the burst answers when the
   // last piece is through, plus the latency.
   sc_core::sc_time last = arrival;
-  std::uint64_t a = address;
-  std::uint64_t left = length;
-  while (left > 0) {
-    const std::uint64_t piece = std::min(left, cfg_.interleave_bytes - a % cfg_.interleave_bytes);
-    const auto channel = static_cast<std::size_t>((a / cfg_.interleave_bytes) % cfg_.channels);
+  for_each_piece(address, length, [&](std::size_t channel, std::uint64_t a, std::uint64_t piece) {
     const sc_core::sc_time busy = busy_time(piece);
     const sc_core::sc_time free_again = reserve(channel, arrival, busy);
     last = std::max(last, free_again);
@@ -359,9 +359,7 @@ sc_core::sc_time Ddr::occupy(const tlm::tlm_generic_payload& p, const AxiExtensi
       act.end = free_again;
       observer_(act);
     }
-    a += piece;
-    left -= piece;
-  }
+  });
   return last + cfg_.latency;
 }
 

@@ -97,7 +97,7 @@ private:
   };
   struct TrainRecord {
     TrainKey key;
-    std::vector<AxiBurst> bursts;
+    AxiPortConfig port;                           // its bursts: split_bursts(key.address, key.length, port)
     std::vector<sc_dt::uint64> arrival, response; // from the epoch's origin
     std::uint64_t token;
     sc_dt::uint64 busy_end; // when its last booking ends, from the origin
@@ -130,6 +130,9 @@ private:
   // is the train's, checked once.
   tlm::tlm_response_status access(const tlm::tlm_generic_payload& p, const AxiExtension* ext, bool in_train,
                                   std::uint64_t address, std::uint64_t length, std::uint8_t* data);
+  // Calls f(channel, address, bytes) for each interleave-sized piece of
+  // [address, address + length), in order.
+  template <class F> void for_each_piece(std::uint64_t address, std::uint64_t length, F&& f) const;
   // The channels a served burst occupies; the absolute time of its response.
   sc_core::sc_time occupy(const tlm::tlm_generic_payload& p, const AxiExtension* ext, std::uint64_t address,
                           std::uint64_t length, const sc_core::sc_time& arrival);
