@@ -173,6 +173,18 @@ Scene parse_scene(const std::string& json_text, const std::string& origin) {
   return s;
 }
 
+std::vector<std::string> scene_names(const std::string& scenes_dir, std::error_code& ec) {
+  std::vector<std::string> names;
+  ec.clear();
+  for (std::filesystem::directory_iterator it(scenes_dir, ec), end; !ec && it != end; it.increment(ec)) {
+    if (it->path().extension() == ".json") {
+      names.push_back(it->path().stem().string());
+    }
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
 Scene load_scene(const std::string& name_or_path, const std::string& scenes_dir) {
   namespace fs = std::filesystem;
   const bool is_path = name_or_path.find('/') != std::string::npos || name_or_path.ends_with(".json");
@@ -181,13 +193,7 @@ Scene load_scene(const std::string& name_or_path, const std::string& scenes_dir)
 
   if (!is_path && !fs::exists(path, ec)) {
     std::string message = "unknown scene '" + name_or_path + "' (there is no " + path + ")";
-    std::vector<std::string> names;
-    for (fs::directory_iterator it(scenes_dir, ec), end; !ec && it != end; it.increment(ec)) {
-      if (it->path().extension() == ".json") {
-        names.push_back(it->path().stem().string());
-      }
-    }
-    std::sort(names.begin(), names.end());
+    const std::vector<std::string> names = scene_names(scenes_dir, ec);
     if (ec) {
       message += "; the scenes folder '" + scenes_dir + "' cannot be read: " + ec.message();
     } else if (names.empty()) {

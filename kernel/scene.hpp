@@ -10,6 +10,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <system_error>
 #include <vector>
 
 namespace clothsoc::kernel {
@@ -109,6 +110,9 @@ inline constexpr int kMaxSceneDepth = 64;
 // a device such as /dev/zero or a socket is refused without opening it for
 // reading), and only up to kMaxSceneBytes. Throws SceneError.
 Scene load_scene(const std::string& name_or_path, const std::string& scenes_dir);
+// The scenes in a scenes folder (its *.json files without the extension),
+// sorted; ec says why the folder could not be read (names so far returned).
+std::vector<std::string> scene_names(const std::string& scenes_dir, std::error_code& ec);
 
 // Parses and validates a scene from JSON text; `origin` names it in messages.
 Scene parse_scene(const std::string& json_text, const std::string& origin);

@@ -406,9 +406,8 @@ void print_sweep_table(const std::vector<clothsoc::tb::SweepPoint>& points,
     if (std::isfinite(p.ref_max_distance)) {
       std::snprintf(ref, sizeof ref, "%.3g", p.ref_max_distance);
     }
-    const double frame_ms = static_cast<double>(p.frame_cycles) * p.clock_ns * 1e-6;
     std::printf("%-12s %6u %5u %13llu %12.4f %12.4f %12s %8s %5s %8llu %5llu %5u %8.3f %10s\n", p.variant.c_str(),
-                p.mesh, p.iterations, static_cast<unsigned long long>(p.kernel_cycles), ms, frame_ms, pubs, diff,
+                p.mesh, p.iterations, static_cast<unsigned long long>(p.kernel_cycles), ms, p.frame_ms(), pubs, diff,
                 p.fits ? "yes" : "no", static_cast<unsigned long long>(p.bram18k),
                 static_cast<unsigned long long>(p.uram), p.dsp, p.wall_s, ref);
   }
@@ -498,18 +497,6 @@ std::vector<std::string> option_names(const CLI::App& cmd) {
   return names;
 }
 
-std::vector<std::string> scene_names() {
-  std::vector<std::string> names;
-  std::error_code ec;
-  for (std::filesystem::directory_iterator it(scenes_dir(), ec), end; !ec && it != end; it.increment(ec)) {
-    if (it->path().extension() == ".json") {
-      names.push_back(it->path().stem().string());
-    }
-  }
-  std::sort(names.begin(), names.end());
-  return names;
-}
-
 // A variant as given (NAME or NAME:PARAMETER) against the registry's names,
 // keeping the parameter: 'streming:4' -> 'streaming:4'.
 std::string variant_suggestion(const std::string& given) {
@@ -523,11 +510,13 @@ std::string variant_suggestion(const std::string& given) {
   return c ? "; did you mean '" + *c + (colon == std::string::npos ? "" : given.substr(colon)) + "'?" : "";
 }
 
-// Runs `check`; an E it throws gets `suggestion` appended.
-template <class E = std::invalid_argument, class F> auto suggesting(const std::string& suggestion, F&& check) {
+// Runs `check`; an E it throws gets suggest() appended (the suggestion is only
+// looked for when the check fails: a scene's needs the scenes folder listed).
+template <class E = std::invalid_argument, class S, class F> auto suggesting(S&& suggest, F&& check) {
   try {
     return check();
   } catch (const E& e) {
+    const std::string suggestion = suggest();
     if (suggestion.empty()) {
       throw;
     }
@@ -570,7 +559,7 @@ int sweep(const CLI::App& app, const SweepArgs& a) {
       opt.variants = split_list(a.variants);
       for (const std::string& v : opt.variants) {
         (void)named("--variants", [&] {
-          return suggesting(variant_suggestion(v), [&] { return clothsoc::hls::make_variant(v); });
+          return suggesting([&] { return variant_suggestion(v); }, [&] { return clothsoc::hls::make_variant(v); });
         }); // names the known variants
       }
     }
@@ -627,10 +616,8 @@ int sweep(const CLI::App& app, const SweepArgs& a) {
       // The bus-level traces are each capped at --vcd-limit's default (100 MB):
       // their worst case must fit the budget before anything is simulated.
       std::size_t bus = 0;
-      clothsoc::tb::SweepOptions traced = opt;
-      traced.traces_dir = a.traces;
-      for (const auto& [mesh, iterations] : clothsoc::tb::sweep_points(traced)) {
-        if (const auto level = clothsoc::tb::traced_level(traced, mesh, iterations);
+      for (const auto& [mesh, iterations] : clothsoc::tb::sweep_points(opt)) {
+        if (const auto level = clothsoc::tb::traced_level(opt, mesh, iterations);
             level && *level != clothsoc::tb::TraceLevel::Phase) {
           bus += opt.variants.size();
         }
@@ -950,9 +937,12 @@ int run(const CLI::App& app, const RunArgs& a) {
   clothsoc::kernel::Scene scene;
   std::set<int> dump_frames;
   try {
-    scene = suggesting<clothsoc::kernel::SceneError>(clothsoc::tb::did_you_mean(a.scene, scene_names()), [&] {
-      return clothsoc::kernel::load_scene(a.scene, scenes_dir());
-    });
+    scene = suggesting<clothsoc::kernel::SceneError>(
+        [&] {
+          std::error_code ec;
+          return clothsoc::tb::did_you_mean(a.scene, clothsoc::kernel::scene_names(scenes_dir(), ec));
+        },
+        [&] { return clothsoc::kernel::load_scene(a.scene, scenes_dir()); });
     std::string origin = a.scene;
     const auto over = [&](const std::optional<int>& v, int& field, const char* flag) {
       if (v) {
@@ -966,18 +956,18 @@ int run(const CLI::App& app, const RunArgs& a) {
     over(a.frames, scene.frames, "--frames");
     clothsoc::kernel::validate_scene(scene, origin);
     if (!a.kernel.empty()) {
-      std::vector<std::string> kernels;
-      for (const auto& k : clothsoc::kernel::kernel_list()) {
-        kernels.push_back(k.name);
-      }
-      named("--kernel", [&] {
-        suggesting(clothsoc::tb::did_you_mean(a.kernel, kernels),
-                   [&] { clothsoc::kernel::check_kernel_name(a.kernel); });
-      });
+      const auto kernel_suggestion = [&] {
+        std::vector<std::string> kernels;
+        for (const auto& k : clothsoc::kernel::kernel_list()) {
+          kernels.push_back(k.name);
+        }
+        return clothsoc::tb::did_you_mean(a.kernel, kernels);
+      };
+      named("--kernel", [&] { suggesting(kernel_suggestion, [&] { clothsoc::kernel::check_kernel_name(a.kernel); }); });
     }
     check_op_overrides(a.ops);
     auto ops = named("--variant", [&] {
-      return suggesting(variant_suggestion(a.variant),
+      return suggesting([&] { return variant_suggestion(a.variant); },
                         [&] { return clothsoc::hls::make_variant(a.variant)->operators(); });
     });
     for (const std::string& o : a.ops) {
@@ -1093,7 +1083,7 @@ int run(const CLI::App& app, const RunArgs& a) {
       }
     }
     if (!a.vcd.empty() && !a.native) {
-      const std::string base = a.vcd.size() > 4 && a.vcd.ends_with(".vcd") ? a.vcd.substr(0, a.vcd.size() - 4) : a.vcd;
+      const std::string base = clothsoc::tb::vcd_base(a.vcd);
       outputs.emplace_back("--vcd", base + ".vcd");
       outputs.emplace_back("--vcd", base + ".gtkw");
     }
@@ -1442,13 +1432,13 @@ int sc_main(int argc, char* argv[]) {
       }
     }
     if (list_scenes) {
-      std::vector<std::string> names;
-      for (const auto& entry : std::filesystem::directory_iterator(scenes_dir())) {
-        if (entry.path().extension() == ".json") {
-          names.push_back(entry.path().stem().string());
-        }
+      std::error_code ec;
+      const std::vector<std::string> names = clothsoc::kernel::scene_names(scenes_dir(), ec);
+      if (ec) {
+        std::fprintf(stderr, "clothsim: error: cannot read the scenes folder '%s': %s\n", scenes_dir().c_str(),
+                     ec.message().c_str());
+        return 1;
       }
-      std::sort(names.begin(), names.end());
       for (const std::string& name : names) {
         try {
           const auto s = clothsoc::kernel::load_scene(name, scenes_dir());

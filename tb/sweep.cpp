@@ -65,12 +65,12 @@ kernel::Scene point_scene(const SweepOptions& opt, std::uint32_t mesh, std::uint
     run.soc.accelerator.refuse_unfit = false; // reported as not fitting, still timed
     run.soc.accelerator.kernel = hls::make_variant(variant)->functional_kernel();
     run.soc.accelerator.timing_only = opt.timing_only;
-    if (const std::optional<TraceLevel> level = traced_level(opt, mesh, iterations)) {
+    if (const std::optional<TraceLevel> level = opt.traces_dir ? traced_level(opt, mesh, iterations) : std::nullopt) {
       run.vcd_path = trace_path(opt, variant, mesh, iterations);
       run.trace = opt.trace;
       run.trace.level = *level;
       out << "trace " << *run.vcd_path << "\n";
-      out << "trace_level " << (*level == TraceLevel::Phase ? "phase" : "bus") << "\n";
+      out << "trace_level " << to_string(*level) << "\n";
     }
     // The trace is handed to the sweep, which commits it with its report.
     OutputSet traces;
@@ -339,9 +339,6 @@ std::string trace_path(const SweepOptions& opt, const std::string& variant, std:
 }
 
 std::optional<TraceLevel> traced_level(const SweepOptions& opt, std::uint32_t mesh, std::uint32_t iterations) {
-  if (!opt.traces_dir) {
-    return std::nullopt;
-  }
   if (iterations == opt.iterations &&
       std::find(opt.trace_meshes.begin(), opt.trace_meshes.end(), mesh) != opt.trace_meshes.end()) {
     return opt.trace.level;
@@ -469,8 +466,7 @@ void write_sweep_report(const std::string& path, const std::vector<SweepPoint>& 
     }
     std::snprintf(line, sizeof line, "%s,%u,%u,%llu,%.9g,%s,%llu,%.9g,%s,%llu,%llu,%u,%.9g,%s,%s\n", p.variant.c_str(),
                   p.mesh, p.iterations, static_cast<unsigned long long>(p.kernel_cycles), p.kernel_ms(), pubs,
-                  static_cast<unsigned long long>(p.frame_cycles),
-                  static_cast<double>(p.frame_cycles) * p.clock_ns * 1e-6, p.fits ? "yes" : "no",
+                  static_cast<unsigned long long>(p.frame_cycles), p.frame_ms(), p.fits ? "yes" : "no",
                   static_cast<unsigned long long>(p.bram18k), static_cast<unsigned long long>(p.uram), p.dsp, p.wall_s,
                   refs, bad);
     s << line;
@@ -485,7 +481,7 @@ void write_sweep_report(const std::string& path, const std::vector<SweepPoint>& 
                   {"kernel_ms", p.kernel_ms()},
                   {"published_ms", pub > 0.0 ? nlohmann::ordered_json(pub) : nlohmann::ordered_json(nullptr)},
                   {"frame_cycles", p.frame_cycles},
-                  {"frame_ms", static_cast<double>(p.frame_cycles) * p.clock_ns * 1e-6},
+                  {"frame_ms", p.frame_ms()},
                   {"fits", p.fits},
                   {"shortfall", p.shortfall},
                   {"bram18k", p.bram18k},

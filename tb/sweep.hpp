@@ -39,6 +39,7 @@ struct SweepPoint {
   // such vertex; -1: none.
   std::int64_t non_finite_frame = -1, non_finite_vertex = -1;
   double kernel_ms() const { return static_cast<double>(kernel_cycles) * clock_ns * 1e-6; }
+  double frame_ms() const { return static_cast<double>(frame_cycles) * clock_ns * 1e-6; }
 };
 
 // The reference kernel on this CPU, for the same mesh and iterations.
@@ -103,7 +104,7 @@ std::vector<std::pair<std::uint32_t, std::uint32_t>> sweep_points(const SweepOpt
 // The trace path of a point (in opt.traces_dir); iterations 0: opt.iterations.
 std::string trace_path(const SweepOptions& opt, const std::string& variant, std::uint32_t mesh,
                        std::uint32_t iterations = 0);
-// The level a point is traced at, or none.
+// The level a point is traced at when the sweep traces (traces_dir), or none.
 std::optional<TraceLevel> traced_level(const SweepOptions& opt, std::uint32_t mesh, std::uint32_t iterations);
 
 // Throws std::runtime_error when a point fails (with the point's message).
