@@ -12,16 +12,10 @@ kernel, `reference`, one thread, one iteration) gives the kernel's.
 import argparse
 import json
 import os
-import statistics
 import subprocess
 import tempfile
-import time
 
-
-def wall(cmd):
-    t0 = time.perf_counter()
-    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
-    return time.perf_counter() - t0
+from frame_timing import per_frame  # bench/frame_timing.py, beside this script
 
 
 def main():
@@ -40,13 +34,8 @@ def main():
         report = ["--report", os.path.join(tmp, "run.csv")]
         rows = {}
         for name, extra in (("no report", []), ("--report", report)):
-            per_frame, startup = [], []
-            for _ in range(a.repeats):
-                lo = wall(base + ["--frames", str(a.lo)] + extra)
-                hi = wall(base + ["--frames", str(a.hi)] + extra)
-                per_frame.append((hi - lo) / (a.hi - a.lo))
-                startup.append(lo - a.lo * per_frame[-1])
-            rows[name] = (statistics.median(per_frame), statistics.median(startup), min(per_frame), max(per_frame))
+            t = per_frame(base + extra, a.lo, a.hi, a.repeats)
+            rows[name] = (t["median_s"], t["startup_s"], t["min_s"], t["max_s"])
         out = os.path.join(tmp, "bench.json")
         subprocess.run([bench, f"--benchmark_filter=^BM_ReferenceFused1T/n:{a.mesh}/iters:1/real_time$", "--benchmark_repetitions=5",
                         "--benchmark_report_aggregates_only=true", f"--benchmark_out={out}",

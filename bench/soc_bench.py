@@ -20,25 +20,10 @@ import argparse
 import json
 import os
 import re
-import statistics
 import subprocess
 import sys
-import time
 
-
-def wall(cmd):
-    t0 = time.perf_counter()
-    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
-    return time.perf_counter() - t0
-
-
-def per_frame(cmd, lo, hi, repeats):
-    values = []
-    for _ in range(repeats):
-        t_lo = wall(cmd + ["--frames", str(lo)])
-        t_hi = wall(cmd + ["--frames", str(hi)])
-        values.append((t_hi - t_lo) / (hi - lo))
-    return {"median_s": statistics.median(values), "min_s": min(values), "max_s": max(values)}
+from frame_timing import per_frame  # bench/frame_timing.py, beside this script
 
 
 def registered_variants(clothsim):
