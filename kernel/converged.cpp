@@ -4,6 +4,7 @@
 #include "kernel/pbd.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
@@ -48,11 +49,17 @@ void relax_reference(const Links& links, double bias, const Eigen::ArrayXd& rx, 
 // skipped. Reads the predicted positions (px, py, pz) and moves (x, y, z): in
 // place (Scaled) the same arrays; Jacobi (unscaled) the correction
 // accumulators, which the caller averages and scales by the relaxation factor.
+//
+// XPBD (xpbd non-empty): a link of a family whose alpha~ (alpha, indexed by
+// Family) is not 0 gets f = (1 - (L - alpha~ lambda) / |d|) / (w_a + w_b + alpha~),
+// scaled like the PBD factor, and its multiplier xpbd[k] takes -f |d|.
 template <bool Scaled, class Links>
 void project_textbook(const Links& links, const std::vector<double>& inv_mass, double stiffness,
-                      const Eigen::ArrayXd& px, const Eigen::ArrayXd& py, const Eigen::ArrayXd& pz, Eigen::ArrayXd& x,
-                      Eigen::ArrayXd& y, Eigen::ArrayXd& z) {
-  for (const auto& l : links) {
+                      const std::array<double, kFamilies>& alpha, std::vector<double>& xpbd, const Eigen::ArrayXd& px,
+                      const Eigen::ArrayXd& py, const Eigen::ArrayXd& pz, Eigen::ArrayXd& x, Eigen::ArrayXd& y,
+                      Eigen::ArrayXd& z) {
+  for (std::size_t k = 0; k < links.size(); ++k) {
+    const auto& l = links[k];
     const double wa = inv_mass[static_cast<std::size_t>(l.a)];
     const double wb = inv_mass[static_cast<std::size_t>(l.b)];
     const double wsum = wa + wb;
@@ -62,11 +69,23 @@ void project_textbook(const Links& links, const std::vector<double>& inv_mass, d
     const double dx = px[l.a] - px[l.b];
     const double dy = py[l.a] - py[l.b];
     const double dz = pz[l.a] - pz[l.b];
-    double f = stretch_factor(dx * dx + dy * dy + dz * dz, l.rest);
-    if constexpr (Scaled) {
-      f = stiffness * f;
+    const double n2 = dx * dx + dy * dy + dz * dz;
+    const double at = xpbd.empty() ? 0.0 : alpha[static_cast<std::size_t>(l.family)];
+    double f = 0.0;
+    if (at == 0.0) {
+      f = stretch_factor(n2, l.rest);
+      if constexpr (Scaled) {
+        f = stiffness * f;
+      }
+      f = f / wsum;
+    } else if (n2 > 0.0) {
+      const double length = std::sqrt(n2);
+      f = (1.0 - (l.rest - at * xpbd[k]) / length) / (wsum + at);
+      if constexpr (Scaled) {
+        f = stiffness * f;
+      }
+      xpbd[k] -= f * length;
     }
-    f = f / wsum;
     x[l.a] -= wa * f * dx;
     y[l.a] -= wa * f * dy;
     z[l.a] -= wa * f * dz;
@@ -120,7 +139,7 @@ ConvergedKernel::ConvergedKernel(const Scene& scene, const RestLengths& rest, co
   }
   links_.reserve(order.size());
   for (const Constraint& c : order) {
-    links_.push_back(Link{c.a, c.b, static_cast<double>(c.rest)});
+    links_.push_back(Link{c.a, c.b, static_cast<double>(c.rest), c.family});
   }
   const auto vertices = static_cast<std::size_t>(scene.n) * static_cast<std::size_t>(scene.n);
   inv_mass_.assign(vertices, 1.0);
@@ -128,6 +147,9 @@ ConvergedKernel::ConvergedKernel(const Scene& scene, const RestLengths& rest, co
     for (int i : pinned_indices(scene)) {
       inv_mass_[static_cast<std::size_t>(i)] = 0.0;
     }
+  }
+  if (scene.model == Model::Textbook && scene.compliance.any()) {
+    lambda_.assign(links_.size(), 0.0);
   }
   touches_.assign(vertices, 0);
   for (const Link& l : links_) {
@@ -175,6 +197,11 @@ void ConvergedKernel::frame(State& s) {
     reference_frame();
   } else {
     const double h = static_cast<double>(scene_.dt) / static_cast<double>(budget_.substeps);
+    // alpha~ = alpha / h^2 in double (the float kernels round it to float).
+    const auto& c = scene_.compliance;
+    alpha_[static_cast<std::size_t>(Family::Edge)] = static_cast<double>(c.stretch) / (h * h);
+    alpha_[static_cast<std::size_t>(Family::Bend)] = static_cast<double>(c.bend) / (h * h);
+    alpha_[static_cast<std::size_t>(Family::Diagonal)] = static_cast<double>(c.shear) / (h * h);
     for (int k = 0; k < budget_.substeps; ++k) {
       textbook_step(h);
     }
@@ -259,6 +286,7 @@ void ConvergedKernel::textbook_step(double h) {
     py_[i] = y_[i] + h * vy_[i];
     pz_[i] = z_[i] + h * vz_[i];
   }
+  std::fill(lambda_.begin(), lambda_.end(), 0.0); // XPBD: a step's multipliers start from 0
   for (int it = 0; it < budget_.iterations; ++it) {
     if (budget_.solver == Solver::Jacobi) {
       project_textbook_jacobi();
@@ -279,7 +307,8 @@ void ConvergedKernel::textbook_step(double h) {
 }
 
 void ConvergedKernel::project_textbook_in_place() {
-  project_textbook<true>(links_, inv_mass_, static_cast<double>(scene_.relaxation), px_, py_, pz_, px_, py_, pz_);
+  project_textbook<true>(links_, inv_mass_, static_cast<double>(scene_.relaxation), alpha_, lambda_, px_, py_, pz_, px_,
+                         py_, pz_);
 }
 
 // Jacobi with averaging: each vertex moves by the mean of its corrections
@@ -290,7 +319,7 @@ void ConvergedKernel::project_textbook_jacobi() {
   ax_.setZero();
   ay_.setZero();
   az_.setZero();
-  project_textbook<false>(links_, inv_mass_, 0.0, px_, py_, pz_, ax_, ay_, az_);
+  project_textbook<false>(links_, inv_mass_, 0.0, alpha_, lambda_, px_, py_, pz_, ax_, ay_, az_);
   for (Eigen::Index i = 0; i < px_.size(); ++i) {
     const int k = touches_[static_cast<std::size_t>(i)];
     if (k > 0) {

@@ -26,6 +26,7 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -68,6 +69,7 @@ private:
   struct Link {
     std::int32_t a, b;
     double rest;
+    Family family;
   };
 
   void load(const State& s);
@@ -89,6 +91,8 @@ private:
   Eigen::ArrayXd px_, py_, pz_;             // textbook: predicted positions
   Eigen::ArrayXd ax_, ay_, az_;             // Jacobi: iteration-start copy or accumulated corrections
   std::vector<int> touches_;                // textbook Jacobi: constraints on each vertex
+  std::array<double, kFamilies> alpha_{};   // XPBD: alpha~ = alpha / h^2 per family
+  std::vector<double> lambda_;              // XPBD: each link's multiplier in this step (empty: PBD)
   bool synced_ = false;
   State written_; // what frame() last handed out, to know whether s is still ours
 };

@@ -49,6 +49,15 @@ std::vector<int> color_constraints(const std::vector<Constraint>& cs, int vertic
   return color;
 }
 
+std::array<float, kFamilies> compliance_per_step(const Compliance& c, float h) {
+  const double h2 = static_cast<double>(h) * static_cast<double>(h);
+  std::array<float, kFamilies> a{};
+  a[static_cast<std::size_t>(Family::Edge)] = static_cast<float>(static_cast<double>(c.stretch) / h2);
+  a[static_cast<std::size_t>(Family::Bend)] = static_cast<float>(static_cast<double>(c.bend) / h2);
+  a[static_cast<std::size_t>(Family::Diagonal)] = static_cast<float>(static_cast<double>(c.shear) / h2);
+  return a;
+}
+
 PbdKernel::PbdKernel(const Scene& scene, const State& initial, Solver solver)
     : PbdKernel(scene, rest_lengths(initial), solver) {}
 
@@ -76,6 +85,9 @@ PbdKernel::PbdKernel(const Scene& scene, const RestLengths& rest, Solver solver)
     a->setZero(count);
   }
   count_.assign(vertices, 0);
+  if (scene.model == Model::Textbook && scene.compliance.any()) {
+    lambda_.assign(order_.size(), 0.0f);
+  }
   if (scene.sleeps()) {
     still_.assign(vertices, 0);
   }
@@ -112,6 +124,9 @@ void PbdKernel::frame(State& s) {
     return;
   }
   const float h = scene_.dt / static_cast<float>(scene_.substeps);
+  if (!lambda_.empty()) {
+    alpha_ = compliance_per_step(scene_.compliance, h);
+  }
   for (int k = 0; k < scene_.substeps; ++k) {
     textbook_step(s, h);
   }
@@ -249,6 +264,10 @@ void PbdKernel::textbook_step(State& s, float h) {
   }
   const bool early_exit = scene_.tolerance > 0.0f;
   const bool colliders = scene_.sphere.has_value() || scene_.plane.has_value();
+  const bool xpbd = !lambda_.empty();
+  if (xpbd) {
+    std::fill(lambda_.begin(), lambda_.end(), 0.0f); // a step's multipliers start from 0
+  }
   int run = 0;
   for (int it = 0; it < scene_.iterations; ++it) {
     ++run;
@@ -258,9 +277,9 @@ void PbdKernel::textbook_step(State& s, float h) {
       savez_ = pz_;
     }
     if (solver_ == Solver::Jacobi) {
-      project_jacobi(scene_.relaxation);
+      xpbd ? project_jacobi_xpbd(scene_.relaxation) : project_jacobi(scene_.relaxation);
     } else {
-      project_in_place(scene_.relaxation);
+      xpbd ? project_in_place_xpbd(scene_.relaxation) : project_in_place(scene_.relaxation);
     }
     const bool needed = colliders && collision_needed();
     if (needed) {
@@ -296,6 +315,22 @@ inline float correction(Rsqrt kind, bool guard, float n2, float rest, float wsum
     return 0.0f;
   }
   return (1.0f - rest * rsqrt(kind, n2)) / wsum;
+}
+
+// XPBD's correction factor for a constraint of compliance alpha~ = at > 0 and
+// multiplier lambda: dlambda = -(C + at lambda) / (w_a + w_b + at) with
+// C = |d| - L, applied as f d with f = -dlambda / |d|, that is
+// f = (1 - (L - at lambda) / |d|) / (w_a + w_b + at); the caller adds -f |d|
+// to lambda. 0 where correction() gives 0.
+inline float correction_xpbd(Rsqrt kind, bool guard, float n2, float rest, float wsum, float at, float lambda,
+                             float& length) {
+  if (wsum == 0.0f || (guard && !(n2 > 0.0f))) {
+    length = 0.0f;
+    return 0.0f;
+  }
+  const float inv = rsqrt(kind, n2);
+  length = n2 * inv;
+  return (1.0f - (rest - at * lambda) * inv) / (wsum + at);
 }
 
 } // namespace
@@ -343,6 +378,80 @@ void PbdKernel::project_in_place(float stiffness) {
     const float ddz = pz_[c.a] - pz_[c.b];
     const float f = stiffness * correction(scene_.rsqrt, scene_.zero_length_guard, (ddx * ddx + ddy * ddy) + ddz * ddz,
                                            c.rest, wa + wb);
+    px_[c.a] -= wa * f * ddx;
+    py_[c.a] -= wa * f * ddy;
+    pz_[c.a] -= wa * f * ddz;
+    px_[c.b] += wb * f * ddx;
+    py_[c.b] += wb * f * ddy;
+    pz_[c.b] += wb * f * ddz;
+  }
+}
+
+// Jacobi with averaging, as project_jacobi: each constraint's multiplier takes
+// its whole dlambda; its ends move by the averaged, relaxed corrections.
+void PbdKernel::project_jacobi_xpbd(float omega) {
+  dx_.setZero();
+  dy_.setZero();
+  dz_.setZero();
+  std::fill(count_.begin(), count_.end(), 0);
+  for (std::size_t k = 0; k < order_.size(); ++k) {
+    const Constraint& c = order_[k];
+    const float wa = inv_mass_[static_cast<std::size_t>(c.a)];
+    const float wb = inv_mass_[static_cast<std::size_t>(c.b)];
+    const float ddx = px_[c.a] - px_[c.b];
+    const float ddy = py_[c.a] - py_[c.b];
+    const float ddz = pz_[c.a] - pz_[c.b];
+    const float n2 = (ddx * ddx + ddy * ddy) + ddz * ddz;
+    const float at = alpha_[static_cast<std::size_t>(c.family)];
+    float f = 0.0f;
+    if (at == 0.0f) {
+      f = correction(scene_.rsqrt, scene_.zero_length_guard, n2, c.rest, wa + wb);
+    } else {
+      float length = 0.0f;
+      f = correction_xpbd(scene_.rsqrt, scene_.zero_length_guard, n2, c.rest, wa + wb, at, lambda_[k], length);
+      lambda_[k] -= f * length;
+    }
+    dx_[c.a] -= wa * f * ddx;
+    dy_[c.a] -= wa * f * ddy;
+    dz_[c.a] -= wa * f * ddz;
+    dx_[c.b] += wb * f * ddx;
+    dy_[c.b] += wb * f * ddy;
+    dz_[c.b] += wb * f * ddz;
+    ++count_[static_cast<std::size_t>(c.a)];
+    ++count_[static_cast<std::size_t>(c.b)];
+  }
+  for (Eigen::Index i = 0; i < px_.size(); ++i) {
+    const int k = count_[static_cast<std::size_t>(i)];
+    if (k > 0) {
+      const float scale = omega / static_cast<float>(k);
+      px_[i] += scale * dx_[i];
+      py_[i] += scale * dy_[i];
+      pz_[i] += scale * dz_[i];
+    }
+  }
+}
+
+// In place, as project_in_place: the relaxation factor scales dlambda (and so
+// the move and the multiplier alike).
+void PbdKernel::project_in_place_xpbd(float stiffness) {
+  for (std::size_t k = 0; k < order_.size(); ++k) {
+    const Constraint& c = order_[k];
+    const float wa = inv_mass_[static_cast<std::size_t>(c.a)];
+    const float wb = inv_mass_[static_cast<std::size_t>(c.b)];
+    const float ddx = px_[c.a] - px_[c.b];
+    const float ddy = py_[c.a] - py_[c.b];
+    const float ddz = pz_[c.a] - pz_[c.b];
+    const float n2 = (ddx * ddx + ddy * ddy) + ddz * ddz;
+    const float at = alpha_[static_cast<std::size_t>(c.family)];
+    float f = 0.0f;
+    if (at == 0.0f) {
+      f = stiffness * correction(scene_.rsqrt, scene_.zero_length_guard, n2, c.rest, wa + wb);
+    } else {
+      float length = 0.0f;
+      f = stiffness *
+          correction_xpbd(scene_.rsqrt, scene_.zero_length_guard, n2, c.rest, wa + wb, at, lambda_[k], length);
+      lambda_[k] -= f * length;
+    }
     px_[c.a] -= wa * f * ddx;
     py_[c.a] -= wa * f * ddy;
     pz_[c.a] -= wa * f * ddz;

@@ -10,6 +10,7 @@
 #include "kernel/topology.hpp"
 #include "kernel/variants.hpp"
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -28,6 +29,11 @@ std::vector<Constraint> grid_constraints(int n, const RestLengths& rest);
 // them in any order (or in parallel) gives the same result. Returns the colour
 // of each constraint; colours are 0..count-1.
 std::vector<int> color_constraints(const std::vector<Constraint>& cs, int vertices, int* color_count = nullptr);
+
+// XPBD: alpha~ = alpha / h^2 of each family (indexed by Family) for a step of
+// length h, computed in double and rounded once to float, as the host writes it
+// into the accelerator's registers.
+std::array<float, kFamilies> compliance_per_step(const Compliance& c, float h);
 
 class PbdKernel {
 public:
@@ -51,6 +57,11 @@ private:
   void textbook_step(State& s, float h);
   void project_jacobi(float omega);
   void project_in_place(float stiffness);
+  // The XPBD projections (a non-zero compliance): the same orders with each
+  // constraint's multiplier in lambda_; a family whose alpha~ is 0 takes the
+  // PBD arithmetic above exactly.
+  void project_jacobi_xpbd(float omega);
+  void project_in_place_xpbd(float stiffness);
   void collide();
   // With scene.cull_collision: whether a collision stage would move any vertex.
   bool collision_needed() const;
@@ -67,13 +78,15 @@ private:
   Solver solver_;
   std::vector<Constraint> order_; // in projection order (coloured order for ColoredGaussSeidel)
   int colors_ = 1;
-  std::vector<float> inv_mass_;     // 0 for pinned vertices
-  Array px_, py_, pz_;              // predicted positions p
-  Array dx_, dy_, dz_;              // Jacobi accumulators
-  std::vector<int> count_;          // Jacobi: constraints that touched each vertex
-  Array savex_, savey_, savez_;     // positions at an iteration's start (early exit)
-  std::vector<std::uint8_t> still_; // per vertex: consecutive slow steps, saturating (sleeping)
-  Array startx_, starty_, startz_;  // positions at a reference frame's start (sleeping)
+  std::vector<float> inv_mass_;          // 0 for pinned vertices
+  Array px_, py_, pz_;                   // predicted positions p
+  Array dx_, dy_, dz_;                   // Jacobi accumulators
+  std::vector<int> count_;               // Jacobi: constraints that touched each vertex
+  std::array<float, kFamilies> alpha_{}; // XPBD: this step's alpha~ per family (all 0: PBD)
+  std::vector<float> lambda_;            // XPBD: each constraint's multiplier in this step, in order_'s order
+  Array savex_, savey_, savez_;          // positions at an iteration's start (early exit)
+  std::vector<std::uint8_t> still_;      // per vertex: consecutive slow steps, saturating (sleeping)
+  Array startx_, starty_, startz_;       // positions at a reference frame's start (sleeping)
   FrameStats stats_;
 };
 

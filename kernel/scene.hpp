@@ -39,6 +39,18 @@ struct PlaneCollider {
   float offset = 0.0f;
 };
 
+// XPBD compliance (Macklin et al. 2016), the inverse stiffness in m/N of each
+// constraint family: stretch (the edges, one vertex apart), shear (the
+// diagonals), bend (two apart). Each step uses alpha~ = alpha / h^2; 0 is a
+// rigid constraint, today's PBD projection exactly (the kernels take that path
+// unchanged). Textbook model only.
+struct Compliance {
+  float stretch = 0.0f;
+  float shear = 0.0f;
+  float bend = 0.0f;
+  bool any() const { return stretch != 0.0f || shear != 0.0f || bend != 0.0f; }
+};
+
 struct Scene {
   std::string name;
   Model model = Model::Reference;
@@ -57,6 +69,7 @@ struct Scene {
   // (--substeps); not with a non-zero `damping`.
   std::optional<float> damping_per_frame;
   bool zero_length_guard = true; // a coincident pair gets no correction instead of NaN
+  Compliance compliance;         // textbook model; all 0 in the reference model
   // Initial grid: a size x size square at height z, centred on (0, 0), as in the reference.
   float size = 4.0f;
   float height = 2.0f;
@@ -92,6 +105,10 @@ inline constexpr int kMaxSleepSteps = 255;
 // memory and days before it computes anything.
 inline constexpr int kMaxIterations = 100000;
 inline constexpr int kMaxSubsteps = 100000;
+// The largest compliance a scene takes, in m/N: far softer than any cloth (a
+// pair of unit-mass vertices at 60 steps a second gets alpha~ = 3.6e6 from it,
+// a correction of about 6e-7 of a rigid one's), so a larger one is a mistake.
+inline constexpr float kMaxCompliance = 1e3f;
 
 // A scene file or an override that is wrong: the message names the field.
 class SceneError : public std::runtime_error {

@@ -180,12 +180,18 @@ void check_mesh_size(int n, const Checker& c) {
 
 // ---------------------------------------------------------------- reading and writing a field
 
-// The Scene field a key holds: s.*M, or a field of an optional collider, (*(s.*M)).*Rest.
+template <class T> constexpr bool kIsOptional = false;
+template <class T> constexpr bool kIsOptional<std::optional<T>> = true;
+
+// The Scene field a key holds: s.*M, or a field of an object inside the scene
+// ((s.*M).*Rest, through the optional of a collider).
 template <auto M, auto... Rest> decltype(auto) member(auto& object) {
   if constexpr (sizeof...(Rest) == 0) {
     return (object.*M);
-  } else {
+  } else if constexpr (kIsOptional<std::remove_cvref_t<decltype(object.*M)>>) {
     return member<Rest...>(*(object.*M));
+  } else {
+    return member<Rest...>(object.*M);
   }
 }
 
@@ -367,7 +373,46 @@ constexpr std::array<Key, 2> kPlaneKeys{{
      .check = check_finite<&Scene::plane, &PlaneCollider::offset>},
 }};
 
-constexpr std::array<Key, 23> kKeys{{
+// A compliance: finite, in [0, kMaxCompliance]; the reference model takes only 0.
+template <auto M> void check_compliance(const Scene& s, const Checker& c, const std::string& f) {
+  const float v = s.compliance.*M;
+  if (!(std::isfinite(v) && v >= 0.0f && v <= kMaxCompliance)) {
+    c.fail(f, "must be a finite number in [0, " + format_float(kMaxCompliance) + "] (m/N; 0: rigid), got " +
+                  format_float(v));
+  }
+  if (s.model == Model::Reference && v != 0.0f) {
+    c.fail(f, "is not supported by the reference model (the paper's constraints are rigid); use model 'textbook'");
+  }
+}
+
+constexpr std::array<Key, 3> kComplianceKeys{{
+    {.name = "stretch",
+     .type = "number",
+     .range = "finite, in [0, 1000]",
+     .models = "textbook (reference: only 0)",
+     .meaning = "the compliance alpha (m/N) of the edges (vertices one apart)",
+     .read = read_field<&Scene::compliance, &Compliance::stretch>,
+     .write = write_field<&Scene::compliance, &Compliance::stretch>,
+     .check = check_compliance<&Compliance::stretch>},
+    {.name = "shear",
+     .type = "number",
+     .range = "finite, in [0, 1000]",
+     .models = "textbook (reference: only 0)",
+     .meaning = "the compliance of the diagonals",
+     .read = read_field<&Scene::compliance, &Compliance::shear>,
+     .write = write_field<&Scene::compliance, &Compliance::shear>,
+     .check = check_compliance<&Compliance::shear>},
+    {.name = "bend",
+     .type = "number",
+     .range = "finite, in [0, 1000]",
+     .models = "textbook (reference: only 0)",
+     .meaning = "the compliance of the bending pairs (vertices two apart)",
+     .read = read_field<&Scene::compliance, &Compliance::bend>,
+     .write = write_field<&Scene::compliance, &Compliance::bend>,
+     .check = check_compliance<&Compliance::bend>},
+}};
+
+constexpr std::array<Key, 24> kKeys{{
     {.name = "name",
      .type = "string",
      .default_text = "the file name without `.json`",
@@ -515,6 +560,39 @@ constexpr std::array<Key, 23> kKeys{{
                 "rsqrt is finite at 0, so `paper` is the same bit for bit",
      .read = read_field<&Scene::zero_length_guard>,
      .write = write_field<&Scene::zero_length_guard>},
+    {.name = "compliance",
+     .type = R"(`{"stretch": a, "shear": b, "bend": c}` or `null`)",
+     .default_text = "each `0` (rigid)",
+     .range = "as its keys below",
+     .models = "textbook (reference: only zeros)",
+     .meaning = "XPBD: each family's compliance (inverse stiffness, m/N); a step of length h uses alpha / h^2, and "
+                "a non-zero one makes the stiffness independent of the iteration count. A key missing inside the "
+                "object is 0; `null`, absent or all 0: rigid constraints, PBD exactly",
+     .read =
+         [](const Reader& r, const Json& j, Scene& s, const std::string& f) {
+           if (j.is_null()) {
+             return;
+           }
+           if (!j.is_object()) {
+             r.fail("field '" + f + "' must be an object {\"stretch\": a, \"shear\": b, \"bend\": c} or null, got " +
+                    describe(j));
+           }
+           read_object(r, j, s, kComplianceKeys, f);
+         },
+     .write = [](const Scene& s) { return write_object(s, kComplianceKeys); },
+     .check_last =
+         [](const Scene& s, const Checker& c, const std::string& f) {
+           check_object(s, c, kComplianceKeys, f);
+           // alpha / h^2 is what the kernels and the accelerator's registers hold, in float.
+           const double h = static_cast<double>(s.dt) / static_cast<double>(std::max(s.substeps, 1));
+           for (const float alpha : {s.compliance.stretch, s.compliance.shear, s.compliance.bend}) {
+             if (alpha > 0.0f && !(static_cast<double>(alpha) / (h * h) <= std::numeric_limits<float>::max())) {
+               c.fail(f, "over the step h = dt / substeps = " + format_float(static_cast<float>(h)) +
+                             " gives alpha / h^2 beyond float range: use a smaller compliance or a longer step");
+             }
+           }
+         },
+     .fields = kComplianceKeys},
     {.name = "size",
      .type = "number",
      .range = "finite, > 0",
@@ -716,11 +794,11 @@ constexpr std::array<Key, 23> kKeys{{
 constexpr std::array<std::string_view, kKeys.size()> kReadOrder{
     "name", "model", "n", "dt", "iterations", "substeps", "frames", "relaxation", "rsqrt", "solver", "gravity",
     "damping", "damping_per_frame", "zero_length_guard", "size", "cull_collision", "tolerance", "sleep_speed",
-    "sleep_steps", "height", "pinned", "sphere", "plane"};
+    "sleep_steps", "height", "pinned", "sphere", "plane", "compliance"};
 constexpr std::array<std::string_view, kKeys.size()> kCheckOrder{
     "name", "model", "rsqrt", "solver", "n", "dt", "iterations", "substeps", "sphere", "pinned", "plane", "frames",
     "relaxation", "gravity", "damping", "damping_per_frame", "zero_length_guard", "size", "height", "cull_collision",
-    "tolerance", "sleep_speed", "sleep_steps"};
+    "tolerance", "sleep_speed", "sleep_steps", "compliance"};
 // clang-format on
 
 // Each order names every key once.

@@ -88,25 +88,29 @@ TEST(Converged, TextbookStaysNearTheFloatKernelWithItsSettings) {
     const char* kernel;
     Solver solver;
   };
-  for (const Case& c : {Case{"gauss-seidel", Solver::GaussSeidel}, Case{"colored-gs", Solver::ColoredGaussSeidel},
-                        Case{"jacobi", Solver::Jacobi}}) {
-    Scene s = textbook_drape(16, 1.05f);
-    s.solver = c.solver;
-    State f32 = make_grid(s);
-    State f64 = f32;
-    const auto fk = make_kernel(c.kernel, s, f32);
-    ConvergedKernel ck(s, f64, ConvergedBudget{s.substeps, s.iterations, c.solver});
-    bool touched = false;
-    for (int frame = 1; frame <= 8; ++frame) {
-      fk->frame(f32);
-      ck.frame(f64);
-      touched = touched || min_distance_to(f64, *s.sphere) < 1.0 + 1e-5;
-      const Distance d = distance(f32, f64);
-      EXPECT_LT(d.max, 1e-5) << c.kernel << " frame " << frame;
-      EXPECT_LT(d.rms, 5e-6) << c.kernel << " frame " << frame;
+  // PBD, and XPBD with a compliance of each family (multipliers kept across iterations).
+  for (const Compliance& compliance : {Compliance{}, Compliance{1e-6f, 1e-5f, 1e-4f}})
+    for (const Case& c : {Case{"gauss-seidel", Solver::GaussSeidel}, Case{"colored-gs", Solver::ColoredGaussSeidel},
+                          Case{"jacobi", Solver::Jacobi}}) {
+      SCOPED_TRACE(compliance.any() ? "xpbd" : "pbd");
+      Scene s = textbook_drape(16, 1.05f);
+      s.solver = c.solver;
+      s.compliance = compliance;
+      State f32 = make_grid(s);
+      State f64 = f32;
+      const auto fk = make_kernel(c.kernel, s, f32);
+      ConvergedKernel ck(s, f64, ConvergedBudget{s.substeps, s.iterations, c.solver});
+      bool touched = false;
+      for (int frame = 1; frame <= 8; ++frame) {
+        fk->frame(f32);
+        ck.frame(f64);
+        touched = touched || min_distance_to(f64, *s.sphere) < 1.0 + 1e-5;
+        const Distance d = distance(f32, f64);
+        EXPECT_LT(d.max, 1e-5) << c.kernel << " frame " << frame;
+        EXPECT_LT(d.rms, 5e-6) << c.kernel << " frame " << frame;
+      }
+      EXPECT_TRUE(touched) << c.kernel << ": the cloth never reached the sphere, so the test shows little";
     }
-    EXPECT_TRUE(touched) << c.kernel << ": the cloth never reached the sphere, so the test shows little";
-  }
 }
 
 // The paper's frame with one iteration: the float kernel with the exact 1/sqrt

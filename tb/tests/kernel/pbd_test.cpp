@@ -8,6 +8,7 @@
 #include "kernel/rsqrt.hpp"
 #include "kernel/scene.hpp"
 #include "kernel/variants.hpp"
+#include "tb/testing/helpers.hpp"
 
 #include <gtest/gtest.h>
 
@@ -238,6 +239,87 @@ TEST(KernelPbd, KernelRefusesAStateOfAnotherSize) {
   State other;
   other.resize(9);
   EXPECT_THROW(k.frame(other), std::invalid_argument);
+}
+
+// ---------------------------------------------------------------- XPBD
+
+// A drape with pins at two corners (so both endpoint masses occur), a sphere and
+// the ground, after `frames` frames; compliance `alpha` for every family.
+State xpbd_run(Solver solver, float alpha, int iterations, int frames, int n = 12) {
+  Scene s = textbook(n, solver);
+  s.iterations = iterations;
+  s.damping = 0.01f;
+  s.sphere = SphereCollider{};
+  s.plane = PlaneCollider{{0.0f, 0.0f, 1.0f}, -1.5f};
+  s.pinned = {{0, 0}, {0, -1}};
+  s.compliance = Compliance{alpha, alpha, alpha};
+  State st = make_grid(s);
+  PbdKernel k(s, st, solver);
+  for (int f = 0; f < frames; ++f) {
+    k.frame(st);
+  }
+  return st;
+}
+
+// Zero compliance is PBD exactly, and the XPBD arithmetic reduces to it: with a
+// compliance so small that alpha~ vanishes next to w_a + w_b and alpha~ lambda
+// next to L (1e-30 m/N), every order runs the XPBD path (multipliers kept) and
+// gives today's PBD result bit for bit.
+TEST(KernelPbd, XpbdWithoutComplianceIsPbdBitForBit) {
+  for (const Solver solver : {Solver::Jacobi, Solver::GaussSeidel, Solver::ColoredGaussSeidel}) {
+    SCOPED_TRACE(to_string(solver));
+    const State pbd = xpbd_run(solver, 0.0f, 4, 30);
+    EXPECT_TRUE(clothsoc::testing::same_bits(pbd, xpbd_run(solver, 1e-30f, 4, 30)));
+    EXPECT_FALSE(clothsoc::testing::same_bits(pbd, xpbd_run(solver, 1e-5f, 4, 30))); // and compliance does act
+  }
+}
+
+// The XPBD paper's claim: with a compliance the cloth's stiffness no longer
+// depends on the iteration count, where PBD's does (its constraints get stiffer
+// with every iteration). Mean edge stretch after 60 frames at 4 and 32
+// iterations a step.
+TEST(KernelPbd, XpbdStiffnessDoesNotDependOnTheIterationCount) {
+  const auto edge_stretch = [](float alpha, int iterations) {
+    Scene s = textbook(24, Solver::ColoredGaussSeidel);
+    s.sphere = SphereCollider{};
+    return compute_metrics(s, xpbd_run(Solver::ColoredGaussSeidel, alpha, iterations, 60, 24))
+        .stretch[static_cast<std::size_t>(Family::Edge)]
+        .mean;
+  };
+  const double pbd4 = edge_stretch(0.0f, 4), pbd32 = edge_stretch(0.0f, 32);
+  const double xpbd4 = edge_stretch(1e-4f, 4), xpbd32 = edge_stretch(1e-4f, 32);
+  EXPECT_GT(pbd4 / pbd32, 1.5) << pbd4 << " vs " << pbd32; // PBD: 8 times the iterations, much stiffer
+  EXPECT_NEAR(xpbd4 / xpbd32, 1.0, 0.05) << xpbd4 << " vs " << xpbd32;
+  EXPECT_GT(xpbd32, 2.0 * pbd32); // and the compliance is what sets it: softer than rigid
+}
+
+// Each family takes its own compliance: a soft bend leaves the edges nearly as
+// rigid as before and lets the bending pairs give.
+TEST(KernelPbd, XpbdComplianceIsPerFamily) {
+  Scene s = textbook(16, Solver::GaussSeidel);
+  s.sphere = SphereCollider{};
+  const auto metrics_with = [&](Compliance c) {
+    Scene t = s;
+    t.compliance = c;
+    State st = make_grid(t);
+    PbdKernel k(t, st, Solver::GaussSeidel);
+    for (int f = 0; f < 60; ++f) {
+      k.frame(st);
+    }
+    return compute_metrics(t, st);
+  };
+  const FrameMetrics rigid = metrics_with({});
+  const FrameMetrics soft_bend = metrics_with({0.0f, 0.0f, 1e-3f});
+  const auto mean = [](const FrameMetrics& m, Family f) { return m.stretch[static_cast<std::size_t>(f)].mean; };
+  EXPECT_GT(mean(soft_bend, Family::Bend), 2.0 * mean(rigid, Family::Bend));
+  EXPECT_LT(mean(soft_bend, Family::Edge), 2.0 * mean(rigid, Family::Edge));
+}
+
+TEST(KernelPbd, CompliancePerStepIsAlphaOverHSquared) {
+  const auto a = compliance_per_step(Compliance{1e-6f, 2e-6f, 3e-6f}, 0.01f);
+  EXPECT_EQ(a[static_cast<std::size_t>(Family::Edge)], static_cast<float>(1e-6f / (double{0.01f} * double{0.01f})));
+  EXPECT_EQ(a[static_cast<std::size_t>(Family::Diagonal)], static_cast<float>(2e-6f / (double{0.01f} * double{0.01f})));
+  EXPECT_EQ(a[static_cast<std::size_t>(Family::Bend)], static_cast<float>(3e-6f / (double{0.01f} * double{0.01f})));
 }
 
 } // namespace

@@ -98,6 +98,9 @@ void expect_same_scene(const Scene& a, const Scene& b) {
     EXPECT_TRUE(same_bits(a.sphere->center, b.sphere->center));
     EXPECT_TRUE(same_bits(a.sphere->radius, b.sphere->radius));
   }
+  EXPECT_TRUE(same_bits(a.compliance.stretch, b.compliance.stretch));
+  EXPECT_TRUE(same_bits(a.compliance.shear, b.compliance.shear));
+  EXPECT_TRUE(same_bits(a.compliance.bend, b.compliance.bend));
   ASSERT_EQ(a.plane.has_value(), b.plane.has_value());
   if (a.plane) {
     EXPECT_TRUE(same_bits(a.plane->normal, b.plane->normal));
@@ -233,6 +236,39 @@ TEST(KernelScene, OutOfRangeValuesAreNamed) {
                        "field 'sphere.radius' must be a finite number > 0"));
   EXPECT_TRUE(Contains(parse_error(R"({"model": "textbook", "plane": {"normal": [0, 0, 0]}})"),
                        "field 'plane.normal' must be non-zero"));
+}
+
+// XPBD's compliance: each family's key, 0 for a missing one, null for none;
+// refused out of range, of the wrong type, for the reference model, or where
+// alpha / h^2 leaves float range.
+TEST(KernelScene, ComplianceIsReadAndChecked) {
+  const Scene s = parse_scene(R"({"model": "textbook", "compliance": {"bend": 0.001, "shear": 1e-6}})", "x");
+  EXPECT_EQ(s.compliance.stretch, 0.0f);
+  EXPECT_EQ(s.compliance.shear, 1e-6f);
+  EXPECT_EQ(s.compliance.bend, 0.001f);
+  EXPECT_TRUE(s.compliance.any());
+  EXPECT_FALSE(parse_scene(R"({"model": "textbook", "compliance": null})", "x").compliance.any());
+  EXPECT_FALSE(parse_scene(R"({"compliance": {"stretch": 0}})", "x").compliance.any()); // 0: the reference's rigid
+  EXPECT_TRUE(Contains(parse_error(R"({"model": "textbook", "compliance": {"stretch": -1e-6}})"),
+                       "field 'compliance.stretch' must be a finite number in [0, 1000] (m/N; 0: rigid), got -1e-06"));
+  EXPECT_TRUE(Contains(parse_error(R"({"model": "textbook", "compliance": {"bend": 1e4}})"),
+                       "field 'compliance.bend' must be a finite number in [0, 1000]"));
+  EXPECT_TRUE(Contains(parse_error(R"({"model": "textbook", "compliance": {"shear": "soft"}})"),
+                       "field 'compliance.shear' must be a number, got string"));
+  EXPECT_TRUE(
+      Contains(parse_error(R"({"model": "textbook", "compliance": 0.1})"), "field 'compliance' must be an object"));
+  EXPECT_TRUE(Contains(parse_error(R"({"model": "textbook", "compliance": {"stretc": 0.1}})"),
+                       "unknown key 'stretc' in field 'compliance' (did you mean 'stretch'?)"));
+  EXPECT_TRUE(Contains(parse_error(R"({"compliance": {"bend": 0.01}})"),
+                       "field 'compliance.bend' is not supported by the reference model"));
+  EXPECT_TRUE(Contains(parse_error(R"({"model": "textbook", "dt": 1e-30, "compliance": {"bend": 1000}})"),
+                       "field 'compliance' over the step h = dt / substeps = 1e-30 gives alpha / h^2 beyond float"));
+  Scene bad;
+  bad.model = Model::Textbook;
+  bad.compliance.shear = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_TRUE(Contains(validate_error(bad), "field 'compliance.shear' must be a finite number in [0, 1000]"));
+  bad.compliance.shear = std::numeric_limits<float>::infinity();
+  EXPECT_TRUE(Contains(validate_error(bad), "field 'compliance.shear' must be a finite number in [0, 1000]"));
 }
 
 // The reference model is the paper's algorithm: one unit sphere at the origin,
@@ -459,6 +495,7 @@ TEST(KernelScene, SceneToJsonRoundTrips) {
   odd.pinned = {{0, 0}, {-1, -7}, {6, 3}};
   odd.sphere = SphereCollider{{0.1f, 0.2f, 0.3f}, 1e-3f};
   odd.plane = PlaneCollider{{0.0f, 0.6f, 0.8f}, -2.5f};
+  odd.compliance = Compliance{1e-9f, 0x1.fffffep-1f, 1000.0f};
   ASSERT_NO_THROW(validate_scene(odd));
   const Scene back = parse_scene(scene_to_json(odd), "round trip");
   expect_same_scene(back, odd);
