@@ -20,3 +20,10 @@ add_executable(stress stress.cpp)
 target_link_libraries(stress PRIVATE clothsoc_tb_io clothsoc_kernel CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(stress PRIVATE CLOTHSOC_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
 clothsoc_warnings(stress)
+
+# The XPBD effect (docs/xpbd.md): a compliant scene's stretch per family against
+# the iteration count, XPBD beside PBD and the converged reference.
+add_executable(xpbd xpbd.cpp)
+target_link_libraries(xpbd PRIVATE clothsoc_tb_io clothsoc_kernel CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_compile_definitions(xpbd PRIVATE CLOTHSOC_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+clothsoc_warnings(xpbd)

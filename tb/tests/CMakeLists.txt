@@ -135,4 +135,8 @@ if(CLOTHSOC_BUILD_BENCH)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench/stress_smoke.sh $<TARGET_FILE:stress>
                    ${CMAKE_CURRENT_BINARY_DIR}/stress_smoke)
   set_tests_properties(stress.smoke PROPERTIES TIMEOUT 120)
+  # The XPBD study (bench/xpbd, docs/xpbd.md): its table, its JSON, its refusals.
+  add_test(NAME xpbd.smoke COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench/xpbd_smoke.sh $<TARGET_FILE:xpbd>
+                                   ${CMAKE_CURRENT_BINARY_DIR}/xpbd_smoke)
+  set_tests_properties(xpbd.smoke PROPERTIES TIMEOUT 120)
 endif()
