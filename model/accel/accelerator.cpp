@@ -71,6 +71,14 @@ Accelerator::Accelerator(sc_core::sc_module_name name, const AcceleratorConfig& 
       });
     }
   }
+  // A loop's copies do not depend on the mesh: a small plan tells them.
+  unsigned pes = 1;
+  for (const hls::PlannedStep& s : schedule_->plan(4, 1u)) {
+    pes = std::max(pes, s.is_loop ? s.loop.copies : 1u);
+  }
+  for (unsigned k = 0; pes > 1 && k < pes; ++k) {
+    pe_busy.push_back(std::make_unique<sc_core::sc_signal<bool>>(("pe" + std::to_string(k) + "_busy").c_str(), false));
+  }
   SC_THREAD(run);
   SC_METHOD(end_pulses);
   sensitive << pulse_end_;
@@ -176,16 +184,46 @@ clothsoc::kernel::ClothKernel& Accelerator::kernel_for(const KernelArgs& a) {
 // (skips): building them (thousands of loops for a design that relaxes colour
 // by colour) costs more than simulating them, so the last few are kept.
 const std::vector<hls::PhaseStep>& Accelerator::steps_for(std::uint32_t n, const hls::FrameWork& work) {
+  return steps_entry(n, work).steps;
+}
+
+namespace {
+// The processing elements a step keeps busy: none for fixed FSM cycles.
+unsigned step_pes(const hls::PlannedStep& s) {
+  if (!s.is_loop) {
+    return 0;
+  }
+  return s.loop.role == hls::LoopRole::Seam ? 1 : s.loop.copies;
+}
+} // namespace
+
+const Accelerator::StepsCache& Accelerator::steps_entry(std::uint32_t n, const hls::FrameWork& work) {
   for (const StepsCache& c : steps_cache_) {
     if (c.n == n && c.work == work) {
-      return c.steps;
+      return c;
     }
   }
   if (steps_cache_.size() >= kStepsCache) {
     steps_cache_.pop_front();
   }
-  steps_cache_.push_back({n, work, schedule_->compute_steps(n, work)});
-  return steps_cache_.back().steps;
+  StepsCache c{n, work, schedule_->compute_steps(n, work), {}};
+  if (!pe_busy.empty()) {
+    // The timed steps are the plan's, one for one; a schedule whose are not
+    // shows no PE busy rather than the wrong ones.
+    const std::vector<hls::PlannedStep> plan = schedule_->plan(n, work);
+    c.pes.assign(c.steps.size(), 0);
+    for (std::size_t k = 0; k < plan.size() && plan.size() == c.steps.size(); ++k) {
+      c.pes[k] = step_pes(plan[k]);
+    }
+  }
+  steps_cache_.push_back(std::move(c));
+  return steps_cache_.back();
+}
+
+void Accelerator::show_pes(unsigned busy) {
+  for (std::size_t k = 0; k < pe_busy.size(); ++k) {
+    pe_busy[k]->write(k < busy);
+  }
 }
 
 void Accelerator::run() {
@@ -405,19 +443,24 @@ void Accelerator::run() {
         if (cfg_.cycle_accurate) {
           for (const hls::PlannedStep& step : schedule_->plan(args.resolution, work)) {
             enter(step.phase, step.iteration);
+            show_pes(step_pes(step));
             const std::uint64_t c = step.is_loop ? stepper_.run(step.loop, schedule_->operator_table())
                                                  : (stepper_.idle(step.fixed_cycles), step.fixed_cycles);
             account(step.phase, step.name, c);
           }
         } else {
-          for (const hls::PhaseStep& step : steps_for(args.resolution, work)) {
+          const StepsCache& planned = steps_entry(args.resolution, work);
+          for (std::size_t k = 0; k < planned.steps.size(); ++k) {
+            const hls::PhaseStep& step = planned.steps[k];
             enter(step.phase, step.iteration);
+            show_pes(k < planned.pes.size() ? planned.pes[k] : 0);
             show_ports(step.ports_busy);
             wait(clock_.to_time(step.cycles));
             account(step.phase, step.name, step.cycles);
           }
         }
         show_ports({});
+        show_pes(0);
         record_savings(update + validate, 0);
         last_phases_.push_back({"update", update});
         last_phases_.push_back({"validate", validate});

@@ -88,6 +88,10 @@ public:
   // With trace_ports: one per on-chip buffer, in port_buffers() order.
   std::vector<std::unique_ptr<sc_core::sc_signal<double>>> ports_busy;
   const std::vector<std::string>& port_buffers() const { return port_buffers_; }
+  // For traces, one per processing element of a design with several (a loop's
+  // LoopSpec::copies): high while that PE runs the current compute step's loop
+  // (a seam loop runs on PE 0 alone). Empty for a single-PE design.
+  std::vector<std::unique_ptr<sc_core::sc_signal<bool>>> pe_busy;
 
   Accelerator(sc_core::sc_module_name name, const AcceleratorConfig& cfg, std::unique_ptr<hls::Schedule> schedule);
 
@@ -120,7 +124,10 @@ private:
     std::uint32_t n;
     hls::FrameWork work;
     std::vector<hls::PhaseStep> steps;
+    std::vector<unsigned> pes; // with pe_busy: the PEs each step runs on
   };
+  const StepsCache& steps_entry(std::uint32_t n, const hls::FrameWork& work);
+  void show_pes(unsigned busy);
   static constexpr std::size_t kStepsCache = 8;
   std::deque<StepsCache> steps_cache_; // a deque: a reference stays valid while others are added
   std::uint32_t check(const KernelArgs& a) const;
