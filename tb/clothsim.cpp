@@ -1086,6 +1086,7 @@ int run(const CLI::App& app, const RunArgs& a) {
       const std::string base = clothsoc::tb::vcd_base(a.vcd);
       outputs.emplace_back("--vcd", base + ".vcd");
       outputs.emplace_back("--vcd", base + ".gtkw");
+      outputs.emplace_back("--vcd", base + ".phases.txt");
     }
     for (std::size_t i = 0; i < outputs.size(); ++i) {
       for (std::size_t j = 0; j < i; ++j) {

@@ -2,13 +2,17 @@
 
 #include <sysc/tracing/sc_vcd_trace.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <fcntl.h>
 #include <filesystem>
 #include <functional>
+#include <iomanip>
 #include <map>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 #include <unistd.h>
@@ -148,32 +152,103 @@ std::pair<sc_core::sc_time, sc_core::sc_time> parse_trace_window(const std::stri
   return {from, to};
 }
 
-std::string gtkwave_save_file(const std::vector<TraceGroup>& groups, const std::string& vcd) {
+std::vector<std::pair<int, std::string>> phase_legend(const hls::Schedule& schedule) {
+  std::set<hls::Phase> seen{hls::Phase::Idle, hls::Phase::Done};
+  if (!schedule.streams()) {
+    seen.insert({hls::Phase::Load, hls::Phase::Store});
+  }
+  // The phases of a frame do not depend on the mesh; with one iteration and a
+  // collider every compute phase the design has shows.
+  for (const hls::PlannedStep& step : schedule.plan(4, 1u)) {
+    seen.insert(step.phase);
+  }
+  std::vector<std::pair<int, std::string>> legend;
+  for (const hls::Phase p : seen) {
+    // A streaming pass is the update, its fused iterations and their collisions at once.
+    const bool pass = schedule.streams() && p == hls::Phase::Validate;
+    legend.emplace_back(static_cast<int>(p), pass ? "pass" : hls::phase_name(p));
+  }
+  return legend;
+}
+
+std::string gtkwave_filter_file(const std::vector<std::pair<int, std::string>>& legend) {
+  std::string text = "# accel.phase by name: a GTKWave translate filter (written by clothsim)\n";
+  for (const auto& [code, name] : legend) {
+    text += std::to_string(code) + " " + name + "\n";
+  }
+  return text;
+}
+
+std::string gtkwave_save_file(const std::vector<TraceGroup>& groups, const GtkwaveView& view) {
   // GTKWave's trace flags (its save-file format): 0x8 binary, 0x2 hex, 0x4
-  // decimal, 0x400 signed, 0x20 right-justified; 0x200 a comment row, with
+  // decimal, 0x400 signed, 0x20 right-justified, 0x2000 translated by the
+  // filter file of the "^1" line before it; 0x200 a comment row, with
   // 0x800000 / 0x1000000 opening / closing a collapsible group.
-  const auto flags = [](const std::string& format) -> const char* {
-    if (format == "bin") {
+  const auto flags = [](const TracedSignal& sig) -> std::string {
+    if (!sig.filter.empty()) {
+      return "@2024";
+    }
+    if (sig.format == "bin") {
       return "@28";
     }
-    if (format == "hex") {
+    if (sig.format == "hex") {
       return "@22";
     }
-    if (format == "sdec") {
+    if (sig.format == "sdec") {
       return "@424";
     }
-    return format == "real" ? "@20" : "@24";
+    return sig.format == "real" ? "@20" : "@24";
   };
   std::ostringstream os;
   os << "[*] clothsoc: the key signals of an SoC trace, grouped (written by clothsim; see traces/README.md)\n";
-  if (!vcd.empty()) {
-    os << "[dumpfile] \"" << std::filesystem::absolute(vcd).string() << "\"\n";
+  if (!view.dumpfile.empty()) {
+    os << "[dumpfile] \"" << view.dumpfile << "\"\n";
   }
-  os << "[timestart] 0\n[sst_expanded] 1\n[signals_width] 260\n";
+  // GTKWave takes the dump file and the filters relative to this name's folder
+  // when it sees the save file elsewhere (both relative: from the save file's own).
+  if (!view.savefile.empty()) {
+    os << "[savefile] \"" << view.savefile << "\"\n";
+  }
+  // GTKWave widens the signal pane to its longest name: asked that wide (at a
+  // generous 9 px a character) the pane is what the zoom below assumes.
+  std::size_t longest = 0;
+  for (const TraceGroup& g : groups) {
+    longest = std::max(longest, g.name.size());
+    for (const TracedSignal& sig : g.signals) {
+      longest = std::max(longest, sig.name.size() - sig.name.rfind('.') + 7); // the leaf and "[31:0]"
+    }
+  }
+  const int pane = std::max(kGtkwaveSignalsWidth, static_cast<int>(9 * longest) + 40);
+  // The window less the pane, the frames and the scroll bar (64 px, measured), and a margin.
+  const int waves = kGtkwaveWindowWidth - pane - 64 - 36;
+  os << "[timestart] 0\n[size] " << kGtkwaveWindowWidth << " " << kGtkwaveWindowHeight << "\n[pos] 0 0\n";
+  if (view.end > 0) {
+    // GTKWave's zoom z shows 2^-z units of time per 200 pixels: the whole run
+    // in the wave area is z = -log2(200 * end / width).
+    const double zoom = -std::log2(200.0 * static_cast<double>(view.end) / waves);
+    // Then the primary marker and the named markers A, B, ... (-1: unset).
+    os << "*" << std::fixed << std::setprecision(6) << zoom << " " << view.done_rise << " " << view.start_rise << " "
+       << view.done_rise;
+    for (int k = 2; k < 26; ++k) {
+      os << " -1";
+    }
+    os << "\n";
+    if (view.start_rise >= 0) {
+      os << "[markername] Aap_start rises\n";
+    }
+    if (view.done_rise >= 0) {
+      os << "[markername] Bap_done rises" << (view.latency.empty() ? "" : ": kernel latency " + view.latency) << "\n";
+    }
+  }
+  os << "[sst_expanded] 0\n[signals_width] " << pane << "\n";
   for (const TraceGroup& g : groups) {
     os << "@800200\n-" << g.name << "\n";
     for (const TracedSignal& sig : g.signals) {
-      os << flags(sig.format) << "\nSystemC." << sig.name;
+      os << flags(sig) << "\n";
+      if (!sig.filter.empty()) {
+        os << "^1 " << sig.filter << "\n";
+      }
+      os << "SystemC." << sig.name;
       if (sig.width > 1) {
         os << "[" << sig.width - 1 << ":0]";
       }
@@ -183,6 +258,29 @@ std::string gtkwave_save_file(const std::vector<TraceGroup>& groups, const std::
   }
   return os.str();
 }
+
+// The first rise of the accelerator's ap_start and ap_done, for the save
+// file's markers (its ports as the trace shows them).
+class HandshakeMarks : public sc_core::sc_module {
+public:
+  HandshakeMarks(sc_core::sc_module_name name, model::Accelerator& a) : sc_core::sc_module(name), a_(a) {
+    SC_METHOD(watch);
+    sensitive << a.ap_start_port.value_changed_event() << a.ap_done_port.value_changed_event();
+    dont_initialize();
+  }
+  std::optional<sc_core::sc_time> start, done;
+
+private:
+  void watch() {
+    if (!start && a_.ap_start_port.read()) {
+      start = sc_core::sc_time_stamp();
+    }
+    if (!done && a_.ap_done_port.read()) {
+      done = sc_core::sc_time_stamp();
+    }
+  }
+  model::Accelerator& a_;
+};
 
 std::string check_trace_path(const std::string& path) {
   const std::string file = vcd_base(path) + ".vcd";
@@ -404,33 +502,47 @@ void SocTrace::setup(Soc& soc, const TraceOptions& opt) {
   const TraceLevel level = opt.level;
   model::Accelerator& a = soc.accelerator;
   // One step of the time axis is one cycle of the paper's 10 ns clock when the
-  // accelerator runs on it; any other clock gets 1 ps steps.
-  if (a.config().clock == sc_core::sc_time(10, sc_core::SC_NS)) {
+  // accelerator runs on it; any other clock gets 1 ps steps. GTKWave counts in
+  // the timescale's unit without its multiplier.
+  cycle_ = a.config().clock;
+  if (cycle_ == sc_core::sc_time(10, sc_core::SC_NS)) {
     tf_->set_time_unit(10, sc_core::SC_NS);
+    step_ = sc_core::sc_time(10, sc_core::SC_NS);
+    unit_ = sc_core::sc_time(1, sc_core::SC_NS);
   } else {
     tf_->set_time_unit(1, sc_core::SC_PS);
+    step_ = unit_ = sc_core::sc_time(1, sc_core::SC_PS);
   }
+  marks_ = std::make_unique<HandshakeMarks>("handshake_marks", a);
+  // The save file and its filter name each other and the trace by file name:
+  // all three sit in one folder.
+  const std::string base = vcd_base(path_);
+  const std::string filter = std::filesystem::path(base).filename().string() + ".phases.txt";
   // Dots make the VCD's scopes (GTKWave shows them as a tree); each signal also
   // goes into its group of the GTKWave save file written beside the trace.
-  const auto trace = [&](const auto& signal, const std::string& name, const char* group, int width,
-                         const char* format) {
+  const auto trace = [&](const auto& signal, const std::string& name, const std::string& group, int width,
+                         const char* format, const std::string& translate = "") {
     sc_core::sc_trace(tf_, signal, name);
     if (groups_.empty() || groups_.back().name != group) {
       groups_.push_back({group, {}});
     }
-    groups_.back().signals.push_back({name, width, format});
+    groups_.back().signals.push_back({name, width, format, translate});
   };
   trace(a.ap_start_port, "accel.ap_start", "ap_ctrl handshake", 1, "bin");
   trace(a.ap_done_port, "accel.ap_done", "ap_ctrl handshake", 1, "bin");
   trace(a.ap_idle_port, "accel.ap_idle", "ap_ctrl handshake", 1, "bin");
   trace(a.ap_ready_port, "accel.ap_ready", "ap_ctrl handshake", 1, "bin");
   trace(soc.irq, "accel.interrupt", "ap_ctrl handshake", 1, "bin");
-  trace(a.phase_code, "accel.phase",
-        "state machine (phase: 0 idle 1 load 2 update 3 validate 4 collision 5 store 6 done)", 32, "dec");
-  trace(a.iteration, "accel.iteration",
-        "state machine (phase: 0 idle 1 load 2 update 3 validate 4 collision 5 store 6 done)", 32, "sdec");
-  trace(a.bytes_moved, "accel.axi_bytes_moved",
-        "state machine (phase: 0 idle 1 load 2 update 3 validate 4 collision 5 store 6 done)", 64, "dec");
+  const std::vector<std::pair<int, std::string>> legend = phase_legend(a.schedule());
+  // The legend is the filter's (the phase trace shows names), not the title's:
+  // a long title widens the signal pane and narrows the waves.
+  const std::string machine = "state machine (phase by name)";
+  trace(a.phase_code, "accel.phase", machine, 32, "dec", filter);
+  trace(a.iteration, "accel.iteration", machine, 32, "sdec");
+  trace(a.bytes_moved, "accel.axi_bytes_moved", machine, 64, "dec");
+  for (std::size_t k = 0; k < a.pe_busy.size(); ++k) {
+    trace(*a.pe_busy[k], "accel.pe" + std::to_string(k) + "_busy", "processing elements (busy)", 1, "bin");
+  }
   if (level != TraceLevel::Phase) {
     bus_ = std::make_unique<BusActivityTrace>("bus_trace", soc, opt, tf_, out_->tmp());
     for (auto* ch : {&bus_->rd, &bus_->wr}) {
@@ -448,17 +560,26 @@ void SocTrace::setup(Soc& soc, const TraceOptions& opt) {
     for (std::size_t c = 0; c < bus_->ddr_busy.size(); ++c) {
       trace(*bus_->ddr_busy[c], "ddr.ch" + std::to_string(c) + "_busy", "DDR", 1, "bin");
     }
+    // A streaming design's only buffers are its stages' line buffers: their
+    // ports are the stages at work (a pass with fewer iterations than stages
+    // leaves the last ones idle).
+    const char* buffers =
+        a.schedule().streams() ? "pipeline stages (line buffer ports)" : "busy BRAM/URAM ports per buffer";
     for (std::size_t k = 0; k < a.ports_busy.size(); ++k) {
-      trace(*a.ports_busy[k], "bram." + a.port_buffers()[k], "busy BRAM/URAM ports per buffer", 0, "real");
+      trace(*a.ports_busy[k], "bram." + a.port_buffers()[k], buffers, 0, "real");
     }
     trace(bus_->detail, "trace.bus_detail", "trace", 1, "bin");
   }
-  // The save file: written now (its signals are known), moved into place with the trace.
-  gtkw_ = std::make_unique<PendingFile>(vcd_base(path_) + ".gtkw", "GTKWave save file");
-  gtkw_->write(gtkwave_save_file(groups_, path_));
+  // The filter is known now; the save file is written by commit(), when the
+  // run's end and markers are; all move into place with the trace.
+  filter_ = std::make_unique<PendingFile>(base + ".phases.txt", "GTKWave phase filter");
+  filter_->write(gtkwave_filter_file(legend));
+  gtkw_ = std::make_unique<PendingFile>(base + ".gtkw", "GTKWave save file");
 }
 
 void SocTrace::commit() {
+  // The run's end: where SystemC's last time stamp goes when it closes the trace.
+  const sc_core::sc_time end = sc_core::sc_time_stamp();
   if (tf_ != nullptr) {
     sc_core::sc_close_vcd_trace_file(tf_); // writes the last time stamp, then closes the sink
     tf_ = nullptr;
@@ -469,10 +590,29 @@ void SocTrace::commit() {
   if (sink_->err != 0) {
     out_->discard();
     gtkw_->discard();
+    filter_->discard();
     throw std::runtime_error(out_->write_error(sink_->err));
   }
-  // The trace and its save file together: both or neither.
-  commit_together({out_.get(), gtkw_.get()});
+  // As the trace has them: whole steps, in GTKWave's unit.
+  const auto units = [&](const sc_core::sc_time& t) {
+    return static_cast<std::int64_t>(t.value() / step_.value() * (step_.value() / unit_.value()));
+  };
+  GtkwaveView view;
+  view.dumpfile = std::filesystem::path(path_).filename().string();
+  view.savefile = std::filesystem::path(gtkw_->target()).filename().string();
+  view.end = static_cast<std::uint64_t>(units(end));
+  if (marks_->start) {
+    view.start_rise = units(*marks_->start);
+  }
+  if (marks_->done) {
+    view.done_rise = units(*marks_->done);
+  }
+  if (marks_->start && marks_->done && *marks_->done >= *marks_->start) {
+    view.latency = std::to_string((*marks_->done - *marks_->start).value() / cycle_.value()) + " cycles";
+  }
+  gtkw_->write(gtkwave_save_file(groups_, view));
+  // The trace, its save file and the save file's filter together: all or none.
+  commit_together({out_.get(), gtkw_.get(), filter_.get()});
 }
 
 SocTrace::~SocTrace() {

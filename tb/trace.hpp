@@ -12,8 +12,9 @@
 // bus detail can be limited to a window of time and stops at a size limit,
 // 100 MB by default). With no trace requested nothing is observed or recorded.
 //
-// Phase codes (signal "accel.phase"): 0 idle, 1 load (copy in), 2 update, 3
-// validate, 4 collision, 5 store (copy out), 6 done.
+// Phase codes (signal "accel.phase", hls::Phase): 0 idle, 1 load (copy in), 2
+// update, 3 validate, 4 collision, 5 store (copy out), 6 done; a design shows
+// only those it goes through (phase_legend), a streaming one 3 for each pass.
 #pragma once
 
 #include "tb/output.hpp"
@@ -59,6 +60,7 @@ struct TracedSignal {
   std::string name;   // as traced ("accel.ap_start"); the VCD's scopes follow the dots
   int width = 1;      // bits; 0 for a real
   std::string format; // bin, hex, dec, sdec or real
+  std::string filter; // a GTKWave translate filter file showing its values by name, or empty
 };
 struct TraceGroup {
   std::string name;
@@ -68,11 +70,32 @@ struct TraceGroup {
 // A trace's path without its ".vcd" (the save file is BASE.gtkw).
 std::string vcd_base(const std::string& path);
 
-// A GTKWave save file showing the groups (collapsible, in order); with vcd
-// non-empty it names that trace as its dump file.
-std::string gtkwave_save_file(const std::vector<TraceGroup>& groups, const std::string& vcd);
+// The phase codes a design's state machine goes through, with their names.
+std::vector<std::pair<int, std::string>> phase_legend(const hls::Schedule& schedule);
+// A GTKWave translate filter file: a "code name" line per entry.
+std::string gtkwave_filter_file(const std::vector<std::pair<int, std::string>>& legend);
+
+// What a save file opens on. Times are in GTKWave's unit for the trace (the
+// timescale's: ns for 10 ns, ps for 1 ps).
+struct GtkwaveView {
+  // File names relative to the save file's folder; with `savefile` set GTKWave
+  // resolves `dumpfile` and the filters from the folder the save file is in, so
+  // the files can be copied elsewhere together. Empty dumpfile: none named.
+  std::string dumpfile, savefile;
+  std::uint64_t end = 0; // the run's end: the window is fitted to [0, end]
+  // The first rise of ap_start and of ap_done (named markers, the primary on
+  // ap_done), or -1; `latency` goes into the ap_done marker's name.
+  std::int64_t start_rise = -1, done_rise = -1;
+  std::string latency;
+};
+// A save file's window (GTKWave's [size]) and its narrowest signal pane; the
+// zoom fits the run into the rest.
+constexpr int kGtkwaveWindowWidth = 1600, kGtkwaveWindowHeight = 900, kGtkwaveSignalsWidth = 300;
+// A GTKWave save file showing the groups (collapsible, in order) as `view` says.
+std::string gtkwave_save_file(const std::vector<TraceGroup>& groups, const GtkwaveView& view);
 
 class BusActivityTrace;
+class HandshakeMarks;
 struct VcdSink;
 
 class SocTrace {
@@ -86,17 +109,22 @@ public:
   SocTrace(const SocTrace&) = delete;
   SocTrace& operator=(const SocTrace&) = delete;
   const std::string& path() const { return path_; }
-  // Closes the trace and moves it and its GTKWave save file (the same path with
-  // .gtkw) into place together; destroyed without it, both are removed. Every
+  // Closes the trace and moves it, its GTKWave save file (the same path with
+  // .gtkw) and the save file's phase filter (.phases.txt) into place together
+  // (the save file fitted to the run's end and marking the first ap_start and
+  // ap_done, known by then); destroyed without it, all are removed. Every
   // byte SystemC wrote is checked (its FILE* writes through a descriptor of
   // ours): a failed write (a full disk) throws std::runtime_error naming the
-  // path and the cause, and leaves neither file.
+  // path and the cause, and leaves none of the files.
   void commit();
 
 private:
   void setup(Soc& soc, const TraceOptions& opt);
   std::string path_;
-  std::unique_ptr<PendingFile> out_, gtkw_;
+  std::unique_ptr<PendingFile> out_, gtkw_, filter_;
+  sc_core::sc_time step_, unit_; // the trace's time step (10 ns or 1 ps) and GTKWave's unit (1 ns or 1 ps)
+  sc_core::sc_time cycle_;
+  std::unique_ptr<HandshakeMarks> marks_;
   std::unique_ptr<VcdSink> sink_; // declared before tf_'s users: outlives the FILE* SystemC closes
   std::vector<TraceGroup> groups_;
   sc_core::sc_trace_file* tf_ = nullptr;

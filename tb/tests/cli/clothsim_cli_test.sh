@@ -409,7 +409,7 @@ vcd_trace)
     cycles=$(sed -n 's/^kernel latency (ap_start to ap_done): \([0-9]*\) cycles.*/\1/p' <<<"$out")
     read -r rd wr < <(sed -n 's/.*DDR read \([0-9]*\) bytes, written \([0-9]*\) bytes$/\1 \2/p' <<<"$out")
     [[ -n $cycles && -n $rd && -n $wr ]] || fail "$v: no kernel latency or DDR totals in the output: $out"
-    [[ -s $v.vcd && -s $v.gtkw ]] || fail "$v: no trace or no GTKWave save file written"
+    [[ -s $v.vcd && -s $v.gtkw && -s $v.phases.txt ]] || fail "$v: no trace, GTKWave save file or phase filter written"
     /usr/bin/python3 "$here/vcd_check.py" "$v.vcd" "$cycles" --ddr-read "$rd" --ddr-written "$wr" --bram \
       --gtkw "$v.gtkw" || fail "$v: the trace disagrees"
     vcd2fst "$v.vcd" "$v.fst" >/dev/null || fail "$v: vcd2fst could not convert the trace"
@@ -1113,8 +1113,10 @@ full_disk)
   done
   ((failed > 0 && passed > 0)) || fail "sweep --report: $failed failed and $passed passed runs, expected both"
 
-  # The trace (about 35 KB) and its save file: both complete (the VCD the same
-  # as one written on a roomy disk, but for its date) or neither.
+  # The trace (about 35 KB), its save file and the save file's phase filter: all
+  # complete (the VCD the same as one written on a roomy disk, but for its date)
+  # or none; the message names the one that did not fit (the save file is
+  # written last, once the run's end is known).
   rm -f mnt/s*
   expect_ok run --scene paper --iterations 1 --frames 2 --vcd ref.vcd
   failed=0 passed=0
@@ -1123,12 +1125,13 @@ full_disk)
     leave "$free"
     cs run --scene paper --iterations 1 --frames 2 --vcd mnt/t.vcd
     if ((rc == 0)); then
-      [[ -s mnt/t.gtkw ]] || fail "a trace without its GTKWave save file"
+      [[ -s mnt/t.gtkw && -s mnt/t.phases.txt ]] || fail "a trace without its GTKWave save file or its filter"
       cmp -s <(sed '/^\$date/,/^\$end/d' ref.vcd) <(sed '/^\$date/,/^\$end/d' mnt/t.vcd) ||
         fail "the trace written with $free page(s) free differs from the one on a roomy disk"
       passed=$((passed + 1))
     else
-      refused mnt/t.vcd
+      refused mnt/t.
+      grep -qE "'mnt/t\.(vcd|gtkw|phases\.txt)'" <<<"$out" || fail "the message names none of the trace's files: $out"
       no_files_like mnt/t.
       failed=$((failed + 1))
     fi
