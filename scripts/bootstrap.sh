@@ -18,9 +18,11 @@ readonly CXX_STANDARD=20
 readonly SYSTEMC_BUILD_TYPE=Release
 
 # Debian packages the build, the tests and the benchmarks need (gtkwave: its
-# vcd2fst converts traces in the tests; and users open the traces with it).
+# vcd2fst converts traces in the tests; and users open the traces with it;
+# xvfb: the test gtkwave_view opens the save files in GTKWave on a virtual
+# display; x11-apps: xwd, with which scripts/gtkwave_screenshots.sh grabs it).
 readonly PACKAGES=(cmake ninja-build gcc g++ make libeigen3-dev libgtest-dev libgmock-dev
-  libbenchmark-dev nlohmann-json3-dev libcli11-dev xz-utils python3-matplotlib gtkwave)
+  libbenchmark-dev nlohmann-json3-dev libcli11-dev xz-utils python3-matplotlib gtkwave xvfb x11-apps)
 
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 deps_dir=${CLOTHSOC_DEPS_DIR:-$root/.deps}

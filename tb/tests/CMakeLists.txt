@@ -100,6 +100,12 @@ foreach(case dump_format trains_identical soc_matches_native sweep_report defaul
 endforeach()
 # full_disk mounts a tmpfs: skipped (77) where mount is not permitted.
 set_tests_properties(clothsim_cli.full_disk PROPERTIES SKIP_RETURN_CODE 77)
+# Every variant's trace opened by GTKWave under Xvfb from a copy elsewhere: the
+# whole run fitted, the markers, the signals, the phases by name (cli/gtkwave_view_test.py).
+add_test(NAME gtkwave_view
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/gtkwave_view_test.py $<TARGET_FILE:clothsim>
+                 ${CMAKE_CURRENT_BINARY_DIR}/gtkwave_view)
+set_tests_properties(gtkwave_view PROPERTIES TIMEOUT 300)
 
 # ---- bench/: the studies' scripts on tiny grids
 # The model-fidelity study (bench/fidelity.py, docs/fidelity.md).
