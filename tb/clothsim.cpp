@@ -815,11 +815,13 @@ void print_summary(const clothsoc::kernel::Scene& scene, const clothsoc::tb::Nat
               100 * m.of(Family::Edge).mean, 100 * m.of(Family::Edge).p99, 100 * m.of(Family::Edge).max,
               100 * m.of(Family::Bend).mean, 100 * m.of(Family::Bend).p99, 100 * m.of(Family::Bend).max,
               100 * m.of(Family::Diagonal).mean, 100 * m.of(Family::Diagonal).p99, 100 * m.of(Family::Diagonal).max);
-  std::printf("last frame: penetration %.6g, energy %.6g (kinetic %.6g + potential %.6g), non-finite vertices %zu\n",
+  // Units as in the report's names (tb/report.hpp); the stretch in percent here, a fraction in the report.
+  std::printf("last frame: penetration %.6g m, energy %.6g J/kg (kinetic %.6g + potential %.6g), non-finite vertices "
+              "%zu\n",
               m.penetration, m.energy.total, m.energy.kinetic, m.energy.potential, m.non_finite);
   if (r.frames > 0) {
     std::printf("over the run (%d frames): stretch mean %.4f%% (time average over every constraint), "
-                "time-averaged max %.4f%%, max %.4f%%; max penetration %.6g; max energy growth %.4g%% a frame\n",
+                "time-averaged max %.4f%%, max %.4f%%; max penetration %.6g m; max energy growth %.4g%% a frame\n",
                 r.frames, 100 * r.run.mean_stretch(), 100 * r.run.mean_max_stretch(), 100 * r.run.max_stretch(),
                 r.run.max_penetration(), 100 * r.run.max_energy_growth());
   }
@@ -867,7 +869,7 @@ void print_soc_summary(const clothsoc::kernel::Scene& scene, const std::string& 
               r.wall_seconds, static_cast<unsigned long long>(r.ddr_bytes_read),
               static_cast<unsigned long long>(r.ddr_bytes_written));
   if (!soc.accelerator.timing_only) {
-    std::printf("last frame: penetration %.6g, energy %.6g, non-finite vertices %zu\n", r.last.penetration,
+    std::printf("last frame: penetration %.6g m, energy %.6g J/kg, non-finite vertices %zu\n", r.last.penetration,
                 r.last.energy.total, r.last.non_finite);
   } else {
     std::printf("timing only: no physics computed (the latency of this scene does not depend on the data)\n");

@@ -30,6 +30,35 @@ std::string g(double v) {
 
 } // namespace
 
+const std::vector<std::pair<std::string, std::string>>& unit_suffixes() {
+  static const std::vector<std::pair<std::string, std::string>> units{
+      {"_cycles", "accelerator clock cycles (clock_ns each)"},
+      {"_ns", "nanoseconds"},
+      {"_ms", "milliseconds"},
+      {"_s", "seconds"},
+      {"_m", "metres"},
+      {"_frac", "a fraction, 0.01 = 1 % (stretch: |l - l0| / l0 of the rest length l0; energy growth: of the energy's "
+                "scale, kernel/metrics.hpp)"},
+      {"_j_per_kg", "joules per kilogram of vertex mass (every vertex has the same mass: the sums over the vertices of "
+                    "0.5 |v|^2 and of -dot(gravity, p), the potential measured from z = 0)"},
+      {"_m_per_s", "metres per second"},
+      {"_frame", "a frame number"},
+      {"_vertex", "a vertex index"},
+      {"_vertices", "a count of vertices"},
+      {"_ratio", "a ratio of two quantities of the same unit"},
+  };
+  return units;
+}
+
+std::string units_json() {
+  nlohmann::ordered_json u = nlohmann::ordered_json::object();
+  u["rule"] = kUnitsRule;
+  for (const auto& [suffix, meaning] : unit_suffixes()) {
+    u[suffix] = meaning;
+  }
+  return u.dump();
+}
+
 std::string phases_path(const std::string& path) {
   const auto slash = path.find_last_of('/');
   const auto dot = path.find_last_of('.');
@@ -52,10 +81,10 @@ void write_run_report(const std::string& path, const RunReport& r) {
   std::ostringstream csv;
   csv << "frame,kernel_cycles,kernel_ms,host_seen_ms,frame_ms,wall_ms";
   for (const char* f : kFamilyNames) {
-    csv << "," << f << "_mean," << f << "_p99," << f << "_max";
+    csv << "," << f << "_mean_frac," << f << "_p99_frac," << f << "_max_frac";
   }
-  csv << ",penetration,kinetic,potential,energy,non_finite,saved_early_exit_cycles,saved_collision_cycles,saved_sleep_"
-         "cycles\n";
+  csv << ",penetration_m,kinetic_j_per_kg,potential_j_per_kg,energy_j_per_kg,non_finite,saved_early_exit_cycles,"
+         "saved_collision_cycles,saved_sleep_cycles\n";
   std::ostringstream ph;
   ph << "frame,phase,cycles,ms\n";
   nlohmann::ordered_json frames = nlohmann::ordered_json::array();
@@ -94,9 +123,9 @@ void write_run_report(const std::string& path, const RunReport& r) {
          {"host_seen_ms", f.host_seen_ms},
          {"frame_ms", f.frame_ms},
          {"wall_ms", f.wall_ms},
-         {"stretch", stretch},
-         {"penetration", jmetric(m.penetration)},
-         {"energy",
+         {"stretch_frac", stretch},
+         {"penetration_m", jmetric(m.penetration)},
+         {"energy_j_per_kg",
           {{"kinetic", jmetric(m.energy.kinetic)},
            {"potential", jmetric(m.energy.potential)},
            {"total", jmetric(m.energy.total)}}},
@@ -104,10 +133,17 @@ void write_run_report(const std::string& path, const RunReport& r) {
          {"saved_cycles", savings},
          {"phases", phases}});
   }
-  nlohmann::ordered_json j = {
-      {"tool", r.tool},         {"mode", r.mode},  {"scene", r.scene},           {"kernel", r.kernel},
-      {"variant", r.variant},   {"n", r.n},        {"iterations", r.iterations}, {"substeps", r.substeps},
-      {"clock_ns", r.clock_ns}, {"frames", frames}};
+  nlohmann::ordered_json j = {{"tool", r.tool},
+                              {"mode", r.mode},
+                              {"scene", r.scene},
+                              {"kernel", r.kernel},
+                              {"variant", r.variant},
+                              {"n", r.n},
+                              {"iterations", r.iterations},
+                              {"substeps", r.substeps},
+                              {"clock_ns", r.clock_ns},
+                              {"units", nlohmann::ordered_json::parse(units_json())},
+                              {"frames", frames}};
   // One set: all three replaced or none (tb/output.hpp).
   write_files_together({{path, csv.str(), "report"},
                         {phases_path(path), ph.str(), "report"},

@@ -42,6 +42,24 @@ struct RunReport {
   std::vector<FrameReport> frames;
 };
 
+// Units in the reports' names (clothsim run --report, sweep, bench/pareto): a
+// CSV column or JSON key carrying a number ends with the suffix of its unit
+// (kernel_ms, penetration_m, edge_mean_frac); in the JSON, a number inside an
+// object takes the unit of the nearest enclosing key with a suffix
+// ("stretch_frac": {"edge": {"mean": ...}}, "saved_cycles": {"sleep": ...}),
+// or, in an object with a "unit" key (bench/stress's limits), that unit.
+// Names without a suffix are identifiers, counts or settings (frame, variant,
+// mesh, iterations, non_finite, bram18k). Each JSON report carries the legend
+// as its "units" object: {"rule": kUnitsRule, "_ms": "milliseconds", ...}.
+inline constexpr const char* kUnitsRule =
+    "a number's unit is the suffix of its key (of its column in the CSV) or, inside an object, of the nearest "
+    "enclosing key with one, or that of a \"unit\" key beside it; keys without a suffix are names, counts or "
+    "settings";
+// The suffixes and what they mean, in the order the legend lists them.
+const std::vector<std::pair<std::string, std::string>>& unit_suffixes();
+// The legend as a JSON object's text.
+std::string units_json();
+
 // The JSON path beside a CSV path: PATH with its extension replaced by .json
 // (added when there is none).
 std::string json_path(const std::string& csv_path);

@@ -446,7 +446,7 @@ void write_sweep_report(const std::string& path, const std::vector<SweepPoint>& 
                         const std::vector<NativeTiming>& native, const std::string& tool) {
   std::ostringstream s;
   s << "variant,mesh,iterations,kernel_cycles,kernel_ms,published_ms,frame_cycles,frame_ms,fits,bram18k,uram,dsp,"
-       "wall_s,ref_max_distance,ref_rms_distance,non_finite_frame,non_finite_vertex\n";
+       "wall_s,ref_max_distance_m,ref_rms_distance_m,non_finite_frame,non_finite_vertex\n";
   nlohmann::ordered_json jp = nlohmann::ordered_json::array();
   char line[512];
   for (const SweepPoint& p : points) {
@@ -488,8 +488,8 @@ void write_sweep_report(const std::string& path, const std::vector<SweepPoint>& 
                   {"uram", p.uram},
                   {"dsp", p.dsp},
                   {"wall_s", p.wall_s},
-                  {"ref_max_distance", finite_or_null(p.ref_max_distance)},
-                  {"ref_rms_distance", finite_or_null(p.ref_rms_distance)},
+                  {"ref_max_distance_m", finite_or_null(p.ref_max_distance)},
+                  {"ref_rms_distance_m", finite_or_null(p.ref_rms_distance)},
                   {"non_finite_frame", p.non_finite_frame >= 0 ? nlohmann::ordered_json(p.non_finite_frame)
                                                                : nlohmann::ordered_json(nullptr)},
                   {"non_finite_vertex", p.non_finite_frame >= 0 ? nlohmann::ordered_json(p.non_finite_vertex)
@@ -524,6 +524,7 @@ void write_sweep_report(const std::string& path, const std::vector<SweepPoint>& 
   }
   const nlohmann::ordered_json j = {{"tool", tool},
                                     {"clock_ns", points.empty() ? 10.0 : points.front().clock_ns},
+                                    {"units", nlohmann::ordered_json::parse(units_json())},
                                     {"points", jp},
                                     {"native", jn},
                                     {"published", jpub}};

@@ -116,8 +116,8 @@ std::vector<SweepPoint> run_sweep(const SweepOptions& opt);
 std::vector<NativeTiming> time_native(const SweepOptions& opt, const std::vector<int>& thread_counts);
 
 // Writes PATH (variant,mesh,iterations,kernel_cycles,kernel_ms,published_ms,frame_cycles,frame_ms,fits,bram18k,
-// uram,dsp,wall_s,ref_max_distance,ref_rms_distance,non_finite_frame,non_finite_vertex: the last two empty when the
-// state stayed finite), PATH-phases (variant,mesh,iterations,phase,cycles),
+// uram,dsp,wall_s,ref_max_distance_m,ref_rms_distance_m,non_finite_frame,non_finite_vertex: the last two empty when
+// the state stayed finite; units in the names, tb/report.hpp), PATH-phases (variant,mesh,iterations,phase,cycles),
 // PATH-native (kernel,mesh,iterations,threads,ms_per_frame,frames) and PATH.json with all of it and the
 // published figures, each through a temporary file, committed as one set (all replaced or none, see
 // tb/output.hpp). Throws std::runtime_error naming the file and the cause.

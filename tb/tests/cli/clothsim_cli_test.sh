@@ -262,7 +262,7 @@ sweep_report)
   # The latency sweep: one row per variant and point, the phases and the native
   # timings beside it, the same numbers in the JSON.
   expect_ok sweep --variants paper,paper-fixed --mesh 32:64 --extra 32@96 --report sweep.csv
-  [[ $(head -n 1 sweep.csv) == "variant,mesh,iterations,kernel_cycles,kernel_ms,published_ms,frame_cycles,frame_ms,fits,bram18k,uram,dsp,wall_s,ref_max_distance,ref_rms_distance,non_finite_frame,non_finite_vertex" ]] ||
+  [[ $(head -n 1 sweep.csv) == "variant,mesh,iterations,kernel_cycles,kernel_ms,published_ms,frame_cycles,frame_ms,fits,bram18k,uram,dsp,wall_s,ref_max_distance_m,ref_rms_distance_m,non_finite_frame,non_finite_vertex" ]] ||
     fail "sweep.csv header: $(head -n 1 sweep.csv)"
   (($(wc -l <sweep.csv) == 7)) || fail "sweep.csv has $(($(wc -l <sweep.csv) - 1)) rows, expected 6"
   grep -q "^paper,32,1,49833,0.49833,0.499," sweep.csv || fail "paper at 32x32: $(grep '^paper,32' sweep.csv)"
@@ -345,6 +345,21 @@ run_report)
   expect_ok run --native --scene drape --frames 4 --report native.csv
   (($(wc -l <native.csv) == 5)) || fail "native.csv has $(($(wc -l <native.csv) - 1)) frames, expected 4"
   /usr/bin/python3 "$here/report_check.py" run native.csv || fail "the native run's CSV and JSON disagree"
+  # Every column says its unit (report_check.py, tb/report.hpp): a column or a
+  # JSON number without one is refused.
+  [[ $(head -n 1 native.csv) == frame,kernel_cycles,kernel_ms,host_seen_ms,frame_ms,wall_ms,edge_mean_frac,edge_p99_frac,edge_max_frac,bend_mean_frac,bend_p99_frac,bend_max_frac,diagonal_mean_frac,diagonal_p99_frac,diagonal_max_frac,penetration_m,kinetic_j_per_kg,potential_j_per_kg,energy_j_per_kg,non_finite,saved_early_exit_cycles,saved_collision_cycles,saved_sleep_cycles ]] ||
+    fail "native.csv header: $(head -n 1 native.csv)"
+  [[ $(head -n 1 native-phases.csv) == frame,phase,cycles,ms ]] || fail "native-phases.csv header"
+  mkdir -p unitless
+  sed '1s/,penetration_m,/,penetration,/' native.csv >unitless/a.csv
+  cp native-phases.csv unitless/a-phases.csv
+  cp native.json unitless/a.json
+  ! err=$(/usr/bin/python3 "$here/report_check.py" run unitless/a.csv 2>&1) && grep -q "columns without a unit: penetration " <<<"$err" ||
+    fail "a column without a unit passed: $err"
+  sed 's/"penetration_m"/"penetration"/' native.json >unitless/a.json
+  sed '1s/,penetration_m,/,penetration,/' native.csv >unitless/a.csv
+  ! err=$(/usr/bin/python3 "$here/report_check.py" run unitless/a.csv 2>&1) && grep -q "numbers without a unit: frames\[0\].penetration" <<<"$err" ||
+    fail "a JSON number without a unit passed: $err"
   # The metrics of the SoC run's last frame are the native reference's.
   expect_ok run --native --scene paper --iterations 2 --frames 3 --report ref.csv
   [[ $(tail -1 soc.csv | cut -d, -f7-) == $(tail -1 ref.csv | cut -d, -f7-) ]] ||
@@ -1335,7 +1350,7 @@ if len(want) < 12 or bad:
     print("rows", len(want), "mismatches", bad)
     sys.exit(1)
 for r in csv.DictReader(open(sys.argv[2])):
-    assert float(r["ref_max_distance"]) == 0.0, r
+    assert float(r["ref_max_distance_m"]) == 0.0, r
 print(len(want), "rows agree")
 PY
   pass "the tutorial's $n commands ran; its figures are the SoC's"

@@ -1,5 +1,6 @@
 #!/usr/bin/python3
-"""Checks that clothsim's CSV and JSON reports carry the same numbers.
+"""Checks that clothsim's CSV and JSON reports carry the same numbers, and that
+every column and JSON number says its unit (report_units.py).
 
 usage: report_check.py sweep PATH.csv   (PATH.csv, PATH-phases.csv, PATH-native.csv, PATH.json)
        report_check.py run PATH.csv     (PATH.csv, PATH-phases.csv, PATH.json)"""
@@ -8,6 +9,10 @@ import json
 import math
 import os
 import sys
+
+sys.dont_write_bytecode = True  # no __pycache__ in the source tree
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from report_units import json_units_problems, units_problems  # noqa: E402
 
 
 def fail(msg):
@@ -30,9 +35,14 @@ def same(a, b, what):
 def rows(path):
     try:
         with open(path, newline="") as f:
-            return list(csv.DictReader(f))
+            reader = csv.DictReader(f)
+            out = list(reader)
     except OSError as e:
         fail(f"cannot read {path}: {e}")
+    bad = units_problems(reader.fieldnames or [])
+    if bad:
+        fail(f"{path}: columns without a unit: {', '.join(bad)} (end them with a unit, tb/report.hpp)")
+    return out
 
 
 def stem(path):
@@ -49,6 +59,11 @@ def main():
         j = json.load(open(base + ".json"))
     except (OSError, ValueError) as e:
         fail(f"cannot read {base}.json: {e}")
+    bad = json_units_problems(j)
+    if bad:
+        fail(f"{base}.json: numbers without a unit: {', '.join(bad[:8])} (tb/report.hpp)")
+    if "rule" not in j.get("units", {}) or "_ms" not in j["units"]:
+        fail(f"{base}.json: no units legend")
     main_rows = rows(path)
     phase_rows = rows(base + "-phases" + ext)
     checked = 0
@@ -60,7 +75,7 @@ def main():
             if (p["variant"], str(p["mesh"]), str(p["iterations"])) != (r["variant"], r["mesh"], r["iterations"]):
                 fail(f"point order differs: {p['variant']} {p['mesh']} against {r['variant']} {r['mesh']}")
             for key in ("kernel_cycles", "kernel_ms", "published_ms", "frame_cycles", "frame_ms", "bram18k", "uram",
-                        "dsp", "wall_s", "ref_max_distance", "ref_rms_distance", "non_finite_frame", "non_finite_vertex"):
+                        "dsp", "wall_s", "ref_max_distance_m", "ref_rms_distance_m", "non_finite_frame", "non_finite_vertex"):
                 same(p[key], r[key], f"{p['variant']} {p['mesh']}x{p['iterations']} {key}")
                 checked += 1
             if ("yes" if p["fits"] else "no") != r["fits"]:
@@ -81,16 +96,17 @@ def main():
         if len(frames) != len(main_rows) or not frames:
             fail(f"{len(frames)} frames in the JSON, {len(main_rows)} rows in the CSV")
         for f, r in zip(frames, main_rows):
-            for key in ("frame", "kernel_cycles", "kernel_ms", "host_seen_ms", "frame_ms", "wall_ms", "penetration",
-                        "non_finite"):
+            for key in ("frame", "kernel_cycles", "kernel_ms", "host_seen_ms", "frame_ms", "wall_ms",
+                        "penetration_m", "non_finite"):
                 same(f[key], r[key], f"frame {f['frame']} {key}")
                 checked += 1
             for fam in ("edge", "bend", "diagonal"):
                 for stat in ("mean", "p99", "max"):
-                    same(f["stretch"][fam][stat], r[f"{fam}_{stat}"], f"frame {f['frame']} {fam}_{stat}")
+                    same(f["stretch_frac"][fam][stat], r[f"{fam}_{stat}_frac"], f"frame {f['frame']} {fam}_{stat}_frac")
                     checked += 1
-            for key, col in (("kinetic", "kinetic"), ("potential", "potential"), ("total", "energy")):
-                same(f["energy"][key], r[col], f"frame {f['frame']} energy {key}")
+            for key, col in (("kinetic", "kinetic_j_per_kg"), ("potential", "potential_j_per_kg"),
+                             ("total", "energy_j_per_kg")):
+                same(f["energy_j_per_kg"][key], r[col], f"frame {f['frame']} energy {key}")
                 checked += 1
         flat = [(f["frame"], ph["name"], ph["cycles"]) for f in frames for ph in f["phases"]]
         csv_flat = [(int(r["frame"]), r["phase"], int(r["cycles"])) for r in phase_rows]

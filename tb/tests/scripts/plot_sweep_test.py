@@ -38,7 +38,7 @@ def point(variant, mesh, iterations, cycles, fits):
     ms = cycles * 1e-5
     return {"variant": variant, "mesh": mesh, "iterations": iterations, "kernel_cycles": cycles, "kernel_ms": ms,
             "frame_cycles": cycles + 2100, "frame_ms": (cycles + 2100) * 1e-5, "fits": fits, "bram18k": 36,
-            "uram": 0, "dsp": 203, "wall_s": 0.01, "ref_max_distance": 0.0, "ref_rms_distance": 0.0,
+            "uram": 0, "dsp": 203, "wall_s": 0.01, "ref_max_distance_m": 0.0, "ref_rms_distance_m": 0.0,
             "published_ms": PUBLISHED[mesh][0] if variant == "paper" and iterations == 1 else None,
             "phases": [{"name": "copy_in", "cycles": 1026}, {"name": "update", "cycles": 1042}]}
 
