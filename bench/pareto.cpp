@@ -17,6 +17,7 @@
 #include "kernel/variants.hpp"
 #include "tb/output.hpp"
 #include "tb/process.hpp"
+#include "tb/report.hpp"
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -513,21 +514,21 @@ const std::vector<std::string> kColumns{"variant",
                                         "modelled_ms",
                                         "native_ms",
                                         "native_min_ms",
-                                        "stretch_mean",
-                                        "stretch_max_avg",
-                                        "stretch_max",
-                                        "edge_mean",
-                                        "bend_mean",
-                                        "diagonal_mean",
-                                        "edge_max_avg",
-                                        "bend_max_avg",
-                                        "diagonal_max_avg",
-                                        "max_penetration",
-                                        "max_energy_growth",
+                                        "stretch_mean_frac",
+                                        "stretch_max_avg_frac",
+                                        "stretch_max_frac",
+                                        "edge_mean_frac",
+                                        "bend_mean_frac",
+                                        "diagonal_mean_frac",
+                                        "edge_max_avg_frac",
+                                        "bend_max_avg_frac",
+                                        "diagonal_max_avg_frac",
+                                        "max_penetration_m",
+                                        "max_energy_growth_frac",
                                         "non_finite",
-                                        "dist_max",
-                                        "dist_rms",
-                                        "dist_before_contact"};
+                                        "dist_max_m",
+                                        "dist_rms_m",
+                                        "dist_before_contact_m"};
 
 // NaN and infinity have no JSON spelling: null (an empty CSV field).
 Json number(double v) {
@@ -535,22 +536,22 @@ Json number(double v) {
 }
 
 void put_errors(Json& row, const Errors& e) {
-  row["stretch_mean"] = number(e.stretch_mean);
-  row["stretch_max_avg"] = number(e.stretch_max_avg);
-  row["stretch_max"] = number(e.stretch_max);
+  row["stretch_mean_frac"] = number(e.stretch_mean);
+  row["stretch_max_avg_frac"] = number(e.stretch_max_avg);
+  row["stretch_max_frac"] = number(e.stretch_max);
   const char* families[] = {"edge", "bend", "diagonal"};
   for (std::size_t f = 0; f < 3; ++f) {
-    row[std::string(families[f]) + "_mean"] = number(e.family_mean[f]);
+    row[std::string(families[f]) + "_mean_frac"] = number(e.family_mean[f]);
   }
   for (std::size_t f = 0; f < 3; ++f) {
-    row[std::string(families[f]) + "_max_avg"] = number(e.family_max_avg[f]);
+    row[std::string(families[f]) + "_max_avg_frac"] = number(e.family_max_avg[f]);
   }
-  row["max_penetration"] = number(e.max_penetration);
-  row["max_energy_growth"] = number(e.max_energy_growth);
+  row["max_penetration_m"] = number(e.max_penetration);
+  row["max_energy_growth_frac"] = number(e.max_energy_growth);
   row["non_finite"] = e.non_finite;
-  row["dist_max"] = number(e.dist_max);
-  row["dist_rms"] = number(e.dist_rms);
-  row["dist_before_contact"] = number(e.dist_before_contact);
+  row["dist_max_m"] = number(e.dist_max);
+  row["dist_rms_m"] = number(e.dist_rms);
+  row["dist_before_contact_m"] = number(e.dist_before_contact);
 }
 
 std::string csv_field(const Json& v) {
@@ -718,13 +719,14 @@ void run_scene_job(const SceneJob& job, const std::vector<Variant>& variants, co
   conv_json["rsqrt"] = "exact";
   conv_json["native_ms"] = number(conv.native_ms);
   put_errors(conv_json, conv.errors);
-  conv_json.erase("dist_max");
-  conv_json.erase("dist_rms");
-  conv_json.erase("dist_before_contact");
+  conv_json.erase("dist_max_m");
+  conv_json.erase("dist_rms_m");
+  conv_json.erase("dist_before_contact_m");
   doc["converged"] = conv_json;
   doc["horizon"] = Json{{"contact_frame", horizon.contact > 0 ? Json(horizon.contact) : Json(nullptr)},
-                        {"first", horizon.first},
-                        {"last", horizon.last}};
+                        {"first_frame", horizon.first},
+                        {"last_frame", horizon.last}};
+  doc["units"] = Json::parse(clothsoc::tb::units_json());
   doc["paper_design"] = paper;
   doc["columns"] = kColumns;
   doc["rows"] = rows;

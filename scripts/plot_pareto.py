@@ -4,10 +4,10 @@
 The report is the JSON that `pareto` writes for one scene:
     {"tool": "pareto", "scene": "drape", "model": "textbook", "mesh": 32, "frames": 150,
      "clock_ns": 10.0,
-     "converged": {"substeps", "iterations", "stretch_mean", ...},
+     "converged": {"substeps", "iterations", "stretch_mean_frac", ...},
      "paper_design": {"variant": "paper", "substeps": 1, "iterations": 96, "rsqrt": "exact"} or null,
      "rows": [{"variant", "kernel", "rsqrt", "substeps", "iterations",
-               "modelled_ms" (null for a CPU-only kernel), "native_ms", "stretch_mean", ...}, ...]}
+               "modelled_ms" (null for a CPU-only kernel), "native_ms", "stretch_mean_frac", ...}, ...]}
 Only the fields named above are read (and checked); the others are ignored.
 
 Two panels share the error axis (log scale): the modelled accelerator time per
@@ -21,7 +21,7 @@ on a log axis) are left out and counted in the caption.
 
 Examples:
     plot_pareto.py out/pareto/pareto-drape.json out/pareto/pareto-drape.png
-    plot_pareto.py report.json plot.png --metric stretch_max_avg --dpi 150
+    plot_pareto.py report.json plot.png --metric stretch_max_avg_frac --dpi 150
 
 Exit status: 0 on success, 1 on a bad report or an unwritable output (the message
 on stderr names the problem), 2 on bad command-line usage. The output is written
@@ -39,19 +39,19 @@ import sys
 
 PROG = "plot_pareto"
 METRICS = {
-    "stretch_mean": "mean stretch |l - l0| / l0, time-averaged",
-    "stretch_max_avg": "largest stretch of a frame, time-averaged",
-    "stretch_max": "largest stretch over the run",
-    "dist_rms": "RMS distance to the converged run over the horizon",
-    "dist_max": "largest distance to the converged run over the horizon",
-    "dist_before_contact": "largest distance to the converged run just before the first contact",
+    "stretch_mean_frac": "mean stretch |l - l0| / l0, time-averaged (fraction)",
+    "stretch_max_avg_frac": "largest stretch of a frame, time-averaged (fraction)",
+    "stretch_max_frac": "largest stretch over the run (fraction)",
+    "dist_rms_m": "RMS distance to the converged run over the horizon (m)",
+    "dist_max_m": "largest distance to the converged run over the horizon (m)",
+    "dist_before_contact_m": "largest distance to the converged run just before the first contact (m)",
 }
-STRETCH_METRICS = {"stretch_mean", "stretch_max_avg", "stretch_max"}
+STRETCH_METRICS = {"stretch_mean_frac", "stretch_max_avg_frac", "stretch_max_frac"}
 # A run that blew up (the paper's algorithm with few iterations flings the hanging
 # cloth away: stretch 1e17) would squash every other point into a sliver of the
 # axis: errors above this are drawn on it, as open triangles, and counted.
-CAP = {"stretch_mean": 10.0, "stretch_max_avg": 10.0, "stretch_max": 10.0, "dist_rms": 100.0, "dist_max": 100.0,
-       "dist_before_contact": 100.0}
+CAP = {"stretch_mean_frac": 10.0, "stretch_max_avg_frac": 10.0, "stretch_max_frac": 10.0, "dist_rms_m": 100.0,
+       "dist_max_m": 100.0, "dist_before_contact_m": 100.0}
 MARKERS = ["o", "s", "^", "D", "v", "P", "X", "<", ">", "h"]
 
 
@@ -284,8 +284,8 @@ def main(argv):
         prog=PROG, description="Plot error against run time from a pareto JSON report, as a PNG.")
     parser.add_argument("report", help="the pareto JSON report (pareto-SCENE.json)")
     parser.add_argument("out", help="the PNG to write (replaced atomically)")
-    parser.add_argument("--metric", default="stretch_mean", choices=sorted(METRICS),
-                        help="the error on the y axis (default: stretch_mean)")
+    parser.add_argument("--metric", default="stretch_mean_frac", choices=sorted(METRICS),
+                        help="the error on the y axis (default: stretch_mean_frac)")
     parser.add_argument("--title", default="", help="figure title (default: 'Error against run time')")
     parser.add_argument("--dpi", type=int, default=100, help="image resolution, 10 to 1200 (default 100)")
     parser.add_argument("--verbose", action="store_true", help="print the output path on success")

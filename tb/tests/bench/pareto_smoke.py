@@ -21,9 +21,13 @@ import shutil
 import subprocess
 import sys
 
-ERRORS = ["stretch_mean", "stretch_max_avg", "stretch_max", "edge_mean", "bend_mean", "diagonal_mean",
-          "edge_max_avg", "bend_max_avg", "diagonal_max_avg", "max_penetration", "max_energy_growth",
-          "non_finite", "dist_max", "dist_rms", "dist_before_contact"]
+sys.dont_write_bytecode = True  # no __pycache__ in the source tree
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "cli"))
+from report_units import json_units_problems, units_problems  # noqa: E402
+
+ERRORS = ["stretch_mean_frac", "stretch_max_avg_frac", "stretch_max_frac", "edge_mean_frac", "bend_mean_frac",
+          "diagonal_mean_frac", "edge_max_avg_frac", "bend_max_avg_frac", "diagonal_max_avg_frac", "max_penetration_m",
+          "max_energy_growth_frac", "non_finite", "dist_max_m", "dist_rms_m", "dist_before_contact_m"]
 CPU_ONLY = {"jacobi", "gauss-seidel"}
 failures = []
 
@@ -91,8 +95,14 @@ def check_scene(work, scene):
         check(any(r["variant"] == "paper" and r["iterations"] == 96 for r in rows), "paper: no paper 1x96 row")
         check(doc["paper_design"] == {"variant": "paper", "substeps": 1, "iterations": 96, "rsqrt": "quake1"},
               f"paper: paper_design is {doc['paper_design']}")
-    check(doc["converged"]["stretch_mean"] >= 0, f"{scene}: converged stretch {doc['converged']['stretch_mean']}")
-    check(doc["horizon"]["last"] >= doc["horizon"]["first"], f"{scene}: empty horizon {doc['horizon']}")
+    check(doc["converged"]["stretch_mean_frac"] >= 0,
+          f"{scene}: converged stretch {doc['converged']['stretch_mean_frac']}")
+    # Every column and every number of the JSON says its unit (tb/report.hpp).
+    check(not units_problems(list(table[0].keys())), f"{scene}: columns without a unit: "
+          f"{units_problems(list(table[0].keys()))}")
+    check(not json_units_problems(doc), f"{scene}: JSON numbers without a unit: {json_units_problems(doc)[:8]}")
+    check("rule" in doc.get("units", {}), f"{scene}: no units legend in the JSON")
+    check(doc["horizon"]["last_frame"] >= doc["horizon"]["first_frame"], f"{scene}: empty horizon {doc['horizon']}")
 
 
 def main(argv):
@@ -148,7 +158,7 @@ def main(argv):
     for name, doc in (("norows.json", {"tool": "pareto"}),
                       ("negative.json", {"rows": [{"variant": "paper", "kernel": "reference", "rsqrt": "exact",
                                                    "substeps": 1, "iterations": 1, "modelled_ms": 1.0,
-                                                   "native_ms": 1.0, "stretch_mean": -1.0}]})):
+                                                   "native_ms": 1.0, "stretch_mean_frac": -1.0}]})):
         path = os.path.join(work, name)
         with open(path, "w", encoding="utf-8") as f:
             json.dump(doc, f)
