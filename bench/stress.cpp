@@ -12,6 +12,7 @@
 #include "kernel/topology.hpp"
 #include "kernel/variants.hpp"
 #include "tb/output.hpp"
+#include "tb/report.hpp"
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -262,15 +263,15 @@ Table long_runs(const Options& o) {
            {"frames", "frames"},
            {"ms_per_frame", "ms/frame"},
            {"first_non_finite_frame", "first non-finite"},
-           {"max_energy_growth", "max energy growth"},
+           {"max_energy_growth_frac", "max energy growth (fraction a frame)"},
            {"growth_frame", "at frame"},
-           {"e0", "E0"},
-           {"e_max", "E max"},
-           {"max_stretch", "max stretch"},
-           {"tail_stretch", "max stretch, last 10 %"},
-           {"max_penetration", "max penetration"},
-           {"final_mean_z", "final mean z"},
-           {"final_mean_vz", "final mean vz"},
+           {"e0_j_per_kg", "E0 (J/kg)"},
+           {"e_max_j_per_kg", "E max (J/kg)"},
+           {"max_stretch_frac", "max stretch (fraction)"},
+           {"tail_stretch_frac", "max stretch, last 10 % (fraction)"},
+           {"max_penetration_m", "max penetration (m)"},
+           {"final_mean_z_m", "final mean z (m)"},
+           {"final_mean_vz_m_per_s", "final mean vz (m/s)"},
            {"pins_intact", "pins intact"}});
   std::vector<std::pair<std::string, Scene>> scenes;
   for (const std::string& sn : o.scenes) {
@@ -289,15 +290,15 @@ Table long_runs(const Options& o) {
              {"frames", r.frames},
              {"ms_per_frame", 1e3 * r.wall_s / std::max(1, r.frames)},
              {"first_non_finite_frame", opt_int(r.metrics.first_non_finite_frame())},
-             {"max_energy_growth", num(r.metrics.max_energy_growth())},
+             {"max_energy_growth_frac", num(r.metrics.max_energy_growth())},
              {"growth_frame", opt_int(r.growth_frame)},
-             {"e0", num(r.e0)},
-             {"e_max", num(r.e_max)},
-             {"max_stretch", num(r.metrics.max_stretch())},
-             {"tail_stretch", num(r.tail_stretch)},
-             {"max_penetration", num(r.metrics.max_penetration())},
-             {"final_mean_z", num(static_cast<double>(r.final.z.cast<double>().mean()))},
-             {"final_mean_vz", num(static_cast<double>(r.final.vz.cast<double>().mean()))},
+             {"e0_j_per_kg", num(r.e0)},
+             {"e_max_j_per_kg", num(r.e_max)},
+             {"max_stretch_frac", num(r.metrics.max_stretch())},
+             {"tail_stretch_frac", num(r.tail_stretch)},
+             {"max_penetration_m", num(r.metrics.max_penetration())},
+             {"final_mean_z_m", num(static_cast<double>(r.final.z.cast<double>().mean()))},
+             {"final_mean_vz_m_per_s", num(static_cast<double>(r.final.vz.cast<double>().mean()))},
              {"pins_intact", s.pinned.empty() ? json() : json(r.pins_intact)}});
       std::fprintf(stderr, "long %s %s: %.1f s\n", sn.c_str(), k.c_str(), r.wall_s);
     }
@@ -357,9 +358,9 @@ Limit search(const Options& o, const Scene& base, const std::string& kernel, con
     lim.points.push_back({{"value", v},
                           {"failure", failure.empty() ? json() : json(failure)},
                           {"failed_frame", opt_int(r.failed_frame)},
-                          {"max_stretch", num(r.metrics.max_stretch())},
-                          {"max_energy_growth", num(r.metrics.max_energy_growth())},
-                          {"min_clearance", num(r.min_clearance)}});
+                          {"max_stretch_frac", num(r.metrics.max_stretch())},
+                          {"max_energy_growth_frac", num(r.metrics.max_energy_growth())},
+                          {"min_clearance_m", num(r.min_clearance)}});
     return r;
   };
   double pass = std::numeric_limits<double>::quiet_NaN();
@@ -424,8 +425,9 @@ Table limits(const Options& o) {
            {"last_pass", "largest passing"},
            {"first_fail", "first failing"},
            {"fail_frame", "fails at frame"},
+           {"unit", "unit"},
            {"failure", "failure"},
-           {"pass_stretch", "max stretch at largest passing"},
+           {"pass_stretch_frac", "max stretch at largest passing (fraction)"},
            {"frames", "frames"}});
   for (const std::string& sn : o.scenes) {
     const Scene s = load(o, sn);
@@ -450,10 +452,14 @@ Table limits(const Options& o) {
                  {"last_pass", num(lim.last_pass)},
                  {"first_fail", num(lim.first_fail)},
                  {"fail_frame", opt_int(lim.fail_frame)},
+                 // The unit of scene_value, last_pass, first_fail and the points' values.
+                 {"unit", p.name == "dt"                 ? "s"
+                          : p.name.rfind("size", 0) == 0 ? "m"
+                                                         : "1"},
                  {"failure", lim.failure.empty() ? json() : json(lim.failure)},
-                 {"pass_stretch", num(lim.pass_stretch)},
+                 {"pass_stretch_frac", num(lim.pass_stretch)},
                  {"frames", p.frames > 0 ? p.frames : o.limit_frames},
-                 {"pass_clearance", num(lim.pass_clearance)},
+                 {"pass_clearance_m", num(lim.pass_clearance)},
                  {"points", lim.points}};
         t.add(std::move(row));
         std::fprintf(stderr, "limits %s %s %s: %.1f s\n", sn.c_str(), k.c_str(), p.name.c_str(), seconds_since(t0));
@@ -471,14 +477,14 @@ Table nan_spread(const Options& o) {
            {"kernel", "kernel"},
            {"n", "n"},
            {"sweeps", "sweeps/frame"},
-           {"injected", "injected vertex"},
+           {"injected_vertex", "injected vertex"},
            {"reported_frame", "reported frame"},
            {"reported_vertex", "reported vertex"},
-           {"after_1", "frame 1"},
-           {"after_2", "frame 2"},
-           {"after_3", "frame 3"},
-           {"after_4", "frame 4"},
-           {"after_5", "frame 5"},
+           {"after_1_vertices", "frame 1"},
+           {"after_2_vertices", "frame 2"},
+           {"after_3_vertices", "frame 3"},
+           {"after_4_vertices", "frame 4"},
+           {"after_5_vertices", "frame 5"},
            {"never_shrinks", "never shrinks"}});
   for (const bool one_sweep : {true, false}) {
     for (const std::string& sn : o.scenes) {
@@ -511,14 +517,14 @@ Table nan_spread(const Options& o) {
                {"kernel", k},
                {"n", n},
                {"sweeps", s.iterations * s.substeps},
-               {"injected", v},
+               {"injected_vertex", v},
                {"reported_frame", opt_int(rm.first_non_finite_frame())},
                {"reported_vertex", opt_int(rm.first_non_finite_vertex())},
-               {"after_1", counts[0]},
-               {"after_2", counts[1]},
-               {"after_3", counts[2]},
-               {"after_4", counts[3]},
-               {"after_5", counts[4]},
+               {"after_1_vertices", counts[0]},
+               {"after_2_vertices", counts[1]},
+               {"after_3_vertices", counts[2]},
+               {"after_4_vertices", counts[3]},
+               {"after_5_vertices", counts[4]},
                {"never_shrinks", never_shrinks}});
       }
     }
@@ -532,9 +538,9 @@ Table coincident(const Options& o) {
           {{"scene", "scene"},
            {"kernel", "kernel"},
            {"rsqrt", "rsqrt"},
-           {"guard_on", "guard on"},
-           {"guard_off", "guard off"},
-           {"exact_rsqrt", "exact rsqrt, guard on"},
+           {"guard_on_frame", "guard on"},
+           {"guard_off_frame", "guard off"},
+           {"exact_rsqrt_frame", "exact rsqrt, guard on"},
            {"guard_changes_nothing", "guard on = off, no coincident pair (bit for bit)"}});
   for (const std::string& sn : o.scenes) {
     const Scene s = load(o, sn);
@@ -551,9 +557,9 @@ Table coincident(const Options& o) {
       t.add({{"scene", sn},
              {"kernel", k},
              {"rsqrt", to_string(s.rsqrt)},
-             {"guard_on", opt_int(on_run.metrics.first_non_finite_frame())},
-             {"guard_off", opt_int(off_run.metrics.first_non_finite_frame())},
-             {"exact_rsqrt", opt_int(exact_run.metrics.first_non_finite_frame())},
+             {"guard_on_frame", opt_int(on_run.metrics.first_non_finite_frame())},
+             {"guard_off_frame", opt_int(off_run.metrics.first_non_finite_frame())},
+             {"exact_rsqrt_frame", opt_int(exact_run.metrics.first_non_finite_frame())},
              {"guard_changes_nothing", plain_on.final == plain_off.final}});
     }
   }
@@ -569,12 +575,12 @@ Table inside(const Options& o) {
           {{"scene", "scene"},
            {"kernel", "kernel"},
            {"n", "n"},
-           {"height", "height"},
+           {"height_m", "height (m)"},
            {"first_non_finite_frame", "first non-finite"},
-           {"penetration_0", "penetration, start"},
-           {"penetration_1", "after frame 1"},
+           {"penetration_0_m", "penetration, start (m)"},
+           {"penetration_1_m", "after frame 1 (m)"},
            {"out_frame", "out at frame"},
-           {"max_stretch", "max stretch"}});
+           {"max_stretch_frac", "max stretch (fraction)"}});
   for (const std::string& sn : o.scenes) {
     const Scene base = load(o, sn);
     if (!base.sphere) {
@@ -613,12 +619,12 @@ Table inside(const Options& o) {
         t.add({{"scene", sn},
                {"kernel", k},
                {"n", n},
-               {"height", height},
+               {"height_m", height},
                {"first_non_finite_frame", opt_int(rm.first_non_finite_frame())},
-               {"penetration_0", num(m0.penetration)},
-               {"penetration_1", num(pen1)},
+               {"penetration_0_m", num(m0.penetration)},
+               {"penetration_1_m", num(pen1)},
                {"out_frame", opt_int(out)},
-               {"max_stretch", num(rm.max_stretch())}});
+               {"max_stretch_frac", num(rm.max_stretch())}});
       }
     }
   }
@@ -634,10 +640,10 @@ Table stiffness(const Options& o) {
            {"kernel", "kernel"},
            {"setting", "setting"},
            {"first_non_finite_frame", "first non-finite"},
-           {"max_stretch", "max stretch"},
-           {"tail_stretch", "max stretch, last 10 %"},
-           {"max_energy_growth", "max energy growth"},
-           {"max_penetration", "max penetration"}});
+           {"max_stretch_frac", "max stretch (fraction)"},
+           {"tail_stretch_frac", "max stretch, last 10 % (fraction)"},
+           {"max_energy_growth_frac", "max energy growth (fraction a frame)"},
+           {"max_penetration_m", "max penetration (m)"}});
   const std::vector<std::pair<std::string, std::function<void(Scene&)>>> settings{
       {"iterations 0", [](Scene& s) { s.iterations = 0; }},
       {"iterations 1", [](Scene& s) { s.iterations = 1; }},
@@ -655,10 +661,10 @@ Table stiffness(const Options& o) {
                {"kernel", k},
                {"setting", label},
                {"first_non_finite_frame", opt_int(r.metrics.first_non_finite_frame())},
-               {"max_stretch", num(r.metrics.max_stretch())},
-               {"tail_stretch", num(r.tail_stretch)},
-               {"max_energy_growth", num(r.metrics.max_energy_growth())},
-               {"max_penetration", num(r.metrics.max_penetration())}});
+               {"max_stretch_frac", num(r.metrics.max_stretch())},
+               {"tail_stretch_frac", num(r.tail_stretch)},
+               {"max_energy_growth_frac", num(r.metrics.max_energy_growth())},
+               {"max_penetration_m", num(r.metrics.max_penetration())}});
       }
     }
   }
@@ -672,8 +678,8 @@ Table freefall(const Options& o) {
            {"kernel", "kernel"},
            {"rsqrt", "rsqrt"},
            {"frames", "frames"},
-           {"max_stretch", "max stretch"},
-           {"final_mean_stretch", "mean edge stretch, last frame"},
+           {"max_stretch_frac", "max stretch (fraction)"},
+           {"final_mean_stretch_frac", "mean edge stretch, last frame (fraction)"},
            {"first_non_finite_frame", "first non-finite"}});
   std::vector<std::pair<std::string, Scene>> scenes;
   for (const std::string& sn : o.scenes) {
@@ -699,8 +705,8 @@ Table freefall(const Options& o) {
                {"kernel", k},
                {"rsqrt", to_string(r)},
                {"frames", run.frames},
-               {"max_stretch", num(run.metrics.max_stretch())},
-               {"final_mean_stretch", num(compute_metrics(s, run.final).of(Family::Edge).mean)},
+               {"max_stretch_frac", num(run.metrics.max_stretch())},
+               {"final_mean_stretch_frac", num(compute_metrics(s, run.final).of(Family::Edge).mean)},
                {"first_non_finite_frame", opt_int(run.metrics.first_non_finite_frame())}});
       }
     }
@@ -717,10 +723,10 @@ Table substeps(const Options& o) {
               " frames): the fall against the closed form, and the energy growth",
           {{"kernel", "kernel"},
            {"substeps", "substeps"},
-           {"h", "h (s)"},
+           {"h_s", "h (s)"},
            {"fall_ratio", "fall / closed form"},
-           {"max_energy_growth", "max energy growth"},
-           {"max_stretch", "max stretch"}});
+           {"max_energy_growth_frac", "max energy growth (fraction a frame)"},
+           {"max_stretch_frac", "max stretch (fraction)"}});
   if (std::find(o.scenes.begin(), o.scenes.end(), "freefall") == o.scenes.end()) {
     return t;
   }
@@ -738,10 +744,10 @@ Table substeps(const Options& o) {
       const double fell = static_cast<double>(s.height) - r.final.z.cast<double>().mean();
       t.add({{"kernel", k},
              {"substeps", sub},
-             {"h", h},
+             {"h_s", h},
              {"fall_ratio", num(fell / expected)},
-             {"max_energy_growth", num(r.metrics.max_energy_growth())},
-             {"max_stretch", num(r.metrics.max_stretch())}});
+             {"max_energy_growth_frac", num(r.metrics.max_energy_growth())},
+             {"max_stretch_frac", num(r.metrics.max_stretch())}});
     }
   }
   return t;
@@ -839,7 +845,11 @@ int main(int argc, char** argv) {
   const auto t0 = Clock::now();
   std::cout << "# stress: mesh " << o.mesh << "x" << o.mesh << ", long runs " << o.frames << " frames, thresholds over "
             << o.limit_frames << " frames" << (o.quick ? " (--quick)" : "") << "\n";
-  json out{{"mesh", o.mesh}, {"frames", o.frames}, {"limit_frames", o.limit_frames}, {"quick", o.quick}};
+  json out{{"mesh", o.mesh},
+           {"frames", o.frames},
+           {"limit_frames", o.limit_frames},
+           {"quick", o.quick},
+           {"units", json::parse(clothsoc::tb::units_json())}};
   json tables = json::array();
   const std::vector<std::pair<std::string, std::function<Table(const Options&)>>> sections{
       {"coincident", coincident}, {"nan", nan_spread},          {"freefall", freefall},
