@@ -17,7 +17,11 @@ each, a variant's (kernel's) Pareto front, the points no faster point beats on
 error, is drawn as a line with its budgets labelled; the dominated points are
 faint. The paper's design is a black star in both panels, the converged
 reference's own error a dashed line. Points whose error is null or 0 (no place
-on a log axis) are left out and counted in the caption.
+on a log axis) are left out and counted in the caption. The budget labels are
+placed one at a time, each at the first of a few spots around its point where
+its drawn text overlaps no label placed before it, no point of a front and no
+edge of the panel (place_labels); a label with no such spot is left out, and
+the caption says how many were.
 
 Examples:
     plot_pareto.py out/pareto/pareto-drape.json out/pareto/pareto-drape.png
@@ -146,11 +150,79 @@ def budget_label(row):
     return label if row["rsqrt"] == row["scene_rsqrt"] else f"{label} {row['rsqrt']}"
 
 
+# Where a budget label may go, in order of preference: (dx, dy) in points from
+# its point, and the text's alignment there. The first spot is the old fixed
+# one (up and to the right); then the other corners, above, below, beside, and
+# the same further out.
+LABEL_SPOTS = [(4, 3, "left", "bottom"), (4, -3, "left", "top"), (-4, 3, "right", "bottom"),
+               (-4, -3, "right", "top"), (0, 5, "center", "bottom"), (0, -5, "center", "top"),
+               (6, 0, "left", "center"), (-6, 0, "right", "center"),
+               (9, 9, "left", "bottom"), (9, -9, "left", "top"), (-9, 9, "right", "bottom"),
+               (-9, -9, "right", "top"), (0, 12, "center", "bottom"), (0, -12, "center", "top")]
+PAPER_SPOTS = [(8, -12, "left", "center"), (12, 0, "left", "center"), (-12, 0, "right", "center"),
+               (8, 12, "left", "center"), (-10, -14, "right", "center"), (-10, 14, "right", "center"),
+               (0, 14, "center", "bottom"), (0, -14, "center", "top")]
+LABEL_GID = "budget-label"  # the gid of every placed label (the test finds them by it)
+PAPER_GID = "paper-label"
+LABEL_FONTSIZE = 6.5
+MARKER_PT = 6  # the front markers' size in points: a label keeps off them
+
+
+def overlaps(a, b):
+    """Whether two display-space Bboxes share more than an edge."""
+    return a.x0 < b.x1 and b.x0 < a.x1 and a.y0 < b.y1 and b.y0 < a.y1
+
+
+def place_labels(ax, renderer, requests, obstacles):
+    """Draws the labels of `requests` (x, y, text, color, spots, gid, style) greedily, in
+    order: each at the first of its spots where its text lies inside the panel and
+    overlaps no label placed before and no obstacle (display-space Bboxes: the
+    front markers, the star). Returns (placed, omitted)."""
+    from matplotlib.transforms import Bbox
+
+    frame = ax.get_window_extent(renderer)
+    taken = list(obstacles)
+    placed = omitted = 0
+    for x, y, text, color, spots, gid, style in requests:
+        for dx, dy, ha, va in spots:
+            t = ax.annotate(text, (x, y), textcoords="offset points", xytext=(dx, dy), ha=ha, va=va, color=color,
+                            zorder=8 if gid == PAPER_GID else 5, annotation_clip=False, **style)
+            t.set_in_layout(False)
+            box = t.get_window_extent(renderer)
+            inside = (box.x0 >= frame.x0 and box.x1 <= frame.x1 and box.y0 >= frame.y0 and box.y1 <= frame.y1)
+            if inside and not any(overlaps(box, o) for o in taken):
+                t.set_gid(gid)
+                # A point of padding around a placed label, so neighbours do not touch.
+                pad = renderer.points_to_pixels(1.0)
+                taken.append(Bbox.from_extents(box.x0 - pad, box.y0 - pad, box.x1 + pad, box.y1 + pad))
+                placed += 1
+                break
+            t.remove()
+        else:
+            omitted += 1
+    return placed, omitted
+
+
+def marker_boxes(ax, renderer, points, size_pt):
+    """Display-space boxes of markers of size_pt points at the data points."""
+    from matplotlib.transforms import Bbox
+
+    half = renderer.points_to_pixels(size_pt) / 2
+    out = []
+    for x, y in points:
+        px, py = ax.transData.transform((x, y))
+        out.append(Bbox.from_extents(px - half, py - half, px + half, py + half))
+    return out
+
+
 def draw_panel(ax, series, colors, markers, time_key, paper, converged, xlabel, ylabel, cap):
+    """Draws the panel; returns what place_labels needs once the layout is fixed:
+    (label requests, [(points, marker size in points)] to keep labels off)."""
     from matplotlib.ticker import FuncFormatter, LogLocator
 
     handles = []
     clipped = 0
+    requests, keep_off = [], []
     for name, rows in series:
         pts = [(r[time_key], r["error"], r) for r in rows if r[time_key] is not None and r["error"]]
         if not pts:
@@ -170,16 +242,18 @@ def draw_panel(ax, series, colors, markers, time_key, paper, converged, xlabel, 
         line, = ax.plot([p[0] for p in front], [min(p[1], cap) for p in front], color=color, marker=marker,
                         markersize=6, linewidth=1.6, label=name, zorder=4)
         handles.append(line)
+        keep_off.append(([(x, min(y, cap)) for x, y, _ in front], MARKER_PT))
         for x, y, r in front:
             if y <= cap:
-                ax.annotate(budget_label(r), (x, y), textcoords="offset points", xytext=(4, 3), fontsize=6.5,
-                            color=color, zorder=5)
+                requests.append((x, y, budget_label(r), color, LABEL_SPOTS, LABEL_GID, {"fontsize": LABEL_FONTSIZE}))
     if paper is not None and paper[time_key] is not None and paper["error"]:
         star, = ax.plot([paper[time_key]], [min(paper["error"], cap)], linestyle="none", marker="*", markersize=17,
                         color="black", markerfacecolor="gold", markeredgewidth=1.2, zorder=7,
                         label=f"paper's design ({paper['variant']}, {paper['substeps']}x{paper['iterations']})")
-        ax.annotate("paper's design", (paper[time_key], min(paper["error"], cap)), textcoords="offset points",
-                    xytext=(8, -12), fontsize="small", fontweight="bold", zorder=8)
+        keep_off.append(([(paper[time_key], min(paper["error"], cap))], 14))  # the star, within its 17-point box
+        # Placed first: the budget labels make way for it.
+        requests.insert(0, (paper[time_key], min(paper["error"], cap), "paper's design", "black", PAPER_SPOTS,
+                            PAPER_GID, {"fontsize": "small", "fontweight": "bold"}))
         handles.append(star)
     if converged is not None and converged["error"]:
         ref = ax.axhline(converged["error"], color="0.35", linestyle="--", linewidth=1.0, zorder=1,
@@ -206,9 +280,12 @@ def draw_panel(ax, series, colors, markers, time_key, paper, converged, xlabel, 
         ax.axhline(cap, color="0.6", linewidth=0.8, linestyle=":", zorder=1)
     ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, fontsize="small",
               frameon=False)
+    return requests, keep_off
 
 
-def render(report, out_path, metric, title, dpi):
+def build_figure(report, metric, title, dpi):
+    """The figure of `report`, its layout fixed and its labels placed; returns
+    (fig, plt, {"placed": N, "omitted": M}) (the caller closes fig)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -247,18 +324,22 @@ def render(report, out_path, metric, title, dpi):
     skipped = sum(1 for r in rows if not r["error"])
     meta = report["meta"]
     panels = 2 if modelled_series else 1
+    # At the output's dpi: the labels are placed by their drawn sizes.
     fig, axes = plt.subplots(1, panels, figsize=(7.6 * panels, 7.6), sharey=True, layout="constrained",
-                             squeeze=False)
+                             squeeze=False, dpi=dpi)
     try:
+        panel_labels = []
         ylabel = f"{METRICS[metric]} (log scale)"
         clock = meta.get("clock_ns")
         mhz = f" at {1e3 / clock:g} MHz" if clock else ""
         if modelled_series:
-            draw_panel(axes[0][0], modelled_series, colors, markers, "modelled_ms", paper, report["converged"],
-                       f"modelled accelerator time per frame (ms{mhz}, log scale)", ylabel, CAP[metric])
-        draw_panel(axes[0][panels - 1], native_series, colors, markers, "native_ms", paper, report["converged"],
-                   "native time per frame on this CPU (ms, median frame, 1 thread, log scale)",
-                   None if modelled_series else ylabel, CAP[metric])
+            panel_labels.append((axes[0][0], draw_panel(
+                axes[0][0], modelled_series, colors, markers, "modelled_ms", paper, report["converged"],
+                f"modelled accelerator time per frame (ms{mhz}, log scale)", ylabel, CAP[metric])))
+        panel_labels.append((axes[0][panels - 1], draw_panel(
+            axes[0][panels - 1], native_series, colors, markers, "native_ms", paper, report["converged"],
+            "native time per frame on this CPU (ms, median frame, 1 thread, log scale)",
+            None if modelled_series else ylabel, CAP[metric])))
         if modelled_series:
             axes[0][0].set_title("hardware variants (hls/registry.hpp)", fontsize="medium")
             axes[0][1].set_title("functional kernels on this CPU", fontsize="medium")
@@ -269,13 +350,34 @@ def render(report, out_path, metric, title, dpi):
         heading = title if title else "Error against run time"
         caption = ("labels: substeps x iterations per step (and the rsqrt where not the scene's); "
                    "lines: each series' Pareto front, faint: dominated points")
+        head = heading + (": " + ", ".join(parts) if parts else "") + "\n" + caption + "\n"
+        # Three lines from the start: the last is filled in once the labels are placed,
+        # and the layout, fixed before that, has room for it.
+        sup = fig.suptitle(head + "every front point labelled", fontsize="medium")
+        fig.canvas.draw()
+        fig.set_layout_engine("none")
+        renderer = fig.canvas.get_renderer()
+        placed = omitted = 0
+        for ax, (requests, keep_off) in panel_labels:
+            boxes = [b for pts, size in keep_off for b in marker_boxes(ax, renderer, pts, size)]
+            p, o = place_labels(ax, renderer, requests, boxes)
+            placed, omitted = placed + p, omitted + o
+        notes = []
+        if omitted:
+            notes.append(f"{omitted} of {placed + omitted} labels left out (no room beside their points)")
+        else:
+            notes.append("every front point labelled")
         if skipped:
-            caption += f"; {skipped} point(s) with a null or zero error left out"
-        fig.suptitle(heading + (": " + ", ".join(parts) if parts else "") + "\n" + caption, fontsize="medium")
-
+            notes.append(f"{skipped} point(s) with a null or zero error left out")
+        sup.set_text(head + "; ".join(notes))
     except Exception:
         plt.close(fig)
         raise
+    return fig, plt, {"placed": placed, "omitted": omitted}
+
+
+def render(report, out_path, metric, title, dpi):
+    fig, plt, _ = build_figure(report, metric, title, dpi)
     save_figure(fig, plt, out_path, dpi)
 
 

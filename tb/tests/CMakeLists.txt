@@ -88,6 +88,13 @@ add_test(NAME plot_sweep.smoke
                  ${PROJECT_SOURCE_DIR}/scripts/plot_sweep.py ${CMAKE_CURRENT_BINARY_DIR}/plot_sweep_work)
 set_tests_properties(plot_sweep.smoke PROPERTIES TIMEOUT 120)
 
+# The Pareto plot's labels (scripts/plot_pareto.py) on generated crowded and sparse
+# reports: no two drawn labels overlap, the ones left out are counted in the caption.
+add_test(NAME plot_pareto.labels
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/plot_pareto_labels_test.py
+                 ${PROJECT_SOURCE_DIR}/scripts/plot_pareto.py ${CMAKE_CURRENT_BINARY_DIR}/plot_pareto_labels)
+set_tests_properties(plot_pareto.labels PROPERTIES TIMEOUT 120)
+
 # ---- cli/: the clothsim command line (cli/clothsim_cli_test.sh), one test per case,
 # each in its own work folder.
 foreach(case dump_format trains_identical soc_matches_native sweep_report default_job run_report progress sigint_report skip_latency sleep_latency timing_only non_finite_report drape_targets vcd_trace vcd_levels threads_identical default_dump_frame bad_options hostile_options non_finite_status sweep_non_finite scene_file_limits size_limits
