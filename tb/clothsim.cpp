@@ -388,10 +388,11 @@ std::vector<std::string> split_list(const std::string& text) {
 void print_sweep_table(const std::vector<clothsoc::tb::SweepPoint>& points,
                        const std::vector<clothsoc::tb::NativeTiming>& native) {
   // kernel_ms: ap_start to ap_done (the paper's figure); frame_ms: the host's
-  // whole frame, with its transfers (what an application waits for).
+  // whole frame, with its transfers (what an application waits for). Units in
+  // the names as in the CSV (tb/report.hpp); diff is in percent.
   std::printf("%-12s %6s %5s %13s %12s %12s %12s %8s %5s %8s %5s %5s %8s %10s\n", "variant", "mesh", "iters",
               "kernel_cycles", "kernel_ms", "frame_ms", "published_ms", "diff", "fits", "bram18k", "uram", "dsp",
-              "wall_s", "vs_ref_max");
+              "wall_s", "ref_max_m");
   for (const auto& p : points) {
     const double ms = p.kernel_ms();
     const double pub =
@@ -418,7 +419,7 @@ void print_sweep_table(const std::vector<clothsoc::tb::SweepPoint>& points,
   }
   if (!native.empty()) {
     std::printf("\nthe reference kernel on this CPU (median frame):\n%-10s %6s %5s %7s %12s %12s\n", "kernel", "mesh",
-                "iters", "threads", "ms_per_frame", "published_c++");
+                "iters", "threads", "ms_per_frame", "published_c++_ms");
     for (const auto& t : native) {
       double cpp = 0.0;
       for (const auto& f : clothsoc::tb::published_figures()) {
