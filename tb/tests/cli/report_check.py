@@ -75,7 +75,8 @@ def main():
             if (p["variant"], str(p["mesh"]), str(p["iterations"])) != (r["variant"], r["mesh"], r["iterations"]):
                 fail(f"point order differs: {p['variant']} {p['mesh']} against {r['variant']} {r['mesh']}")
             for key in ("kernel_cycles", "kernel_ms", "published_ms", "frame_cycles", "frame_ms", "bram18k", "uram",
-                        "dsp", "wall_s", "ref_max_distance_m", "ref_rms_distance_m", "non_finite_frame", "non_finite_vertex"):
+                        "dsp", "wall_s", "ref_max_distance_m", "ref_rms_distance_m", "non_finite_frame",
+                        "non_finite_vertex"):
                 same(p[key], r[key], f"{p['variant']} {p['mesh']}x{p['iterations']} {key}")
                 checked += 1
             if ("yes" if p["fits"] else "no") != r["fits"]:
