@@ -388,10 +388,11 @@ std::vector<std::string> split_list(const std::string& text) {
 void print_sweep_table(const std::vector<clothsoc::tb::SweepPoint>& points,
                        const std::vector<clothsoc::tb::NativeTiming>& native) {
   // kernel_ms: ap_start to ap_done (the paper's figure); frame_ms: the host's
-  // whole frame, with its transfers (what an application waits for).
+  // whole frame, with its transfers (what an application waits for). Units in
+  // the names as in the CSV (tb/report.hpp); diff is in percent.
   std::printf("%-12s %6s %5s %13s %12s %12s %12s %8s %5s %8s %5s %5s %8s %10s\n", "variant", "mesh", "iters",
               "kernel_cycles", "kernel_ms", "frame_ms", "published_ms", "diff", "fits", "bram18k", "uram", "dsp",
-              "wall_s", "vs_ref_max");
+              "wall_s", "ref_max_m");
   for (const auto& p : points) {
     const double ms = p.kernel_ms();
     const double pub =
@@ -418,7 +419,7 @@ void print_sweep_table(const std::vector<clothsoc::tb::SweepPoint>& points,
   }
   if (!native.empty()) {
     std::printf("\nthe reference kernel on this CPU (median frame):\n%-10s %6s %5s %7s %12s %12s\n", "kernel", "mesh",
-                "iters", "threads", "ms_per_frame", "published_c++");
+                "iters", "threads", "ms_per_frame", "published_c++_ms");
     for (const auto& t : native) {
       double cpp = 0.0;
       for (const auto& f : clothsoc::tb::published_figures()) {
@@ -815,11 +816,13 @@ void print_summary(const clothsoc::kernel::Scene& scene, const clothsoc::tb::Nat
               100 * m.of(Family::Edge).mean, 100 * m.of(Family::Edge).p99, 100 * m.of(Family::Edge).max,
               100 * m.of(Family::Bend).mean, 100 * m.of(Family::Bend).p99, 100 * m.of(Family::Bend).max,
               100 * m.of(Family::Diagonal).mean, 100 * m.of(Family::Diagonal).p99, 100 * m.of(Family::Diagonal).max);
-  std::printf("last frame: penetration %.6g, energy %.6g (kinetic %.6g + potential %.6g), non-finite vertices %zu\n",
+  // Units as in the report's names (tb/report.hpp); the stretch in percent here, a fraction in the report.
+  std::printf("last frame: penetration %.6g m, energy %.6g J/kg (kinetic %.6g + potential %.6g), non-finite vertices "
+              "%zu\n",
               m.penetration, m.energy.total, m.energy.kinetic, m.energy.potential, m.non_finite);
   if (r.frames > 0) {
     std::printf("over the run (%d frames): stretch mean %.4f%% (time average over every constraint), "
-                "time-averaged max %.4f%%, max %.4f%%; max penetration %.6g; max energy growth %.4g%% a frame\n",
+                "time-averaged max %.4f%%, max %.4f%%; max penetration %.6g m; max energy growth %.4g%% a frame\n",
                 r.frames, 100 * r.run.mean_stretch(), 100 * r.run.mean_max_stretch(), 100 * r.run.max_stretch(),
                 r.run.max_penetration(), 100 * r.run.max_energy_growth());
   }
@@ -867,7 +870,7 @@ void print_soc_summary(const clothsoc::kernel::Scene& scene, const std::string& 
               r.wall_seconds, static_cast<unsigned long long>(r.ddr_bytes_read),
               static_cast<unsigned long long>(r.ddr_bytes_written));
   if (!soc.accelerator.timing_only) {
-    std::printf("last frame: penetration %.6g, energy %.6g, non-finite vertices %zu\n", r.last.penetration,
+    std::printf("last frame: penetration %.6g m, energy %.6g J/kg, non-finite vertices %zu\n", r.last.penetration,
                 r.last.energy.total, r.last.non_finite);
   } else {
     std::printf("timing only: no physics computed (the latency of this scene does not depend on the data)\n");
