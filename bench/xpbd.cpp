@@ -13,6 +13,7 @@
 #include "kernel/topology.hpp"
 #include "kernel/variants.hpp"
 #include "tb/output.hpp"
+#include "tb/report.hpp"
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -191,7 +192,8 @@ int main(int argc, char** argv) {
                    {"solver", to_string(xpbd.solver)},
                    {"compliance_m_per_n", {{"stretch", c.stretch}, {"shear", c.shear}, {"bend", c.bend}}},
                    {"rows", rows},
-                   {"wall_s", wall}};
+                   {"wall_s", wall},
+                   {"units", json::parse(clothsoc::tb::units_json())}};
     try {
       clothsoc::tb::write_file_atomically(o.json_path, out.dump(2) + "\n", "JSON report");
     } catch (const std::exception& e) {

@@ -42,6 +42,7 @@ const std::vector<std::pair<std::string, std::string>>& unit_suffixes() {
       {"_j_per_kg", "joules per kilogram of vertex mass (every vertex has the same mass: the sums over the vertices of "
                     "0.5 |v|^2 and of -dot(gravity, p), the potential measured from z = 0)"},
       {"_m_per_s", "metres per second"},
+      {"_m_per_n", "metres per newton (a compliance, the inverse of a stiffness)"},
       {"_frame", "a frame number"},
       {"_vertex", "a vertex index"},
       {"_vertices", "a count of vertices"},

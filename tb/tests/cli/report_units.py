@@ -11,8 +11,8 @@ reports) and bench/pareto_smoke.py.
 
 # The suffixes the reports use (the JSON's "units" legend lists the same ones);
 # a name may also be the unit alone (the phases' "cycles", "ms").
-SUFFIXES = ("_cycles", "_ns", "_ms", "_s", "_m", "_frac", "_pct", "_j_per_kg", "_m_per_s", "_frame", "_vertex",
-            "_vertices", "_ratio", "_bytes")
+SUFFIXES = ("_cycles", "_ns", "_ms", "_s", "_m", "_frac", "_pct", "_j_per_kg", "_m_per_s", "_m_per_n", "_frame",
+            "_vertex", "_vertices", "_ratio", "_bytes")
 # A unit per frame ("ms_per_frame", "cycles_per_frame") says its unit too.
 PER = ("_per_frame",)
 # Names, counts and settings: dimensionless by what they name.
