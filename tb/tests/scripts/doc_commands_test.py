@@ -89,6 +89,9 @@ def commands_of(first_line, body):
 
 def apply_rules(where, commands, rules, repo):
     """(skip reason or None, commands after the replace rules)."""
+    for rule in rules:  # every rule known, even beside a skip (a stray ';' would hide text otherwise)
+        if not rule.startswith("skip") and not rule.startswith("replace "):
+            raise DocError(f"{where}: unknown doc-test rule '{rule}' (skip WHY, replace OLD => NEW)")
     for rule in rules:
         if rule.startswith("skip"):
             reason = rule[4:].strip()
