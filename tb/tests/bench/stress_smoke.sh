@@ -17,16 +17,7 @@ fail() {
 "$stress" --quick --sections coincident --mesh 8 --json s.json >run.log 2>&1 || fail "stress failed: $(cat run.log)"
 /usr/bin/python3 -c 'import json, sys; json.load(open(sys.argv[1]))' s.json || fail "s.json is not valid JSON"
 # Every number says its unit (tb/report.hpp; tb/tests/cli/report_units.py).
-/usr/bin/python3 - s.json "$here/../cli" <<'PY' || fail "s.json: numbers without a unit"
-import json, sys
-sys.dont_write_bytecode = True
-sys.path.insert(0, sys.argv[2])
-from report_units import json_units_problems
-doc = json.load(open(sys.argv[1]))
-bad = json_units_problems(doc)
-if bad or "rule" not in doc.get("units", {}):
-    sys.exit(f"without a unit: {bad[:8]}, legend {'units' in doc}")
-PY
+/usr/bin/python3 -B "$here/../cli/report_units.py" s.json || fail "s.json: numbers without a unit"
 [[ $(ls -A) == $'run.log\ns.json' ]] || fail "left behind: $(ls -A | tr '\n' ' ')"
 # The long sections would take minutes: the refusal must come first.
 out=$(timeout 20 "$stress" --json /nonexistent-dir/s.json 2>&1)

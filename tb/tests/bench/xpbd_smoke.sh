@@ -31,16 +31,7 @@ for x in rows:
 assert all(x["xpbd_bend_mean_frac"] > x["pbd_bend_mean_frac"] for x in rows), rows
 PY
 # Every number says its unit (tb/report.hpp; tb/tests/cli/report_units.py).
-/usr/bin/python3 - x.json "$here/../cli" <<'PY' || fail "x.json: numbers without a unit"
-import json, sys
-sys.dont_write_bytecode = True
-sys.path.insert(0, sys.argv[2])
-from report_units import json_units_problems
-doc = json.load(open(sys.argv[1]))
-bad = json_units_problems(doc)
-if bad or "rule" not in doc.get("units", {}):
-    sys.exit(f"without a unit: {bad[:8]}, legend {'units' in doc}")
-PY
+/usr/bin/python3 -B "$here/../cli/report_units.py" x.json || fail "x.json: numbers without a unit"
 [[ $(ls -A) == $'run.log\nx.json' ]] || fail "left behind: $(ls -A | tr '\n' ' ')"
 for bad in "--iterations 2,2" "--compliance nan,0,0" "--compliance -1,0,0" "--scene paper" "--frames 0" "--mesh 1"; do
   # shellcheck disable=SC2086

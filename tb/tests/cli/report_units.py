@@ -3,7 +3,8 @@ key that carries a number ends with its unit's suffix, or is a name, a count or
 a setting of a short list; in the JSON a number inside an object may instead
 take the unit of the nearest enclosing key with a suffix ("stretch_frac":
 {"edge": {"mean": ..}}), or that of a "unit" key beside it. Used by report_check.py (clothsim run and sweep
-reports) and bench/pareto_smoke.py.
+reports), bench/pareto_smoke.py, and as a command by the shell tests of
+bench/stress and bench/xpbd (`report_units.py REPORT.json`).
 
     units_problems(names)       -> the CSV columns without a unit
     json_units_problems(doc)    -> the JSON paths of numbers without a unit
@@ -57,3 +58,27 @@ def json_units_problems(doc, path="", unit=False):
             elif isinstance(v, (int, float)) and not isinstance(v, bool) and not unit:
                 out.append(f"{path}[{i}]")
     return out
+
+
+def main(argv):
+    """report_units.py REPORT.json: exits 1 naming the numbers without a unit,
+    or a missing "units" legend (for the shell tests of the bench tools)."""
+    import json
+    import sys
+
+    if len(argv) != 2:
+        sys.exit("usage: report_units.py REPORT.json")
+    with open(argv[1], encoding="utf-8") as f:
+        doc = json.load(f)
+    bad = json_units_problems(doc)
+    if bad or "rule" not in doc.get("units", {}):
+        print(f"{argv[1]}: numbers without a unit: {bad[:8]}; units legend: {'units' in doc}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    import sys
+
+    sys.dont_write_bytecode = True
+    sys.exit(main(sys.argv))
