@@ -6,6 +6,7 @@
 file(GLOB CLOTHSOC_HLS_VARIANTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/variants/*.cpp)
 add_library(clothsoc_hls
   buffer_allocator.cpp
+  datapath.cpp
   library.cpp
   memory.cpp
   registry.cpp

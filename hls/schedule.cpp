@@ -1,5 +1,7 @@
 #include "hls/schedule.hpp"
 
+#include <stdexcept>
+
 namespace clothsoc::hls {
 
 const char* phase_name(Phase p) {
@@ -32,6 +34,21 @@ std::string build_refusal(const Schedule& s, bool sleep, bool approximately_time
            "master port here, which an approximately timed transfer holds for its whole duration";
   }
   return {};
+}
+
+std::string Schedule::datapath_refusal(const Datapath& d) const {
+  if (!d.textbook) {
+    return d.rsqrt == kernel::Rsqrt::Quake1 ? "" : "the paper's datapath computes the Quake rsqrt only";
+  }
+  return "the textbook datapath is not modelled for it";
+}
+
+void Schedule::set_datapath(const Datapath& d) {
+  const std::string why = datapath_refusal(d);
+  if (!why.empty()) {
+    throw std::invalid_argument("design '" + name() + "' cannot run " + d.describe() + ": " + why);
+  }
+  datapath_ = d;
 }
 
 } // namespace clothsoc::hls

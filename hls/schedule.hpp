@@ -5,6 +5,7 @@
 // the accelerator only sees this interface.
 #pragma once
 
+#include "hls/datapath.hpp"
 #include "hls/memory.hpp"
 #include "hls/timing.hpp"
 
@@ -117,6 +118,13 @@ public:
   // then adds (for meshes up to max_n x max_n).
   virtual bool can_sleep() const { return false; }
   virtual std::vector<BufferSpec> sleep_buffers(std::uint32_t /*max_n*/) const { return {}; }
+  // The datapath the design is built with (Datapath::paper() until set_datapath).
+  const Datapath& datapath() const { return datapath_; }
+  // Why the design cannot carry datapath d, as a clause naming what it lacks
+  // ("its relax loops project in place, not the Jacobi order"); empty when it can.
+  virtual std::string datapath_refusal(const Datapath& d) const;
+  // Builds the design for d; throws std::invalid_argument with the refusal when it cannot.
+  void set_datapath(const Datapath& d);
   // Every buffer of the design as built: buffers(), plus sleep_buffers() with sleep.
   std::vector<BufferSpec> built_buffers(std::uint32_t max_n, bool sleep) const {
     std::vector<BufferSpec> b = buffers(max_n);
@@ -126,6 +134,9 @@ public:
     }
     return b;
   }
+
+private:
+  Datapath datapath_ = Datapath::paper();
 };
 
 // Why the accelerator cannot be built with design `s` as asked (with sleeping
