@@ -140,4 +140,14 @@ std::string variants_markdown() {
   return s;
 }
 
+std::vector<std::string> variants_carrying(const Datapath& d) {
+  std::vector<std::string> names;
+  for (const VariantInfo& v : variant_list()) {
+    if (make_variant(v.name)->datapath_refusal(d).empty()) {
+      names.push_back(v.name);
+    }
+  }
+  return names;
+}
+
 } // namespace clothsoc::hls

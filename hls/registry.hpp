@@ -52,6 +52,9 @@ const std::vector<VariantInfo>& variant_list();
 std::unique_ptr<TimedVariant> make_variant(const std::string& name,
                                            const OperatorTable& ops = OperatorTable::vitis_ultrascale_plus());
 
+// The designs (with their default parameter) that can be built for datapath d
+// (Schedule::datapath_refusal), in the list's order.
+std::vector<std::string> variants_carrying(const Datapath& d);
 // "paper, paper-fixed, pipelined, multi-pe[:P], streaming[:D]".
 std::string known_variants();
 

@@ -4,6 +4,7 @@
 
 #include <cstring>
 #include <sstream>
+#include <stdexcept>
 
 namespace clothsoc::host {
 
@@ -157,6 +158,18 @@ bool HostCpu::wait_for_done() {
   return true;
 }
 
+std::vector<std::uint8_t> pin_bitmap(std::uint32_t n, const std::vector<int>& pinned) {
+  std::vector<std::uint8_t> bits(model::reg::pin_bitmap_bytes(n), 0);
+  for (int v : pinned) {
+    if (v < 0 || static_cast<std::uint64_t>(v) >= std::uint64_t{n} * n) {
+      throw std::invalid_argument("pin_bitmap: vertex " + std::to_string(v) + " is outside the " + std::to_string(n) +
+                                  "x" + std::to_string(n) + " mesh");
+    }
+    bits[static_cast<std::size_t>(v) / 8] |= static_cast<std::uint8_t>(1u << (v % 8));
+  }
+  return bits;
+}
+
 void HostCpu::run() {
   using namespace model::reg;
   const std::uint64_t bytes = std::uint64_t{job_.resolution} * job_.resolution * 24;
@@ -192,6 +205,29 @@ void HostCpu::run() {
   if (job_.sleep_speed != 0.0f) {
     write_reg(kSleepSpeed, f2u(job_.sleep_speed));
     write_reg(kSleepSteps, job_.sleep_steps);
+  }
+  if (job_.model != 0) {
+    write_reg(kModel, job_.model);
+    write_reg(kSubsteps, job_.substeps);
+    for (std::uint32_t k = 0; k < 3; ++k) {
+      write_reg(kGravityX + 4 * k, f2u(job_.gravity[k]));
+      write_reg(kComplianceStretch + 4 * k, f2u(job_.compliance[k]));
+    }
+    write_reg(kDamping, f2u(job_.damping));
+    for (std::uint32_t k = 0; k < 4; ++k) {
+      write_reg(kSphereX + 4 * k, f2u(job_.sphere[k]));
+      write_reg(kPlaneX + 4 * k, f2u(job_.plane[k]));
+    }
+    if ((job_.model & kModelPins) != 0) {
+      // After the two frame buffers, 4 KB-aligned like them.
+      std::uint64_t at = buf[1] + stride;
+      if (!job_.pins.empty() && !bulk(true, at, job_.pins.data(), job_.pins.size())) {
+        return;
+      }
+      at = job_.pins_override != ~0ull ? job_.pins_override : at;
+      write_reg(kPinsLo, static_cast<std::uint32_t>(at));
+      write_reg(kPinsHi, static_cast<std::uint32_t>(at >> 32));
+    }
   }
   if (cfg_.use_interrupt) {
     write_reg(kGie, 1);

@@ -61,7 +61,26 @@ struct HostJob {
   float tolerance = 0.0f;   // the TOLERANCE register, written with FLAGS
   float sleep_speed = 0.0f; // SLEEP_SPEED and SLEEP_STEPS, written when sleep_speed is non-zero
   std::uint32_t sleep_steps = 0;
+  // The textbook datapath (model/accel/register_map.hpp), written when model is
+  // non-zero: MODEL, SUBSTEPS, GRAVITY, DAMPING, COMPLIANCE, SPHERE, PLANE, and
+  // with reg::kModelPins the pin bitmap (a bit per vertex r*N + c, least
+  // significant bit first, in 32-bit words), which the host writes to DDR after
+  // the two frame buffers and whose address it writes to PINS.
+  std::uint32_t model = 0;
+  std::uint32_t substeps = 0;
+  float gravity[3] = {0.0f, 0.0f, 0.0f};
+  float damping = 0.0f;
+  float compliance[3] = {0.0f, 0.0f, 0.0f};
+  float sphere[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+  float plane[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+  std::vector<std::uint8_t> pins;
+  std::uint64_t pins_override = ~0ull; // test hook: the PINS address written
 };
+
+// The pin bitmap of an n x n mesh with the given pinned vertices (r*n + c), as
+// model::reg::pin_bitmap_bytes lays it out. Throws std::invalid_argument for a
+// vertex outside the mesh.
+std::vector<std::uint8_t> pin_bitmap(std::uint32_t n, const std::vector<int>& pinned);
 
 struct FrameRecord {
   int frame = 0;

@@ -266,7 +266,7 @@ Estimate estimate_run(const clothsoc::kernel::Scene& scene, bool native, bool ti
     e.seconds += n2 * (6.0 * scene.iterations + 1.0) * scene.substeps * frames / e.projections_per_second;
   }
   if (cycle_accurate && !native) {
-    const auto schedule = clothsoc::hls::make_variant(variant);
+    const auto schedule = clothsoc::tb::make_design(variant, scene);
     const auto n = static_cast<std::uint32_t>(scene.n);
     clothsoc::hls::FrameWork work;
     work.iterations = static_cast<std::uint32_t>(scene.iterations);
@@ -891,18 +891,24 @@ void print_soc_summary(const clothsoc::kernel::Scene& scene, const std::string& 
 // Why the accelerator `variant` built for `size`x`size` cannot be placed on the
 // VU9P (BRAM, URAM, DSP: hls::Resources), with the variants (their default
 // parameters) that can at that size; empty when it fits. `mesh` is the run's.
-std::string fit_refusal(const std::string& variant, int mesh, int size, bool sleep,
+std::string fit_refusal(const std::string& variant, const clothsoc::kernel::Scene& scene, int size,
                         const std::vector<std::string>& op_overrides) {
+  const int mesh = scene.n;
+  const bool sleep = scene.sleeps();
   auto ops = clothsoc::hls::OperatorTable::vitis_ultrascale_plus();
   for (const std::string& o : op_overrides) {
     ops.apply_override(o);
   }
   const clothsoc::hls::Device device = clothsoc::hls::vu9p();
+  // Each design built for the scene's datapath (one that cannot carry it does not count).
   const auto fits = [&](const std::string& name, int n) {
-    const auto v = clothsoc::hls::make_variant(name, ops);
+    if (!clothsoc::tb::design_refusal(name, scene).empty()) {
+      return false;
+    }
+    const auto v = clothsoc::tb::make_design(name, scene, ops);
     return (!sleep || v->can_sleep()) && v->resources(static_cast<std::uint32_t>(n), device, sleep).fits(device);
   };
-  const auto chosen = clothsoc::hls::make_variant(variant, ops);
+  const auto chosen = clothsoc::tb::make_design(variant, scene, ops);
   // A design without sleeping hardware is refused before this (hls::build_refusal).
   const bool chosen_sleeps = sleep && chosen->can_sleep();
   const clothsoc::hls::Resources r = chosen->resources(static_cast<std::uint32_t>(size), device, chosen_sleeps);
@@ -1049,6 +1055,19 @@ int run(const CLI::App& app, const RunArgs& a) {
       std::cerr << "clothsim: error: " << regs << "\n";
       return kUsageError;
     }
+    // A variant is an architecture; the scene decides its datapath, which the
+    // variant carries or refuses, naming what it lacks and the variants that can.
+    if (const std::string why = clothsoc::tb::design_refusal(a.variant, scene); !why.empty()) {
+      std::cerr << "clothsim: error: " << why << "\n";
+      return kUsageError;
+    }
+    // Through the SoC a textbook frame runs the kernel of its order.
+    if (scene.model == clothsoc::kernel::Model::Textbook && !a.kernel.empty() &&
+        a.kernel != clothsoc::kernel::default_kernel(scene)) {
+      return usage_error(
+          app, "--kernel " + a.kernel + ": through the SoC a textbook scene runs the kernel of its order (" +
+                   clothsoc::kernel::default_kernel(scene) + "); set the scene's solver instead, or run with --native");
+    }
     // What the accelerator would refuse at elaboration (status 1 there), refused
     // before anything is built, in its words.
     const std::string build =
@@ -1057,7 +1076,7 @@ int run(const CLI::App& app, const RunArgs& a) {
       std::cerr << "clothsim: error: " << build << "\n";
       return kUsageError;
     }
-    const std::string refusal = fit_refusal(a.variant, scene.n, max_mesh, scene.sleeps(), a.ops);
+    const std::string refusal = fit_refusal(a.variant, scene, max_mesh, a.ops);
     if (!refusal.empty()) {
       std::cerr << "clothsim: error: " << refusal << "\n";
       return kUsageError;
@@ -1114,8 +1133,9 @@ int run(const CLI::App& app, const RunArgs& a) {
     }
   }
   const std::string kernel = !a.kernel.empty() ? a.kernel
-                             : a.native        ? clothsoc::kernel::default_kernel(scene)
-                                               : clothsoc::hls::make_variant(a.variant)->functional_kernel();
+                             : a.native || scene.model == clothsoc::kernel::Model::Textbook
+                                 ? clothsoc::kernel::default_kernel(scene)
+                                 : clothsoc::hls::make_variant(a.variant)->functional_kernel();
   const Estimate est = estimate_run(scene, a.native, a.timing_only, a.cycle_accurate, kernel, a.threads, a.variant);
   if (!a.quiet) {
     if (est.seconds > 60.0) {
@@ -1179,8 +1199,7 @@ int run(const CLI::App& app, const RunArgs& a) {
       opt.frames = frames;
       opt.dump_path = dump_path;
       opt.dump_frames = dump_frames;
-      opt.soc.accelerator.kernel =
-          a.kernel.empty() ? clothsoc::hls::make_variant(a.variant)->functional_kernel() : a.kernel;
+      opt.soc.accelerator.kernel = kernel;
       opt.soc.accelerator.max_resolution = static_cast<std::uint32_t>(max_mesh);
       opt.soc.accelerator.cycle_accurate = a.cycle_accurate;
       opt.soc.accelerator.timing_only = a.timing_only;

@@ -88,16 +88,84 @@ private:
 
 } // namespace
 
+std::uint32_t textbook_model_word(const kernel::Scene& scene) {
+  using namespace model::reg;
+  std::uint32_t w = kModelTextbook;
+  switch (scene.solver) {
+  case kernel::Solver::Jacobi:
+    w |= kOrderJacobi << kModelOrderShift;
+    break;
+  case kernel::Solver::GaussSeidel:
+    w |= kOrderGaussSeidel << kModelOrderShift;
+    break;
+  case kernel::Solver::ColoredGaussSeidel:
+    w |= kOrderColoredGs << kModelOrderShift;
+    break;
+  }
+  switch (scene.rsqrt) {
+  case kernel::Rsqrt::Quake1:
+    w |= kRsqrtQuake1 << kModelRsqrtShift;
+    break;
+  case kernel::Rsqrt::Exact:
+    w |= kRsqrtExact << kModelRsqrtShift;
+    break;
+  case kernel::Rsqrt::Quake0:
+    w |= kRsqrtQuake0 << kModelRsqrtShift;
+    break;
+  case kernel::Rsqrt::Quake2:
+    w |= kRsqrtQuake2 << kModelRsqrtShift;
+    break;
+  }
+  w |= scene.sphere ? kModelSphere : 0u;
+  w |= scene.plane ? kModelPlane : 0u;
+  w |= scene.pinned.empty() ? 0u : kModelPins;
+  w |= scene.zero_length_guard ? 0u : kModelNoGuard;
+  w |= scene.damping_per_frame ? kModelDampingPerFrame : 0u;
+  return w;
+}
+
+std::string design_refusal(const std::string& variant, const kernel::Scene& scene) {
+  if (scene.model == kernel::Model::Reference && scene.sphere &&
+      (scene.sphere->radius != 1.0f || scene.sphere->center != std::array<float, 3>{0.0f, 0.0f, 0.0f})) {
+    return "scene '" + scene.name +
+           "': the paper's datapath collides with the unit sphere at the origin only (a textbook scene takes any "
+           "sphere); run this scene with --native";
+  }
+  const std::unique_ptr<hls::TimedVariant> design = hls::make_variant(variant);
+  const hls::Datapath datapath = hls::Datapath::of(scene);
+  const std::string why = design->datapath_refusal(datapath);
+  if (why.empty()) {
+    return {};
+  }
+  const std::vector<std::string> can = hls::variants_carrying(datapath);
+  std::string offer = "no variant carries it: run this scene with --native";
+  if (!can.empty()) {
+    offer = "variants that can: ";
+    for (std::size_t k = 0; k < can.size(); ++k) {
+      offer += (k == 0 ? "" : ", ") + can[k];
+    }
+  }
+  return "scene '" + scene.name + "' needs " + datapath.describe() + "; variant " + design->name() +
+         " cannot run it: " + why + " (" + offer + ")";
+}
+
+std::unique_ptr<hls::TimedVariant> make_design(const std::string& variant, const kernel::Scene& scene,
+                                               const hls::OperatorTable& ops) {
+  if (const std::string why = design_refusal(variant, scene); !why.empty()) {
+    throw std::invalid_argument(why);
+  }
+  std::unique_ptr<hls::TimedVariant> design = hls::make_variant(variant, ops);
+  design->set_datapath(hls::Datapath::of(scene));
+  return design;
+}
+
 SocRunResult run_soc(const SocRunOptions& opt) {
   const kernel::Scene& scene = opt.scene;
-  const bool unit_sphere =
-      !scene.sphere || (scene.sphere->radius == 1.0f && scene.sphere->center == std::array<float, 3>{0.0f, 0.0f, 0.0f});
-  if (scene.model != kernel::Model::Reference || scene.rsqrt != kernel::Rsqrt::Quake1 || !unit_sphere || scene.plane ||
-      !scene.pinned.empty()) {
-    throw std::invalid_argument("scene '" + scene.name +
-                                "': the accelerator implements the paper's kernel (the reference model with the "
-                                "Quake rsqrt, and the unit sphere or no collider); run this scene with --native");
+  hls::OperatorTable ops = hls::OperatorTable::vitis_ultrascale_plus();
+  for (const std::string& o : opt.op_overrides) {
+    ops.apply_override(o);
   }
+  std::unique_ptr<hls::TimedVariant> design = make_design(opt.variant, scene, ops);
   if (opt.soc.accelerator.timing_only && (scene.cull_collision || scene.tolerance > 0.0f || scene.sleeps())) {
     throw std::invalid_argument("--timing-only: scene '" + scene.name +
                                 "' culls collisions, exits early or lets vertices sleep, so its latency depends on "
@@ -128,6 +196,33 @@ SocRunResult run_soc(const SocRunOptions& opt) {
   job.tolerance = scene.tolerance;
   job.sleep_speed = scene.sleep_speed;
   job.sleep_steps = static_cast<std::uint32_t>(scene.sleep_steps);
+  if (scene.model == kernel::Model::Textbook) {
+    job.model = textbook_model_word(scene);
+    job.substeps = static_cast<std::uint32_t>(scene.substeps);
+    for (int k = 0; k < 3; ++k) {
+      job.gravity[k] = scene.gravity[static_cast<std::size_t>(k)];
+    }
+    job.damping = scene.damping_per_frame ? *scene.damping_per_frame : scene.damping;
+    job.compliance[0] = scene.compliance.stretch;
+    job.compliance[1] = scene.compliance.shear;
+    job.compliance[2] = scene.compliance.bend;
+    if (scene.sphere) {
+      for (int k = 0; k < 3; ++k) {
+        job.sphere[k] = scene.sphere->center[static_cast<std::size_t>(k)];
+      }
+      job.sphere[3] = scene.sphere->radius;
+    }
+    if (scene.plane) {
+      for (int k = 0; k < 3; ++k) {
+        job.plane[k] = scene.plane->normal[static_cast<std::size_t>(k)];
+      }
+      job.plane[3] = scene.plane->offset;
+    }
+    if (!scene.pinned.empty()) {
+      job.pins = host::pin_bitmap(job.resolution, kernel::pinned_indices(scene));
+    }
+    job.flags &= ~model::reg::kFlagNoCollider; // the textbook frame names its colliders in MODEL
+  }
   job.read_back = opt.dump_frames;
   job.read_back.insert(opt.frames); // the last frame, for the metrics
   SocRunResult res;
@@ -142,10 +237,6 @@ SocRunResult run_soc(const SocRunOptions& opt) {
       res.last_state = s;
     }
   };
-  hls::OperatorTable ops = hls::OperatorTable::vitis_ultrascale_plus();
-  for (const std::string& o : opt.op_overrides) {
-    ops.apply_override(o);
-  }
   SocConfig cfg = opt.soc;
   cfg.accelerator.sleep = scene.sleeps(); // a sleeping scene runs on the design built with sleeping hardware
   if (opt.vcd_path) {
@@ -155,7 +246,7 @@ SocRunResult run_soc(const SocRunOptions& opt) {
     check_trace_path(*opt.vcd_path);
     cfg.accelerator.trace_ports = opt.trace.level >= TraceLevel::Bus;
   }
-  Soc soc("soc", cfg, hls::make_variant(opt.variant, ops), std::move(job));
+  Soc soc("soc", cfg, std::move(design), std::move(job));
   std::unique_ptr<SocTrace> trace;
   if (opt.vcd_path) {
     trace = std::make_unique<SocTrace>(*opt.vcd_path, soc, opt.trace);

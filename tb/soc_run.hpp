@@ -2,6 +2,7 @@
 // frame; the dump and the metrics are those of a native run.
 #pragma once
 
+#include "hls/variant.hpp"
 #include "kernel/metrics.hpp"
 #include "kernel/scene.hpp"
 #include "kernel/state.hpp"
@@ -10,6 +11,7 @@
 #include "tb/soc.hpp"
 #include "tb/trace.hpp"
 
+#include <memory>
 #include <optional>
 #include <set>
 #include <string>
@@ -18,7 +20,7 @@
 namespace clothsoc::tb {
 
 struct SocRunOptions {
-  kernel::Scene scene; // validated; the accelerator implements the reference model
+  kernel::Scene scene; // validated; the variant must carry its datapath (hls::Datapath::of)
   int frames = 0;
   std::optional<std::string> dump_path;
   std::set<int> dump_frames;             // frame 0 is the initial state
@@ -47,6 +49,18 @@ struct SocRunResult {
   // The first frame whose result had a NaN or Inf, and its first such vertex; -1: none.
   std::int64_t first_non_finite_frame = -1, first_non_finite_vertex = -1;
 };
+
+// Why `variant` cannot run `scene` (the datapath the scene needs, what the
+// variant lacks, the variants that can); empty when it can.
+std::string design_refusal(const std::string& variant, const kernel::Scene& scene);
+// The variant built for the scene's datapath (hls::Datapath::of); throws
+// std::invalid_argument with design_refusal's message.
+std::unique_ptr<hls::TimedVariant>
+make_design(const std::string& variant, const kernel::Scene& scene,
+            const hls::OperatorTable& ops = hls::OperatorTable::vitis_ultrascale_plus());
+
+// The MODEL word (model/accel/register_map.hpp) of a textbook scene.
+std::uint32_t textbook_model_word(const kernel::Scene& scene);
 
 // Elaborates the SoC and simulates it (SystemC elaborates once per process:
 // call this once). Throws std::invalid_argument for a scene the accelerator

@@ -5,6 +5,8 @@
 #include "kernel/state.hpp"
 
 #include <algorithm>
+#include <bit>
+#include <climits>
 #include <cmath>
 #include <cstring>
 #include <map>
@@ -25,6 +27,7 @@ Accelerator::Accelerator(sc_core::sc_module_name name, const AcceleratorConfig& 
       ap_done_port("ap_done", false), ap_ready_port("ap_ready", false), bytes_moved("bytes_moved", 0), cfg_(cfg),
       clock_(cfg.clock), schedule_(std::move(schedule)), stepper_("stepper", cfg.clock) {
   regs.interrupt(interrupt);
+  built_ = schedule_->datapath();
   clothsoc::kernel::check_kernel_name(cfg_.kernel);
   if (cfg_.max_resolution < 2) {
     SC_REPORT_ERROR(kMsgType, "max_resolution must be at least 2");
@@ -138,6 +141,31 @@ std::uint32_t Accelerator::check(const KernelArgs& a) const {
                                 a.sleep_steps > static_cast<std::uint32_t>(clothsoc::kernel::kMaxSleepSteps)))) {
     err |= kErrBadArgument;
   }
+  // The textbook words: known bits only, a known order, finite values, and a
+  // frame the design was built for (hls::Datapath; prepare() checks the rest).
+  if ((a.model & ~reg::kModelBits) != 0 || (a.model & reg::kModelOrderMask) >> reg::kModelOrderShift > 2) {
+    err |= kErrBadArgument;
+  } else if (!incompatibility(built_, datapath_of(a)).empty()) {
+    err |= kErrBadArgument;
+  }
+  if (a.textbook()) {
+    bool finite = std::isfinite(a.damping);
+    for (int k = 0; k < 3; ++k) {
+      finite = finite && std::isfinite(a.gravity[k]) && std::isfinite(a.compliance[k]);
+    }
+    for (int k = 0; k < 4; ++k) {
+      finite = finite && std::isfinite(a.sphere[k]) && std::isfinite(a.plane[k]);
+    }
+    if (!finite || a.substeps < 1 || a.substeps > static_cast<std::uint32_t>(clothsoc::kernel::kMaxSubsteps) ||
+        a.iterations > static_cast<std::uint32_t>(clothsoc::kernel::kMaxIterations) ||
+        (a.flags & reg::kFlagNoCollider) != 0) {
+      err |= kErrBadArgument; // the textbook frame names its colliders in MODEL
+    }
+    if ((a.model & reg::kModelPins) != 0 &&
+        (a.pins % 4 != 0 || a.pins + reg::pin_bitmap_bytes(a.resolution) < a.pins)) {
+      err |= kErrBadPointer;
+    }
+  }
   if (a.resolution > cfg_.max_resolution) {
     err |= kErrTooLarge;
   }
@@ -149,33 +177,179 @@ std::uint32_t Accelerator::check(const KernelArgs& a) const {
   return err;
 }
 
-clothsoc::kernel::ClothKernel& Accelerator::kernel_for(const KernelArgs& a) {
-  const bool same = kernel_ && a.resolution == kernel_args_.resolution && a.iterations == kernel_args_.iterations &&
-                    a.time_step == kernel_args_.time_step && a.bias == kernel_args_.bias &&
-                    a.constraint_two == kernel_args_.constraint_two &&
-                    a.constraint_dia == kernel_args_.constraint_dia && a.flags == kernel_args_.flags &&
-                    a.tolerance == kernel_args_.tolerance && a.sleep_speed == kernel_args_.sleep_speed &&
-                    a.sleep_steps == kernel_args_.sleep_steps;
-  if (!same) {
-    // The accelerator implements the paper's frame: the reference model with the
-    // parameters the host wrote, the unit sphere, the Quake rsqrt.
-    clothsoc::kernel::Scene scene;
-    scene.name = "accelerator";
-    scene.n = static_cast<int>(a.resolution);
-    scene.dt = a.time_step;
-    scene.iterations = static_cast<int>(a.iterations);
-    scene.relaxation = a.bias;
+namespace {
+
+std::uint32_t bits_of(float f) {
+  return std::bit_cast<std::uint32_t>(f);
+}
+
+// Every argument the frame's function depends on, bit for bit (a -0 gravity is
+// not a +0 one; the pointers move every frame and do not count).
+bool same_function(const KernelArgs& a, const KernelArgs& b) {
+  bool same = a.resolution == b.resolution && a.iterations == b.iterations && a.range == b.range &&
+              bits_of(a.time_step) == bits_of(b.time_step) && bits_of(a.bias) == bits_of(b.bias) &&
+              bits_of(a.constraint_two) == bits_of(b.constraint_two) &&
+              bits_of(a.constraint_dia) == bits_of(b.constraint_dia) && a.flags == b.flags &&
+              bits_of(a.tolerance) == bits_of(b.tolerance) && bits_of(a.sleep_speed) == bits_of(b.sleep_speed) &&
+              a.sleep_steps == b.sleep_steps && a.model == b.model && a.substeps == b.substeps &&
+              bits_of(a.damping) == bits_of(b.damping);
+  for (int k = 0; k < 3 && same; ++k) {
+    same = bits_of(a.gravity[k]) == bits_of(b.gravity[k]) && bits_of(a.compliance[k]) == bits_of(b.compliance[k]);
+  }
+  for (int k = 0; k < 4 && same; ++k) {
+    same = bits_of(a.sphere[k]) == bits_of(b.sphere[k]) && bits_of(a.plane[k]) == bits_of(b.plane[k]);
+  }
+  return same;
+}
+
+clothsoc::kernel::Rsqrt rsqrt_of(std::uint32_t model) {
+  switch ((model & reg::kModelRsqrtMask) >> reg::kModelRsqrtShift) {
+  case reg::kRsqrtExact:
+    return clothsoc::kernel::Rsqrt::Exact;
+  case reg::kRsqrtQuake0:
+    return clothsoc::kernel::Rsqrt::Quake0;
+  case reg::kRsqrtQuake2:
+    return clothsoc::kernel::Rsqrt::Quake2;
+  default:
+    return clothsoc::kernel::Rsqrt::Quake1;
+  }
+}
+
+clothsoc::kernel::Solver order_of(std::uint32_t model) {
+  switch ((model & reg::kModelOrderMask) >> reg::kModelOrderShift) {
+  case reg::kOrderGaussSeidel:
+    return clothsoc::kernel::Solver::GaussSeidel;
+  case reg::kOrderColoredGs:
+    return clothsoc::kernel::Solver::ColoredGaussSeidel;
+  default:
+    return clothsoc::kernel::Solver::Jacobi;
+  }
+}
+
+} // namespace
+
+hls::Datapath datapath_of(const KernelArgs& a) {
+  hls::Datapath d = hls::Datapath::paper();
+  d.rsqrt = rsqrt_of(a.model);
+  if (!a.textbook()) {
+    return d;
+  }
+  d.textbook = true;
+  d.order = order_of(a.model);
+  d.sphere = (a.model & reg::kModelSphere) != 0;
+  d.plane = (a.model & reg::kModelPlane) != 0;
+  d.pins = (a.model & reg::kModelPins) != 0;
+  d.damping = a.damping != 0.0f;
+  d.compliance = a.compliance[0] != 0.0f || a.compliance[1] != 0.0f || a.compliance[2] != 0.0f;
+  d.multipliers = d.compliance && a.iterations > 1;
+  d.substeps = a.substeps;
+  return d;
+}
+
+std::string incompatibility(const hls::Datapath& built, const hls::Datapath& asked) {
+  if (built.textbook != asked.textbook) {
+    return built.textbook ? "the design is built for the textbook datapath, the frame asks for the paper's"
+                          : "the design is built for the paper's datapath, the frame asks for the textbook one";
+  }
+  // The loop counts are registers (any substep count); multipliers kept across
+  // iterations need the buffer the design was built with.
+  hls::Datapath a = asked;
+  a.substeps = built.substeps;
+  if (built.multipliers && !a.multipliers) {
+    a.multipliers = true;
+  }
+  if (a == built) {
+    return {};
+  }
+  return "the design is built for " + built.describe() + ", the frame asks for " + asked.describe();
+}
+
+clothsoc::kernel::Scene Accelerator::scene_of(const KernelArgs& a) const {
+  clothsoc::kernel::Scene scene;
+  scene.name = "accelerator";
+  scene.n = static_cast<int>(a.resolution);
+  scene.dt = a.time_step;
+  scene.iterations = static_cast<int>(std::min<std::uint32_t>(a.iterations, INT32_MAX));
+  scene.relaxation = a.bias;
+  scene.rsqrt = rsqrt_of(a.model);
+  scene.zero_length_guard = (a.model & reg::kModelNoGuard) == 0;
+  scene.cull_collision = (a.flags & reg::kFlagCull) != 0;
+  scene.tolerance = a.tolerance;
+  // The counters live in the design's buffers across frames; new arguments clear them.
+  scene.sleep_speed = a.sleep_speed;
+  scene.sleep_steps = a.sleep_speed > 0.0f ? static_cast<int>(a.sleep_steps) : scene.sleep_steps;
+  if (!a.textbook()) {
+    // The paper's frame: the reference model with the parameters the host
+    // wrote, the unit sphere (or none).
     if ((a.flags & reg::kFlagNoCollider) == 0) {
       scene.sphere = clothsoc::kernel::SphereCollider{};
     }
-    scene.cull_collision = (a.flags & reg::kFlagCull) != 0;
-    scene.tolerance = a.tolerance;
-    // The counters live in the design's buffers across frames; new arguments clear them.
-    scene.sleep_speed = a.sleep_speed;
-    scene.sleep_steps = a.sleep_speed > 0.0f ? static_cast<int>(a.sleep_steps) : scene.sleep_steps;
+    return scene;
+  }
+  scene.model = clothsoc::kernel::Model::Textbook;
+  scene.solver = order_of(a.model);
+  scene.substeps = static_cast<int>(std::min<std::uint32_t>(a.substeps, INT32_MAX));
+  scene.gravity = {a.gravity[0], a.gravity[1], a.gravity[2]};
+  if ((a.model & reg::kModelDampingPerFrame) != 0) {
+    scene.damping_per_frame = a.damping;
+  } else {
+    scene.damping = a.damping;
+  }
+  scene.compliance = {a.compliance[0], a.compliance[1], a.compliance[2]};
+  if ((a.model & reg::kModelSphere) != 0) {
+    scene.sphere = clothsoc::kernel::SphereCollider{{a.sphere[0], a.sphere[1], a.sphere[2]}, a.sphere[3]};
+  }
+  if ((a.model & reg::kModelPlane) != 0) {
+    scene.plane = clothsoc::kernel::PlaneCollider{{a.plane[0], a.plane[1], a.plane[2]}, a.plane[3]};
+  }
+  const int n = scene.n;
+  for (std::size_t v = 0; (a.model & reg::kModelPins) != 0 && v < std::size_t{a.resolution} * a.resolution; ++v) {
+    if (v / 8 < pins_.size() && (pins_[v / 8] >> (v % 8) & 1u) != 0) {
+      scene.pinned.push_back({static_cast<int>(v) / n, static_cast<int>(v) % n});
+    }
+  }
+  return scene;
+}
+
+std::uint32_t Accelerator::prepare(const KernelArgs& a) {
+  if (prepared_ && same_function(a, kernel_args_) && pins_ == kernel_pins_) {
+    return prepared_error_;
+  }
+  kernel_.reset();
+  kernel_args_ = a;
+  kernel_pins_ = pins_;
+  prepared_ = true;
+  prepared_error_ = 0;
+  // Bits of the bitmap past the last vertex name pins outside the mesh.
+  const std::uint64_t vertices = std::uint64_t{a.resolution} * a.resolution;
+  for (std::uint64_t b = vertices; a.textbook() && (a.model & reg::kModelPins) != 0 && b < pins_.size() * 8; ++b) {
+    if ((pins_[b / 8] >> (b % 8) & 1u) != 0) {
+      prepared_error_ |= kErrBadArgument;
+      break;
+    }
+  }
+  scene_ = scene_of(a);
+  // A textbook frame's arguments are refused as the kernel's own scene checks
+  // would refuse them: one rule for what a frame may ask (a plane's normal unit
+  // length, alpha / h^2 within float, damping in [0, 1), ...). The paper's
+  // frame keeps the published kernel's checks (check()).
+  if (a.textbook()) {
+    try {
+      clothsoc::kernel::validate_scene(scene_);
+    } catch (const clothsoc::kernel::SceneError&) {
+      prepared_error_ |= kErrBadArgument;
+    }
+  }
+  return prepared_error_;
+}
+
+clothsoc::kernel::ClothKernel& Accelerator::kernel_for(const KernelArgs& a) {
+  if (!kernel_) {
+    // The paper's frame runs the variant's functional kernel; a textbook frame
+    // the kernel of its order (what the variant was built to carry).
+    const std::string name = a.textbook() ? clothsoc::kernel::default_kernel(scene_) : cfg_.kernel;
     const clothsoc::kernel::RestLengths rest{a.constraint_two, 2.0f * a.constraint_two, a.constraint_dia};
-    kernel_ = clothsoc::kernel::make_kernel(cfg_.kernel, scene, rest);
-    kernel_args_ = a;
+    kernel_ = clothsoc::kernel::make_kernel(name, scene_, rest);
   }
   return *kernel_;
 }
@@ -246,6 +420,33 @@ void Accelerator::run() {
     ++runs_;
     last_phases_.clear();
     std::uint32_t err = check(args);
+    // The datapath's loop counts (substeps) are registers: the schedule times
+    // the frame asked for on the design built (check() refused any other).
+    if (err == 0 && datapath_of(args) != schedule_->datapath()) {
+      schedule_->set_datapath(datapath_of(args));
+      steps_cache_.clear();
+    }
+    // The pin bitmap is read from DDR at the start of the load (time counted in
+    // copy_in); the frame's function is then known and checked.
+    std::uint64_t pin_cycles = 0;
+    if (err == 0) {
+      pins_.clear();
+      if (args.textbook() && (args.model & reg::kModelPins) != 0) {
+        enter(hls::Phase::Load);
+        const sc_core::sc_time start = sc_core::sc_time_stamp();
+        pins_.resize(reg::pin_bitmap_bytes(args.resolution));
+        sc_core::sc_time local = sc_core::SC_ZERO_TIME;
+        const AxiTransferResult r = m_axi.read(args.pins, pins_.data(), pins_.size(), local);
+        wait(local);
+        pin_cycles = clock_.to_cycles(sc_core::sc_time_stamp() - start);
+        if (!r.ok()) {
+          err |= r.status == tlm::TLM_ADDRESS_ERROR_RESPONSE ? kErrBadPointer : kErrDma;
+        }
+      }
+      if (err == 0) {
+        err |= prepare(args);
+      }
+    }
     if (err == 0) {
       const std::uint64_t n = args.resolution;
       const std::uint64_t bytes = n * n * kVertexBytes;
@@ -422,7 +623,7 @@ void Accelerator::run() {
         }
         show_ports({});
         record_savings(total, bus_floor);
-        last_phases_.push_back({"copy_in", 0});
+        last_phases_.push_back({"copy_in", pin_cycles});
         last_phases_.push_back({"update", 0});
         last_phases_.push_back({"validate", total});
         last_phases_.push_back({"copy_out", 0});
@@ -430,6 +631,7 @@ void Accelerator::run() {
           last_phases_.push_back({name, fine[name]});
         }
       } else if (enter(hls::Phase::Load), dma(false, args.vertices_in)) {
+        last_phases_.back().cycles += pin_cycles;
         compute_frame();
         // Its cycles: the schedule's steps, in order; timed from the loops' closed
         // form, or stepped cycle by cycle.

@@ -64,6 +64,13 @@ struct AcceleratorConfig {
   bool sleep = false;
 };
 
+// The datapath a frame's arguments ask for (MODEL and the words it enables).
+hls::Datapath datapath_of(const KernelArgs& a);
+// Why a design built for `built` cannot run a frame asking for `asked`, as a
+// clause; empty when it can: the same datapath, any substep count, and
+// multipliers only where the design keeps them.
+std::string incompatibility(const hls::Datapath& built, const hls::Datapath& asked);
+
 struct PhaseRecord {
   std::string name;
   std::uint64_t cycles;
@@ -131,6 +138,10 @@ private:
   static constexpr std::size_t kStepsCache = 8;
   std::deque<StepsCache> steps_cache_; // a deque: a reference stays valid while others are added
   std::uint32_t check(const KernelArgs& a) const;
+  // The frame's function: the scene the arguments (and the pin bitmap read)
+  // describe, checked as the kernel's scene checks would; the error bits.
+  std::uint32_t prepare(const KernelArgs& a);
+  clothsoc::kernel::Scene scene_of(const KernelArgs& a) const;
   clothsoc::kernel::ClothKernel& kernel_for(const KernelArgs& a);
   void enter(hls::Phase p, int it = -1);
   void end_pulses();
@@ -149,6 +160,12 @@ private:
   std::unique_ptr<clothsoc::kernel::ClothKernel> kernel_;
   KernelArgs kernel_args_{};
   KernelArgs last_args_{};
+  hls::Datapath built_;                   // what the design was built for (its buffers)
+  std::vector<std::uint8_t> pins_;        // the frame's pin bitmap, as read
+  std::vector<std::uint8_t> kernel_pins_; // the bitmap the prepared scene holds
+  bool prepared_ = false;
+  std::uint32_t prepared_error_ = 0;
+  clothsoc::kernel::Scene scene_;   // the prepared frame's
   std::vector<std::uint8_t> image_; // the on-chip copy of the vertex buffer
   clothsoc::kernel::State state_;   // the functional kernel's view of it
   std::vector<PhaseRecord> last_phases_;

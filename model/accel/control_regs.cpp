@@ -30,7 +30,7 @@ bool is_arg_word(std::uint64_t offset) {
   case reg::kSleepSteps:
     return true;
   default:
-    return false;
+    return offset >= reg::kModel && offset < reg::kSize && offset % 4 == 0; // the textbook words, all arguments
   }
 }
 
@@ -92,6 +92,19 @@ KernelArgs ControlRegs::take_start() {
   a.tolerance = std::bit_cast<float>(word(reg::kTolerance));
   a.sleep_speed = std::bit_cast<float>(word(reg::kSleepSpeed));
   a.sleep_steps = word(reg::kSleepSteps);
+  const auto real = [&](std::uint32_t offset) { return std::bit_cast<float>(word(offset)); };
+  a.model = word(reg::kModel);
+  a.substeps = word(reg::kSubsteps);
+  for (std::uint32_t k = 0; k < 3; ++k) {
+    a.gravity[k] = real(reg::kGravityX + 4 * k);
+    a.compliance[k] = real(reg::kComplianceStretch + 4 * k);
+  }
+  a.damping = real(reg::kDamping);
+  for (std::uint32_t k = 0; k < 4; ++k) {
+    a.sphere[k] = real(reg::kSphereX + 4 * k);
+    a.plane[k] = real(reg::kPlaneX + 4 * k);
+  }
+  a.pins = pointer(reg::kPinsLo, reg::kPinsHi);
   return a;
 }
 

@@ -27,10 +27,17 @@
 //               moved less than SLEEP_SPEED * time_step in each of its last
 //               SLEEP_STEPS frames skips the next frame's update; 0: off
 //   0x78 SLEEP_STEPS project extension, an argument: 1..255 when SLEEP_SPEED > 0
+//   0x7C..0xC4  the textbook datapath's arguments (project extension; all 0 is
+//               the paper's frame): MODEL (bit0 textbook, [2:1] order, [4:3]
+//               rsqrt, bit5 sphere, bit6 plane, bit7 pins, bit8 no zero-length
+//               guard, bit9 damping per frame), SUBSTEPS, GRAVITY x/y/z, DAMPING,
+//               COMPLIANCE stretch/shear/bend, SPHERE x/y/z/radius, PLANE
+//               normal x/y/z/offset (floats), PINS (64-bit pointer to the pin
+//               bitmap). register_map.hpp has the bits; docs/soc.md the meaning.
 //
 // Access rules (TLM responses): a length or streaming width other than 4 ->
 // TLM_BURST_ERROR_RESPONSE; byte enables -> TLM_BYTE_ENABLE_ERROR_RESPONSE; an
-// unaligned address or one past 0x78 -> TLM_ADDRESS_ERROR_RESPONSE; a write to a
+// unaligned address or one past 0xC4 -> TLM_ADDRESS_ERROR_RESPONSE; a write to a
 // read-only or reserved word, or ap_start written while the kernel is busy ->
 // TLM_COMMAND_ERROR_RESPONSE. Each of these also sets kErrRegisterAccess (or
 // kErrStartWhileBusy) in ERROR. Every access is annotated with the AXI4-Lite
@@ -87,6 +94,16 @@ struct KernelArgs {
   float tolerance = 0.0f;   // early exit; 0: off
   float sleep_speed = 0.0f; // sleeping; 0: off
   std::uint32_t sleep_steps = 0;
+  // The textbook datapath (reg::kModel*; 0: the paper's frame, the rest unused).
+  std::uint32_t model = 0;
+  std::uint32_t substeps = 0;
+  float gravity[3] = {0.0f, 0.0f, 0.0f};
+  float damping = 0.0f;
+  float compliance[3] = {0.0f, 0.0f, 0.0f};   // stretch, shear, bend (m/N)
+  float sphere[4] = {0.0f, 0.0f, 0.0f, 0.0f}; // centre, radius
+  float plane[4] = {0.0f, 0.0f, 0.0f, 0.0f};  // normal, offset
+  std::uint64_t pins = 0;                     // the pin bitmap's address
+  bool textbook() const { return (model & reg::kModelTextbook) != 0; }
 };
 
 class ControlRegs : public sc_core::sc_module {

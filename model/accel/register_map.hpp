@@ -17,8 +17,32 @@ inline constexpr std::uint32_t kResolution = 0x28, kTimeStep = 0x30, kIterations
 inline constexpr std::uint32_t kConstraintTwo = 0x48, kConstraintDia = 0x50, kRange = 0x58;
 inline constexpr std::uint32_t kError = 0x60, kCyclesLo = 0x64, kCyclesHi = 0x68;
 inline constexpr std::uint32_t kFlags = 0x6C, kTolerance = 0x70, kSleepSpeed = 0x74, kSleepSteps = 0x78;
-inline constexpr std::uint32_t kSize = 0x7C;
+// The textbook datapath's arguments (0 everywhere is the paper's frame).
+inline constexpr std::uint32_t kModel = 0x7C, kSubsteps = 0x80;
+inline constexpr std::uint32_t kGravityX = 0x84, kGravityY = 0x88, kGravityZ = 0x8C, kDamping = 0x90;
+inline constexpr std::uint32_t kComplianceStretch = 0x94, kComplianceShear = 0x98, kComplianceBend = 0x9C;
+inline constexpr std::uint32_t kSphereX = 0xA0, kSphereY = 0xA4, kSphereZ = 0xA8, kSphereRadius = 0xAC;
+inline constexpr std::uint32_t kPlaneX = 0xB0, kPlaneY = 0xB4, kPlaneZ = 0xB8, kPlaneOffset = 0xBC;
+inline constexpr std::uint32_t kPinsLo = 0xC0, kPinsHi = 0xC4;
+inline constexpr std::uint32_t kSize = 0xC8;
 inline constexpr std::uint32_t kFlagNoCollider = 1u << 0, kFlagCull = 1u << 1;
+// MODEL bits. ORDER and RSQRT are fields; RSQRT 0 is the paper's Quake unit.
+inline constexpr std::uint32_t kModelTextbook = 1u << 0;
+inline constexpr std::uint32_t kModelOrderShift = 1, kModelOrderMask = 3u << kModelOrderShift;
+inline constexpr std::uint32_t kOrderJacobi = 0, kOrderGaussSeidel = 1, kOrderColoredGs = 2;
+inline constexpr std::uint32_t kModelRsqrtShift = 3, kModelRsqrtMask = 3u << kModelRsqrtShift;
+inline constexpr std::uint32_t kRsqrtQuake1 = 0, kRsqrtExact = 1, kRsqrtQuake0 = 2, kRsqrtQuake2 = 3;
+inline constexpr std::uint32_t kModelSphere = 1u << 5;          // textbook: the sphere of SPHERE_*
+inline constexpr std::uint32_t kModelPlane = 1u << 6;           // textbook: the plane of PLANE_*
+inline constexpr std::uint32_t kModelPins = 1u << 7;            // textbook: the pin bitmap at PINS
+inline constexpr std::uint32_t kModelNoGuard = 1u << 8;         // the zero-length guard off
+inline constexpr std::uint32_t kModelDampingPerFrame = 1u << 9; // DAMPING is per frame, not per step
+inline constexpr std::uint32_t kModelBits = (1u << 10) - 1;
+// The pin bitmap of an N x N mesh: bit r*N + c (least significant first) of
+// N*N bits in whole 32-bit words; the bits past N*N are 0.
+inline constexpr std::uint64_t pin_bitmap_bytes(std::uint64_t n) {
+  return (n * n + 31) / 32 * 4;
+}
 
 inline constexpr std::uint32_t kApStart = 1u << 0, kApDone = 1u << 1, kApIdle = 1u << 2, kApReady = 1u << 3;
 inline constexpr std::uint32_t kAutoRestart = 1u << 7;

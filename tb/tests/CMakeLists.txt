@@ -56,6 +56,7 @@ clothsoc_test(model_protocol_checker_test SOURCES model/protocol_checker_test.cp
 
 # ---- tb/: the SoC end to end (host, interconnect, DDR, accelerator)
 clothsoc_test(soc_test SCENES SOURCES tb/soc_test.cpp LIBS clothsoc_tb)
+clothsoc_test(soc_textbook_test SCENES SOURCES tb/soc_textbook_test.cpp LIBS clothsoc_tb)
 # The output files (tb/output.hpp): checked writes, sets, stale temporaries.
 clothsoc_test(output_test NO_SYSTEMC SOURCES tb/output_test.cpp LIBS clothsoc_tb_io)
 # "Did you mean" for misspelt options, commands, variants, scenes and kernels (tb/suggest.hpp).

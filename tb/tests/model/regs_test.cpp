@@ -374,6 +374,49 @@ TEST(ModelRegs, ArgumentsAreLatchedAtStart) {
   EXPECT_EQ(second.iterations, 96u);
 }
 
+TEST(ModelRegs, TextbookArgumentsAreLatchedAtStart) {
+  Bench b("b");
+  std::vector<std::uint32_t> readback;
+  const std::uint32_t model = reg::kModelTextbook | (reg::kOrderColoredGs << reg::kModelOrderShift) |
+                              (reg::kRsqrtExact << reg::kModelRsqrtShift) | reg::kModelSphere | reg::kModelPlane |
+                              reg::kModelPins | reg::kModelDampingPerFrame;
+  run(b, [&](Bench& h) {
+    h.write_ok(reg::kModel, model);
+    h.write_ok(reg::kSubsteps, 64);
+    // Each float word its own value, so a swapped pair shows.
+    for (std::uint32_t off = reg::kGravityX; off <= reg::kPlaneOffset; off += 4) {
+      h.write_ok(off, bits(static_cast<float>(off)));
+    }
+    h.write_ok(reg::kPinsLo, 0x4000u);
+    h.write_ok(reg::kPinsHi, 0x1u);
+    for (std::uint32_t off = reg::kModel; off < reg::kSize; off += 4) {
+      readback.push_back(h.read(off));
+    }
+    h.write_ok(reg::kCtrl, reg::kApStart);
+    h.cycles(10);
+    h.write_ok(reg::kSubsteps, 1); // the running kernel keeps what it latched
+    h.cycles(200);
+  });
+  ASSERT_EQ(readback.size(), (reg::kSize - reg::kModel) / 4);
+  EXPECT_EQ(readback.front(), model);
+  EXPECT_EQ(readback.back(), 0x1u);
+  ASSERT_EQ(b.runs.size(), 1u);
+  const KernelArgs& a = b.runs[0];
+  EXPECT_TRUE(a.textbook());
+  EXPECT_EQ(a.model, model);
+  EXPECT_EQ(a.substeps, 64u);
+  for (std::uint32_t k = 0; k < 3; ++k) {
+    EXPECT_EQ(a.gravity[k], static_cast<float>(reg::kGravityX + 4 * k));
+    EXPECT_EQ(a.compliance[k], static_cast<float>(reg::kComplianceStretch + 4 * k));
+  }
+  EXPECT_EQ(a.damping, static_cast<float>(reg::kDamping));
+  for (std::uint32_t k = 0; k < 4; ++k) {
+    EXPECT_EQ(a.sphere[k], static_cast<float>(reg::kSphereX + 4 * k));
+    EXPECT_EQ(a.plane[k], static_cast<float>(reg::kPlaneX + 4 * k));
+  }
+  EXPECT_EQ(a.pins, 0x100004000ull);
+}
+
 TEST(ModelRegs, StartWhileBusyIsRefusedAndFlagged) {
   Bench b("b");
   b.finish_errors = kErrBadArgument;
@@ -414,7 +457,7 @@ TEST(ModelRegs, CyclesRegisterHoldsTheLastRun) {
 TEST(ModelRegs, OutOfRangeWriteIsAnAddressError) {
   Bench b("b");
   run(b, [](Bench& h) {
-    EXPECT_EQ(h.write(reg::kSize, 1), tlm::TLM_ADDRESS_ERROR_RESPONSE); // 0x7C, one past SLEEP_STEPS
+    EXPECT_EQ(h.write(reg::kSize, 1), tlm::TLM_ADDRESS_ERROR_RESPONSE); // 0xC8, one past PINS_HI
     EXPECT_EQ(h.read(reg::kError), kErrRegisterAccess);
   });
 }
@@ -528,9 +571,9 @@ TEST(ModelRegs, DebugTransportHasNoSideEffects) {
     p.set_address(reg::kCtrl);
     p.set_data_ptr(reinterpret_cast<unsigned char*>(&start));
     EXPECT_EQ(h.socket->transport_dbg(p), 0u);
-    // Past the end: only the words inside the map (SLEEP_STEPS is the last).
+    // Past the end: only the words inside the map (PINS_HI is the last).
     p.set_command(tlm::TLM_READ_COMMAND);
-    p.set_address(reg::kSleepSteps);
+    p.set_address(reg::kPinsHi);
     p.set_data_ptr(reinterpret_cast<unsigned char*>(words));
     p.set_data_length(16);
     EXPECT_EQ(h.socket->transport_dbg(p), 4u);

@@ -1,0 +1,427 @@
+// Every scene through the SoC: a variant carries the scene's datapath (the
+// paper's, or the textbook's with its order, colliders, pins, damping, XPBD
+// and substeps) and reads back what the native kernel of that order computes,
+// bit for bit; or it refuses the scene before anything is simulated, naming what
+// it lacks and the variants that can. The textbook arguments are registers the
+// host writes and the accelerator checks (kErrBadArgument, kErrBadPointer).
+#include "hls/registry.hpp"
+#include "kernel/grid.hpp"
+#include "kernel/scene.hpp"
+#include "kernel/variants.hpp"
+#include "model/accel/accelerator.hpp"
+#include "model/accel/register_map.hpp"
+#include "tb/soc.hpp"
+#include "tb/soc_run.hpp"
+
+#include <gtest/gtest-spi.h>
+#include <gtest/gtest.h>
+#include <systemc>
+
+#include <algorithm>
+#include <cctype>
+#include <cstring>
+#include <limits>
+#include <ostream>
+#include <string>
+#include <vector>
+
+namespace {
+
+using namespace clothsoc;
+
+const std::string kScenesDir = CLOTHSOC_SCENES_DIR;
+
+kernel::Scene scene_named(const std::string& name) {
+  return kernel::load_scene(name, kScenesDir);
+}
+
+// The scenes of scenes/, and the textbook ones also in the orders they do not
+// name (so that every design meets a scene of each order it carries).
+std::vector<kernel::Scene> scenes_in_every_order() {
+  std::error_code ec;
+  std::vector<kernel::Scene> out;
+  for (const std::string& name : kernel::scene_names(kScenesDir, ec)) {
+    const kernel::Scene s = scene_named(name);
+    out.push_back(s);
+    if (s.model != kernel::Model::Textbook) {
+      continue;
+    }
+    for (const kernel::Solver order :
+         {kernel::Solver::Jacobi, kernel::Solver::GaussSeidel, kernel::Solver::ColoredGaussSeidel}) {
+      if (order != s.solver) {
+        kernel::Scene o = s;
+        o.solver = order;
+        o.name = s.name + "-" + kernel::to_string(order);
+        out.push_back(o);
+      }
+    }
+  }
+  return out;
+}
+
+struct Case {
+  kernel::Scene scene;
+  std::string variant;
+};
+
+void PrintTo(const Case& c, std::ostream* os) {
+  *os << c.scene.name << " on " << c.variant;
+}
+
+std::string identifier(std::string s) {
+  for (char& c : s) {
+    c = std::isalnum(static_cast<unsigned char>(c)) != 0 ? c : '_';
+  }
+  return s;
+}
+
+// Every (scene, order) x every variant that carries it x 16 and 32 vertices a side.
+std::vector<Case> carried_cases() {
+  std::vector<Case> cases;
+  for (const kernel::Scene& base : scenes_in_every_order()) {
+    for (const int n : {16, 32}) {
+      kernel::Scene s = base;
+      s.n = n;
+      s.name = base.name + "-" + std::to_string(n);
+      for (const hls::VariantInfo& v : hls::variant_list()) {
+        if (tb::design_refusal(v.name, s).empty()) {
+          cases.push_back({s, v.name});
+        }
+      }
+    }
+  }
+  return cases;
+}
+
+bool same_bits(const kernel::Array& a, const kernel::Array& b) {
+  return a.size() == b.size() &&
+         std::memcmp(a.data(), b.data(), sizeof(float) * static_cast<std::size_t>(a.size())) == 0;
+}
+
+class SocEqualsNative : public ::testing::TestWithParam<Case> {};
+
+// Three frames through the SoC (the host writes the scene's registers and the
+// pin bitmap, the accelerator runs the design built for the scene's datapath)
+// against three native frames of the kernel of the scene's order.
+TEST_P(SocEqualsNative, BitForBit) {
+  const Case& c = GetParam();
+  constexpr int kFrames = 3;
+  tb::SocRunOptions opt;
+  opt.scene = c.scene;
+  opt.variant = c.variant;
+  opt.frames = kFrames;
+  opt.soc.accelerator.kernel = c.scene.model == kernel::Model::Textbook
+                                   ? kernel::default_kernel(c.scene)
+                                   : hls::make_variant(c.variant)->functional_kernel();
+  opt.soc.accelerator.max_resolution = static_cast<std::uint32_t>(c.scene.n);
+  const tb::SocRunResult soc = tb::run_soc(opt);
+  ASSERT_EQ(soc.frames.size(), static_cast<std::size_t>(kFrames));
+
+  kernel::State s = kernel::make_grid(c.scene);
+  auto k = kernel::make_kernel(opt.soc.accelerator.kernel, c.scene, s);
+  for (int f = 0; f < kFrames; ++f) {
+    k->frame(s);
+  }
+  const kernel::State& h = soc.last_state;
+  EXPECT_TRUE(same_bits(h.x, s.x) && same_bits(h.y, s.y) && same_bits(h.z, s.z)) << "positions differ";
+  EXPECT_TRUE(same_bits(h.vx, s.vx) && same_bits(h.vy, s.vy) && same_bits(h.vz, s.vz)) << "velocities differ";
+  // The frame is the design's: a textbook one names its predict and velocity loops.
+  for (const host::FrameRecord& r : soc.frames) {
+    EXPECT_GT(r.kernel_cycles, 0u);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(ScenesByVariant, SocEqualsNative, ::testing::ValuesIn(carried_cases()),
+                         [](const ::testing::TestParamInfo<Case>& i) {
+                           return identifier(i.param.scene.name + "_" + i.param.variant);
+                         });
+
+// Every textbook scene is carried by some design, and a design that cannot run
+// a scene says what it lacks and offers those that can.
+TEST(SocTextbook, EveryTextbookSceneHasADesignAndRefusalsOfferThem) {
+  for (const kernel::Scene& s : scenes_in_every_order()) {
+    std::vector<std::string> can, cannot;
+    for (const hls::VariantInfo& v : hls::variant_list()) {
+      (tb::design_refusal(v.name, s).empty() ? can : cannot).push_back(v.name);
+    }
+    EXPECT_FALSE(can.empty()) << s.name << ": no design carries it";
+    EXPECT_EQ(can, hls::variants_carrying(hls::Datapath::of(s))) << s.name;
+    if (can.empty()) {
+      continue;
+    }
+    for (const std::string& v : cannot) {
+      const std::string why = tb::design_refusal(v, s);
+      EXPECT_NE(why.find("cannot run it: "), std::string::npos) << why;
+      EXPECT_NE(why.find("variants that can: " + can.front()), std::string::npos) << why;
+      EXPECT_THROW((void)tb::make_design(v, s), std::invalid_argument);
+    }
+  }
+}
+
+// ---- the registers, checked by the accelerator
+
+// A 16x16 textbook frame of `scene` for the host, as run_soc writes it.
+host::HostJob textbook_job(const kernel::Scene& scene, int frames = 2) {
+  const kernel::State s = kernel::make_grid(scene);
+  const auto packed = kernel::pack(s);
+  host::HostJob job;
+  job.resolution = static_cast<std::uint32_t>(scene.n);
+  job.initial_image.resize(packed.size() * sizeof(kernel::PackedVertex));
+  std::memcpy(job.initial_image.data(), packed.data(), job.initial_image.size());
+  job.time_step = scene.dt;
+  job.iterations = static_cast<std::uint32_t>(scene.iterations);
+  job.bias = scene.relaxation;
+  job.constraint_two = kernel::rest_lengths(s).edge;
+  job.constraint_dia = kernel::rest_lengths(s).diagonal;
+  job.frames = frames;
+  job.model = tb::textbook_model_word(scene);
+  job.substeps = static_cast<std::uint32_t>(scene.substeps);
+  for (int k = 0; k < 3; ++k) {
+    job.gravity[k] = scene.gravity[static_cast<std::size_t>(k)];
+  }
+  job.damping = scene.damping_per_frame ? *scene.damping_per_frame : scene.damping;
+  job.compliance[0] = scene.compliance.stretch;
+  job.compliance[1] = scene.compliance.shear;
+  job.compliance[2] = scene.compliance.bend;
+  if (scene.sphere) {
+    for (int k = 0; k < 3; ++k) {
+      job.sphere[k] = scene.sphere->center[static_cast<std::size_t>(k)];
+    }
+    job.sphere[3] = scene.sphere->radius;
+  }
+  if (scene.plane) {
+    for (int k = 0; k < 3; ++k) {
+      job.plane[k] = scene.plane->normal[static_cast<std::size_t>(k)];
+    }
+    job.plane[3] = scene.plane->offset;
+  }
+  if (!scene.pinned.empty()) {
+    job.pins = host::pin_bitmap(job.resolution, kernel::pinned_indices(scene));
+  }
+  return job;
+}
+
+kernel::Scene small(const std::string& name) {
+  kernel::Scene s = scene_named(name);
+  s.n = 16;
+  return s;
+}
+
+// The first variant that carries `s` (the test is about the registers, not the design).
+std::unique_ptr<hls::TimedVariant> design_for(const kernel::Scene& s) {
+  const std::vector<std::string> can = hls::variants_carrying(hls::Datapath::of(s));
+  if (can.empty()) {
+    ADD_FAILURE() << s.name << ": no design carries it";
+    return hls::make_variant("paper");
+  }
+  return tb::make_design(can.front(), s);
+}
+
+tb::SocConfig config_for(const kernel::Scene& s) {
+  tb::SocConfig cfg;
+  cfg.accelerator.kernel = kernel::default_kernel(s);
+  cfg.accelerator.max_resolution = static_cast<std::uint32_t>(s.n);
+  return cfg;
+}
+
+void simulate_expecting_error() {
+  try {
+    sc_core::sc_start();
+  } catch (const sc_core::sc_report&) {
+  }
+}
+
+// The first frame's ERROR bits of a job run on the design built for `built`.
+std::uint32_t first_error(const kernel::Scene& built, host::HostJob job) {
+  tb::Soc soc("soc", config_for(built), design_for(built), std::move(job));
+  EXPECT_NONFATAL_FAILURE(simulate_expecting_error(), "the accelerator reports an error");
+  EXPECT_FALSE(soc.host.finished());
+  return soc.host.frames().empty() ? 0u : soc.host.frames().front().error;
+}
+
+TEST(SocTextbook, ATextbookFrameOnThePaperDesignIsABadArgument) {
+  auto job = textbook_job(small("drape"));
+  tb::SocConfig cfg;
+  cfg.accelerator.max_resolution = 16;
+  tb::Soc soc("soc", cfg, hls::make_variant("paper"), std::move(job));
+  EXPECT_NONFATAL_FAILURE(simulate_expecting_error(), "bad argument");
+  ASSERT_EQ(soc.host.frames().size(), 1u);
+  EXPECT_NE(soc.host.frames()[0].error & model::kErrBadArgument, 0u);
+}
+
+TEST(SocTextbook, UnknownModelBitsAreABadArgument) {
+  const kernel::Scene s = small("drape");
+  auto job = textbook_job(s);
+  job.model |= 1u << 20;
+  EXPECT_NE(first_error(s, std::move(job)) & model::kErrBadArgument, 0u);
+}
+
+TEST(SocTextbook, AnOrderTheDesignWasNotBuiltForIsABadArgument) {
+  const kernel::Scene s = small("drape");
+  kernel::Scene other = s;
+  other.solver = s.solver == kernel::Solver::Jacobi ? kernel::Solver::ColoredGaussSeidel : kernel::Solver::Jacobi;
+  EXPECT_NE(first_error(s, textbook_job(other)) & model::kErrBadArgument, 0u);
+}
+
+TEST(SocTextbook, NonFiniteGravityIsABadArgument) {
+  const kernel::Scene s = small("drape");
+  auto job = textbook_job(s);
+  job.gravity[2] = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_NE(first_error(s, std::move(job)) & model::kErrBadArgument, 0u);
+}
+
+TEST(SocTextbook, NegativeComplianceIsABadArgument) {
+  const kernel::Scene s = small("drape-xpbd");
+  auto job = textbook_job(s);
+  job.compliance[2] = -1e-4f;
+  EXPECT_NE(first_error(s, std::move(job)) & model::kErrBadArgument, 0u);
+}
+
+TEST(SocTextbook, ANonUnitPlaneNormalIsABadArgument) {
+  const kernel::Scene s = small("ground");
+  auto job = textbook_job(s);
+  job.plane[2] = 2.0f;
+  EXPECT_NE(first_error(s, std::move(job)) & model::kErrBadArgument, 0u);
+}
+
+TEST(SocTextbook, DampingOfOneOrMoreIsABadArgument) {
+  const kernel::Scene s = small("drape");
+  auto job = textbook_job(s);
+  job.damping = 1.0f;
+  EXPECT_NE(first_error(s, std::move(job)) & model::kErrBadArgument, 0u);
+}
+
+TEST(SocTextbook, ZeroSubstepsIsABadArgument) {
+  const kernel::Scene s = small("drape");
+  auto job = textbook_job(s);
+  job.substeps = 0;
+  EXPECT_NE(first_error(s, std::move(job)) & model::kErrBadArgument, 0u);
+}
+
+// XPBD with more than one iteration keeps a multiplier per constraint: a design
+// built for one iteration a step has no buffer for them.
+TEST(SocTextbook, MultipliersWithoutTheirBufferAreABadArgument) {
+  kernel::Scene s = small("drape-xpbd");
+  s.iterations = 1;
+  auto job = textbook_job(s);
+  job.iterations = 4;
+  EXPECT_NE(first_error(s, std::move(job)) & model::kErrBadArgument, 0u);
+}
+
+// A pin bit past the last vertex names a pin outside the grid.
+TEST(SocTextbook, APinOutsideTheGridIsABadArgumentAndNothingIsWritten) {
+  kernel::Scene s = small("hanging");
+  s.n = 15; // 225 vertices: bits 225..255 of the bitmap's last word lie outside
+  auto job = textbook_job(s);
+  job.pins.back() |= 0x80; // bit 255
+  tb::Soc soc("soc", config_for(s), design_for(s), std::move(job));
+  EXPECT_NONFATAL_FAILURE(simulate_expecting_error(), "bad argument");
+  ASSERT_EQ(soc.host.frames().size(), 1u);
+  EXPECT_NE(soc.host.frames()[0].error & model::kErrBadArgument, 0u);
+  // The output buffer (the second, 4 KB-aligned after the first) is untouched.
+  const std::uint64_t bytes = 15u * 15u * sizeof(kernel::PackedVertex);
+  const std::uint64_t out = (bytes + 4095) / 4096 * 4096;
+  EXPECT_TRUE(std::all_of(soc.ddr.data() + out, soc.ddr.data() + out + bytes, [](std::uint8_t b) { return b == 0; }));
+}
+
+TEST(SocTextbook, APinBitmapOutsideMemoryIsABadPointer) {
+  const kernel::Scene s = small("hanging");
+  auto job = textbook_job(s);
+  job.pins_override = 0x4000'0000'0000ull; // nothing decodes it
+  EXPECT_NE(first_error(s, std::move(job)) & model::kErrBadPointer, 0u);
+}
+
+TEST(SocTextbook, AMisalignedPinBitmapIsABadPointer) {
+  const kernel::Scene s = small("hanging");
+  auto job = textbook_job(s);
+  job.pins_override = 0x2002;
+  EXPECT_NE(first_error(s, std::move(job)) & model::kErrBadPointer, 0u);
+}
+
+std::uint64_t phase(const model::Accelerator& a, const std::string& name) {
+  for (const model::PhaseRecord& p : a.last_phases()) {
+    if (p.name == name) {
+      return p.cycles;
+    }
+  }
+  ADD_FAILURE() << "no phase " << name;
+  return 0;
+}
+
+// SUBSTEPS is a register: the design built for 8 runs 16 (about twice the
+// compute, the same copies), and reads back the native 16-substep result.
+TEST(SocTextbook, SubstepsAreARegister) {
+  const kernel::Scene s = small("drape");
+  kernel::Scene twice = s;
+  twice.substeps = 2 * s.substeps;
+  host::HostJob once_job = textbook_job(s, 1), twice_job = textbook_job(twice, 1);
+  once_job.read_back = twice_job.read_back = {1};
+  kernel::State got;
+  twice_job.on_frame = [&](int, const std::vector<std::uint8_t>& image) {
+    got = kernel::unpack(16, reinterpret_cast<const kernel::PackedVertex*>(image.data()),
+                         image.size() / sizeof(kernel::PackedVertex));
+  };
+  tb::Soc once("once", config_for(s), design_for(s), std::move(once_job));
+  tb::Soc more("twice", config_for(s), design_for(s), std::move(twice_job));
+  sc_core::sc_start();
+  ASSERT_TRUE(once.host.finished()) << once.host.failure();
+  ASSERT_TRUE(more.host.finished()) << more.host.failure();
+  EXPECT_EQ(more.accelerator.schedule().datapath().substeps, static_cast<std::uint32_t>(twice.substeps));
+  EXPECT_EQ(phase(once.accelerator, "copy_in"), phase(more.accelerator, "copy_in"));
+  EXPECT_EQ(phase(once.accelerator, "copy_out"), phase(more.accelerator, "copy_out"));
+  const auto compute = [](const model::Accelerator& a) {
+    return static_cast<double>(phase(a, "update") + phase(a, "validate"));
+  };
+  EXPECT_GT(compute(more.accelerator), 1.9 * compute(once.accelerator));
+  EXPECT_LE(compute(more.accelerator), 2.0 * compute(once.accelerator));
+  kernel::State s2 = kernel::make_grid(twice);
+  kernel::make_kernel(kernel::default_kernel(twice), twice, s2)->frame(s2);
+  EXPECT_TRUE(same_bits(got.x, s2.x) && same_bits(got.z, s2.z) && same_bits(got.vz, s2.vz));
+}
+
+class TextbookTiming : public ::testing::TestWithParam<std::string> {};
+
+// Loosely timed, approximately timed (where the design is modelled so) and
+// cycle-stepped give a textbook frame the same cycles, as they do the paper's.
+TEST_P(TextbookTiming, EveryStyleGivesTheSameCycles) {
+  kernel::Scene s = small("drape");
+  s.substeps = 2;
+  s.solver =
+      hls::make_variant(GetParam())->datapath_refusal(hls::Datapath::of(s)).empty() ? s.solver : kernel::Solver::Jacobi;
+  tb::SocConfig lt = config_for(s), at = config_for(s), stepped = config_for(s);
+  at.accelerator.style = at.host.style = model::TimingStyle::ApproximatelyTimed;
+  stepped.accelerator.cycle_accurate = true;
+  const bool with_at = hls::build_refusal(*hls::make_variant(GetParam()), false, true).empty();
+  tb::Soc a("lt", lt, tb::make_design(GetParam(), s), textbook_job(s, 2));
+  tb::Soc c("stepped", stepped, tb::make_design(GetParam(), s), textbook_job(s, 2));
+  std::unique_ptr<tb::Soc> b;
+  if (with_at) {
+    b = std::make_unique<tb::Soc>("at", at, tb::make_design(GetParam(), s), textbook_job(s, 2));
+  }
+  sc_core::sc_start();
+  ASSERT_TRUE(a.host.finished() && c.host.finished()) << a.host.failure() << c.host.failure();
+  for (std::size_t f = 0; f < 2; ++f) {
+    EXPECT_EQ(a.host.frames().at(f).kernel_cycles, c.host.frames().at(f).kernel_cycles) << "frame " << f + 1;
+    if (b) {
+      EXPECT_EQ(a.host.frames().at(f).kernel_cycles, b->host.frames().at(f).kernel_cycles) << "frame " << f + 1;
+    }
+  }
+}
+
+std::vector<std::string> textbook_designs() {
+  std::vector<std::string> names;
+  kernel::Scene s = small("drape");
+  for (const hls::VariantInfo& v : hls::variant_list()) {
+    kernel::Scene j = s;
+    j.solver = kernel::Solver::Jacobi;
+    if (tb::design_refusal(v.name, s).empty() || tb::design_refusal(v.name, j).empty()) {
+      names.push_back(v.name);
+    }
+  }
+  return names;
+}
+
+INSTANTIATE_TEST_SUITE_P(Designs, TextbookTiming, ::testing::ValuesIn(textbook_designs()),
+                         [](const ::testing::TestParamInfo<std::string>& i) { return identifier(i.param); });
+
+} // namespace
