@@ -5,6 +5,7 @@
 // (timing.hpp), never from a count written here.
 #pragma once
 
+#include "hls/datapath.hpp"
 #include "hls/memory.hpp"
 #include "hls/timing.hpp"
 
@@ -51,6 +52,12 @@ std::vector<std::uint64_t> relax_trips(std::uint32_t n);
 // It decides whether a cyclic partition puts the two in different banks.
 std::vector<std::uint64_t> relax_index_distances(std::uint32_t n);
 
+// For each relax pass (relax_trips' order), the fewest trips between two of its
+// constraints that share a vertex, in the kernel's order (row by row): the
+// distance of the recurrence a pass projecting in place carries (n, 1, 2n, 2,
+// n, n-2 for n >= 3); 0 for a pass whose constraints share no vertex.
+std::vector<std::uint64_t> relax_dependence_distances(std::uint32_t n);
+
 // A copy of the whole vertex array: one vertex a trip, a load (load_op) and a
 // store; `arrays` says through which ports (a vertex moved as two 96-bit halves
 // through a one-port side needs two accesses there).
@@ -81,5 +88,70 @@ std::vector<std::string> fields_of(const std::string& name, bool positions_only 
 // simple-dual-port memory (a constraint's two ends in different banks), the
 // velocities in one bank each; BRAM or URAM as the allocator finds them fit.
 std::vector<BufferSpec> coordinate_buffers(std::uint32_t max_n, unsigned banks);
+
+// ---- the textbook datapath (Datapath::textbook; kernel/pbd.cpp's textbook_step)
+//
+// Each piece is the kernel's arithmetic as hardware would compute it, with the
+// operators the scene's features add. Constants of a frame (h g, inv_h, the
+// compliance per family alpha~ = alpha / h^2, the relaxation) are registers
+// computed once per frame, never operators of a loop.
+
+// The reciprocal square root the datapath carries, after node `n`: exact = an
+// fsqrt then an fdiv (1 / sqrt(n)); Quake0..2 = the integer estimate and 0..2
+// Newton steps (quake_rsqrt is one). Returns the result's id.
+int rsqrt_unit(Dataflow& d, int n, kernel::Rsqrt r);
+
+// One constraint projected in place (Gauss-Seidel, coloured or not), as
+// project_in_place(_xpbd): d = p_a - p_b, |d|^2, the rsqrt, then
+//   PBD:  f = (1 - L/|d|) / (w_a + w_b), the division a multiply by 1/(w_a + w_b),
+//         which is 1/2 or (with pins) 1 or 0 chosen from the two pin bits: exact
+//         (a power of two), and no divider;
+//   XPBD: f = (1 - (L - alpha~ lambda)/|d|) / (w_a + w_b + alpha~): an fadd for
+//         the denominator (beside the chain) and an fdiv on it; with multipliers
+//         the multiplier read, alpha~ lambda (fmul), L - alpha~ lambda (fsub),
+//         |d| = |d|^2 / |d| (fmul) and lambda -= f |d| (fmul, fsub) written back;
+//         without (one iteration a step) lambda is 0 and none of that is built;
+// then the zero-length guard's select (|d|^2 > 0, and w_a + w_b > 0 with pins),
+// the stiffness (fmul), f d (3 fmul) and the two ends moved (3 fsub, 3 fadd);
+// a pinned end's write is disabled by its bit (no operator). With the
+// turnaround: the next dependent trip reads the word one cycle after the store.
+Dataflow textbook_projection_body(const Datapath& dp, bool with_turnaround = false);
+
+// The predict loop of one step over the whole mesh: v += h g (3 fadd), with
+// damping v *= 1 - damping (3 fmul), p* = p + h v (3 fmul, 3 fadd); a pinned
+// vertex's bit selects p* = p (3 select) and disables its velocity's write.
+LoopSpec textbook_predict_loop(std::uint32_t n, const Datapath& dp, std::vector<ArrayUse> arrays);
+
+// The velocity loop closing a step: v = (p* - p) inv_h (3 fsub, 3 fmul), p = p*.
+LoopSpec textbook_velocity_loop(std::uint32_t n, std::vector<ArrayUse> arrays);
+
+// The colliders of one vertex after an iteration, as collide(): the sphere (e =
+// p - c, |e|^2 against r^2 and 0, k = r / sqrt(|e|^2): fsqrt and fdiv, p = c + e k),
+// then the plane on its result (depth = offset - n.p: 3 fmul, 2 fadd, fsub; if
+// depth > 0, p += depth n: 3 fmul, 3 fadd), each applied through a select; a
+// pinned vertex's write is disabled. With the turnaround as collision_chain's.
+Dataflow textbook_collision_body(const Datapath& dp, bool with_turnaround = false);
+// A collision loop of its own over the whole mesh (LoopRole::Collision).
+LoopSpec textbook_collision_loop(std::uint32_t n, const Datapath& dp, std::vector<ArrayUse> arrays);
+// The culling test of the textbook colliders (is any vertex inside the sphere
+// or below the plane), one vertex a trip, the answer a one-bit OR.
+LoopSpec textbook_bounds_loop(std::uint32_t n, const Datapath& dp, std::vector<std::string> positions);
+
+// One iteration of the streaming design's textbook stage for one vertex:
+// Jacobi, as project_jacobi(_xpbd): six constraint units (each a projection
+// against the previous stage's positions, w f d with the pin bits selecting
+// w), the corrections added into the vertex in order (12 dependent fadds a
+// coordinate), scaled by omega / k (k, the vertex's constraint count, fixed by
+// the grid: a table of precomputed factors, one fmul) and added (fadd), then
+// the colliders (textbook_collision_body). The whole stage's operators.
+Dataflow textbook_jacobi_stage(const Datapath& dp);
+// The predict and velocity units of one vertex (the loops' bodies).
+Dataflow textbook_predict_body(const Datapath& dp);
+Dataflow textbook_velocity_body();
+
+// The buffers the textbook datapath adds to a design's: the pin bitmap (one bit
+// a vertex, in `banks` banks) with pins, and one multiplier a constraint (32
+// bits, `banks` banks; URAM when that takes the smaller share) with multipliers.
+std::vector<BufferSpec> textbook_buffers(std::uint32_t max_n, const Datapath& dp, unsigned banks = 1);
 
 } // namespace clothsoc::hls::library

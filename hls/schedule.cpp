@@ -20,6 +20,10 @@ const char* phase_name(Phase p) {
     return "store";
   case Phase::Done:
     return "done";
+  case Phase::Predict:
+    return "predict";
+  case Phase::Velocity:
+    return "velocity";
   }
   return "?";
 }

@@ -16,8 +16,20 @@
 
 namespace clothsoc::hls {
 
-// The state machine's phases (the codes are what the VCD trace shows).
-enum class Phase : int { Idle = 0, Load = 1, Update = 2, Validate = 3, Collision = 4, Store = 5, Done = 6 };
+// The state machine's phases (the codes are what the VCD trace shows; new ones
+// are appended so that a trace's codes keep their meaning). Predict and
+// Velocity are the textbook frame's loops around each step's solve.
+enum class Phase : int {
+  Idle = 0,
+  Load = 1,
+  Update = 2,
+  Validate = 3,
+  Collision = 4,
+  Store = 5,
+  Done = 6,
+  Predict = 7,
+  Velocity = 8,
+};
 const char* phase_name(Phase p);
 
 struct PhaseStep {
@@ -66,6 +78,13 @@ struct FrameWork {
       k += sleep && r < integrated_rows.size() ? integrated_rows[r] : n;
     }
     return k;
+  }
+  // The textbook frame (Datapath::textbook): the iterations each step ran
+  // (kernel::FrameStats::iterations, one entry a step); empty: `iterations` in
+  // every step. `collided` then runs over the iterations of all steps in order.
+  std::vector<std::uint32_t> step_iterations = {};
+  std::uint32_t iterations_of_step(std::uint32_t step) const {
+    return step < step_iterations.size() ? step_iterations[step] : iterations;
   }
   bool collision_ran(std::uint32_t it) const {
     return !no_collider && (collided.empty() || (it < collided.size() && collided[it] != 0));
@@ -125,9 +144,13 @@ public:
   virtual std::string datapath_refusal(const Datapath& d) const;
   // Builds the design for d; throws std::invalid_argument with the refusal when it cannot.
   void set_datapath(const Datapath& d);
-  // Every buffer of the design as built: buffers(), plus sleep_buffers() with sleep.
+  // The buffers of the design as built for its datapath: buffers() for the
+  // paper's; a design that carries the textbook's keeps what its loops use and
+  // adds what the datapath needs (the pin bitmap, the multipliers).
+  virtual std::vector<BufferSpec> datapath_buffers(std::uint32_t max_n) const { return buffers(max_n); }
+  // Every buffer of the design as built: datapath_buffers(), plus sleep_buffers() with sleep.
   std::vector<BufferSpec> built_buffers(std::uint32_t max_n, bool sleep) const {
-    std::vector<BufferSpec> b = buffers(max_n);
+    std::vector<BufferSpec> b = datapath_buffers(max_n);
     if (sleep) {
       const std::vector<BufferSpec> s = sleep_buffers(max_n);
       b.insert(b.end(), s.begin(), s.end());

@@ -82,6 +82,11 @@ Resources TimedVariant::resources(std::uint32_t n, const Device& d, bool sleep) 
 
 LoopSpec OnChipVariant::copy_in_loop(std::uint32_t n, bool sleep) const {
   LoopSpec l = copy_in(n);
+  if (datapath().textbook && datapath().pins && l.trips > 0) {
+    // Each vertex's pin bit arrives with it and goes into the bitmap.
+    l.body.add("store", {0});
+    l.arrays.push_back({"pins (written)", 1, 2, {"pins"}});
+  }
   if (!sleep || l.trips == 0) {
     return l;
   }
@@ -137,7 +142,53 @@ std::vector<BufferSpec> OnChipVariant::sleep_buffers(std::uint32_t max_n) const 
   return b;
 }
 
+std::vector<BufferSpec> OnChipVariant::datapath_buffers(std::uint32_t max_n) const {
+  if (!datapath().textbook) {
+    return buffers(max_n);
+  }
+  std::vector<BufferSpec> b = textbook_buffers(max_n);
+  const std::vector<BufferSpec> extra = library::textbook_buffers(max_n, datapath(), textbook_banks());
+  b.insert(b.end(), extra.begin(), extra.end());
+  return b;
+}
+
+std::vector<PlannedStep> OnChipVariant::textbook_plan(std::uint32_t n, const FrameWork& work) const {
+  std::vector<PlannedStep> steps;
+  const LoopSpec predict = textbook_predict(n);
+  const LoopSpec velocity = textbook_velocity(n);
+  const std::vector<LoopSpec> loops = textbook_iteration(n);
+  const bool collide = has_collider() && !work.no_collider;
+  const LoopSpec collision = collide ? textbook_collision(n) : LoopSpec{};
+  const LoopSpec test = collide && work.cull ? textbook_culling_test(n) : LoopSpec{};
+  // `collided` and the steps' iteration numbers run over the iterations of all steps.
+  std::uint32_t it = 0;
+  for (std::uint32_t step = 0; step < datapath().substeps; ++step) {
+    steps.push_back({Phase::Predict, predict.name, -1, true, predict, 0});
+    const std::uint32_t run = work.iterations_of_step(step);
+    for (std::uint32_t k = 0; k < run; ++k, ++it) {
+      const int i = static_cast<int>(it);
+      for (const LoopSpec& l : loops) {
+        steps.push_back({Phase::Validate, l.name, i, true, l, 0});
+      }
+      if (collide) {
+        if (work.cull) {
+          steps.push_back({Phase::Collision, test.name, i, true, test, 0});
+        }
+        if (!work.cull || work.collision_ran(it)) {
+          steps.push_back({Phase::Collision, collision.name, i, true, collision, 0});
+        }
+      }
+      steps.push_back({Phase::Validate, "validate.overhead", i, false, {}, iteration_overhead()});
+    }
+    steps.push_back({Phase::Velocity, velocity.name, -1, true, velocity, 0});
+  }
+  return steps;
+}
+
 std::vector<PlannedStep> OnChipVariant::plan(std::uint32_t n, const FrameWork& work) const {
+  if (datapath().textbook) {
+    return textbook_plan(n, work);
+  }
   std::vector<PlannedStep> steps;
   LoopSpec up = update(n);
   if (work.sleep) {
@@ -178,6 +229,19 @@ std::vector<PlannedStep> OnChipVariant::plan(std::uint32_t n, const FrameWork& w
 
 std::vector<LoopTiming> OnChipVariant::loop_timings(std::uint32_t n) const {
   std::vector<LoopTiming> out;
+  if (datapath().textbook) {
+    out.push_back(time_loop(copy_in_loop(n), ops_));
+    out.push_back(time_loop(textbook_predict(n), ops_));
+    for (const LoopSpec& l : textbook_iteration(n)) {
+      out.push_back(time_loop(l, ops_));
+    }
+    if (has_collider()) {
+      out.push_back(time_loop(textbook_collision(n), ops_));
+    }
+    out.push_back(time_loop(textbook_velocity(n), ops_));
+    out.push_back(time_loop(copy_out_loop(n), ops_));
+    return out;
+  }
   out.push_back(time_loop(copy_in(n), ops_));
   out.push_back(time_loop(update(n), ops_));
   for (const LoopSpec& l : validate_prologue(n)) {

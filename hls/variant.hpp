@@ -81,6 +81,9 @@ public:
   // The previous frame's input positions (to see how far each vertex moved),
   // each vertex's count of slow frames (8 bits), and the list of awake vertices.
   std::vector<BufferSpec> sleep_buffers(std::uint32_t max_n) const override;
+  // The textbook datapath's buffers: the design's textbook_buffers() and the
+  // library's pin bitmap and multipliers (library::textbook_buffers).
+  std::vector<BufferSpec> datapath_buffers(std::uint32_t max_n) const override;
 
 protected:
   using TimedVariant::TimedVariant;
@@ -101,6 +104,25 @@ protected:
   // With culling: the test run before each LoopRole::Collision loop
   // (library::bounds_loop; by default over positions the trace does not name).
   virtual LoopSpec culling_test(std::uint32_t n) const;
+
+  // The textbook frame (Datapath::textbook), copied in and out once: per step
+  // the predict loop, per iteration the solve's loops in the design's order
+  // then (with a collider) the collision loop and the iteration's overhead,
+  // then the velocity loop. A design that carries it declares these (the
+  // defaults are for a design that does not: datapath_refusal refuses it).
+  virtual LoopSpec textbook_predict(std::uint32_t /*n*/) const { return {}; }
+  virtual std::vector<LoopSpec> textbook_iteration(std::uint32_t /*n*/) const { return {}; }
+  virtual LoopSpec textbook_collision(std::uint32_t /*n*/) const { return {}; }
+  virtual LoopSpec textbook_culling_test(std::uint32_t /*n*/) const { return {}; }
+  virtual LoopSpec textbook_velocity(std::uint32_t /*n*/) const { return {}; }
+  // Its buffers before the library's pin bitmap and multipliers, and the banks
+  // those are split into (one a processing element).
+  virtual std::vector<BufferSpec> textbook_buffers(std::uint32_t max_n) const { return buffers(max_n); }
+  virtual unsigned textbook_banks() const { return 1; }
+
+private:
+  std::vector<PlannedStep> textbook_plan(std::uint32_t n, const FrameWork& work) const;
+  bool has_collider() const { return datapath().sphere || datapath().plane; }
 };
 
 } // namespace clothsoc::hls

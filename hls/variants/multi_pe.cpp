@@ -29,6 +29,7 @@ public:
   }
 
 protected:
+  unsigned elements() const override { return pes_; }
   LoopSpec update(std::uint32_t n) const override {
     LoopSpec l = PipelinedVariant::update(n);
     l.trips = (l.trips + pes_ - 1) / pes_; // each PE updates its strip

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <map>
+#include <string>
 #include <vector>
 
 namespace clothsoc::hls {
@@ -18,10 +19,16 @@ namespace clothsoc::hls {
 // no vertex, so there is no hazard inside a colour; between colours the
 // pipeline drains (twelve fills per iteration). The collision is fused into the
 // relax pipeline.
+//
+// The textbook datapath: coloured Gauss-Seidel, the same colour loops
+// projecting the predicted positions in place (x/y/z's banks hold p*; the
+// step's p waits in prev.x/y/z for the velocity loop), the colliders in a loop
+// of their own after each iteration, as the kernel applies them.
 class PipelinedVariant : public OnChipVariant {
 public:
   explicit PipelinedVariant(const OperatorTable& ops);
   std::vector<BufferSpec> buffers(std::uint32_t max_n) const override;
+  std::string datapath_refusal(const Datapath& d) const override;
 
 protected:
   LoopSpec copy_in(std::uint32_t n) const override;
@@ -31,7 +38,18 @@ protected:
   std::uint64_t iteration_overhead() const override { return 11; }
   LoopSpec copy_out(std::uint32_t n) const override;
 
-  // The relax pipeline of one processing element (trip count and name left to the caller).
+  LoopSpec textbook_predict(std::uint32_t n) const override;
+  std::vector<LoopSpec> textbook_iteration(std::uint32_t n) const override { return iteration(n); }
+  LoopSpec textbook_collision(std::uint32_t n) const override;
+  LoopSpec textbook_culling_test(std::uint32_t n) const override;
+  LoopSpec textbook_velocity(std::uint32_t n) const override;
+  std::vector<BufferSpec> textbook_buffers(std::uint32_t max_n) const override;
+  unsigned textbook_banks() const override { return elements(); }
+  // The processing elements a loop over the vertices is split between (each its strip).
+  virtual unsigned elements() const { return 1; }
+
+  // The relax pipeline of one processing element (trip count and name left to
+  // the caller), for the datapath the design is built with.
   LoopSpec relax_loop() const;
   // The constraints per colour of the kernel's colouring (the order the
   // functional colored-gs kernel projects in), computed once per mesh size.

@@ -10,12 +10,28 @@
 //
 // Its frame is not copy in / compute / copy out: it derives from TimedVariant
 // and declares its own plan, with frame_shape() Streamed.
+//
+// The textbook datapath: Jacobi, each stage a textbook step's iteration for a
+// vertex from its neighbours in the previous stage's positions (the Jacobi
+// order's summed, averaged corrections need nothing else), with a predict unit
+// in front and a velocity unit behind that a stage uses when its iteration is
+// a step's first (last). A frame's steps are a sequence of iterations (a step
+// with none still takes one stage, for its predict and velocity), and a pass
+// fuses the next D of them, across steps: temporal blocking over substeps, so
+// with one iteration a step a pass runs D whole steps. The stream word in a
+// pass is p and p* (v is needed only by predict, and v = (p* - p) / h after),
+// with the pin bit, and with multipliers the six of the constraints the vertex
+// owns; the multipliers wait between passes in a buffer of their own. A pass
+// cannot stop short (the early exit's test is a reduction over the whole mesh,
+// known only at a pass's end), so a textbook frame runs every started iteration.
 #include "hls/library.hpp"
 #include "hls/variant.hpp"
 
 #include <algorithm>
+#include <cstddef>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace clothsoc::hls {
 
@@ -26,6 +42,31 @@ public:
   StreamingVariant(unsigned depth, const OperatorTable& ops) : TimedVariant("reference", ops), depth_(depth) {}
 
   FrameShape frame_shape() const override { return FrameShape::Streamed; }
+
+  std::string datapath_refusal(const Datapath& d) const override {
+    if (!d.textbook) {
+      return TimedVariant::datapath_refusal(d);
+    }
+    if (d.order != kernel::Solver::Jacobi) {
+      return "it streams the mesh through a pipeline of passes, so it cannot project in place (Gauss-Seidel, "
+             "colored Gauss-Seidel); it runs Jacobi";
+    }
+    return {};
+  }
+
+  std::vector<BufferSpec> datapath_buffers(std::uint32_t max_n) const override {
+    std::vector<BufferSpec> b = buffers(max_n);
+    const Datapath& dp = datapath();
+    if (!dp.textbook) {
+      return b;
+    }
+    for (BufferSpec& s : b) {
+      s.width_bits = 192 + (dp.pins ? 1 : 0) + (dp.multipliers ? 6 * 32 : 0); // p, p*, the pin, the multipliers
+    }
+    const std::vector<BufferSpec> extra = library::textbook_buffers(max_n, dp);
+    b.insert(b.end(), extra.begin(), extra.end());
+    return b;
+  }
 
   std::vector<BufferSpec> buffers(std::uint32_t max_n) const override {
     std::vector<BufferSpec> b;
@@ -46,6 +87,9 @@ public:
   // early exit saves the passes after the one it falls in (a pass runs its D
   // fused iterations to the end).
   std::vector<PlannedStep> plan(std::uint32_t n, const FrameWork& work) const override {
+    if (datapath().textbook) {
+      return textbook_plan(n, work);
+    }
     std::vector<PlannedStep> steps;
     const std::uint32_t iterations = work.iterations;
     const std::uint32_t started = std::max(work.started_iterations(), iterations);
@@ -62,13 +106,93 @@ public:
   // The first pass with all D stages (the largest loop of a frame; the stages'
   // operators are extra_dsp()).
   std::vector<LoopTiming> loop_timings(std::uint32_t n) const override {
+    if (datapath().textbook) {
+      // D one-iteration steps: every stage predicts, solves and closes its step.
+      return {time_loop(textbook_pass(n, std::vector<Slot>(depth_, Slot{true, true, true})), ops_)};
+    }
     return {time_loop(pass(n, depth_, true), ops_)};
   }
 
 protected:
-  unsigned extra_dsp() const override { return depth_ * dsp_per_stage() + 30; } // the stages and the update stage
+  unsigned extra_dsp() const override {
+    if (datapath().textbook) {
+      return depth_ * textbook_dsp_per_stage();
+    }
+    return depth_ * dsp_per_stage() + 30; // the stages and the update stage
+  }
 
 private:
+  // What one stage of a textbook pass does: its step's predict, an iteration,
+  // its step's velocity.
+  struct Slot {
+    bool predict = false, solve = true, velocity = false;
+  };
+
+  std::vector<PlannedStep> textbook_plan(std::uint32_t n, const FrameWork& work) const {
+    const std::uint32_t k = std::max(work.started_iterations(), work.iterations);
+    std::vector<Slot> slots;
+    for (std::uint32_t s = 0; s < datapath().substeps; ++s) {
+      const std::uint32_t stages = std::max(k, 1u);
+      for (std::uint32_t j = 0; j < stages; ++j) {
+        slots.push_back({j == 0, k > 0, j + 1 == stages});
+      }
+    }
+    std::vector<PlannedStep> steps;
+    for (std::size_t first = 0, p = 0; first < slots.size(); first += depth_, ++p) {
+      const std::vector<Slot> mine(slots.begin() + static_cast<std::ptrdiff_t>(first),
+                                   slots.begin() + static_cast<std::ptrdiff_t>(std::min(slots.size(), first + depth_)));
+      steps.push_back({Phase::Validate, "stream.pass" + std::to_string(p + 1), static_cast<int>(first), true,
+                       textbook_pass(n, mine), 0});
+    }
+    return steps;
+  }
+
+  // A textbook pass: as pass(), each stage's latency its slot's chains and,
+  // when it solves, its line buffer's delay; the pin bitmap read as a vertex
+  // enters, the multipliers read as it enters and written as it leaves.
+  LoopSpec textbook_pass(std::uint32_t n, const std::vector<Slot>& slots) const {
+    LoopSpec l;
+    l.name = "stream.pass";
+    l.role = LoopRole::StreamPass;
+    l.trips = std::uint64_t{n} * n;
+    Dataflow d;
+    d.add("store", {d.add("load_if")});
+    l.body = d;
+    const Datapath& dp = datapath();
+    const unsigned predict = library::textbook_predict_body(dp).latency(ops_);
+    const unsigned velocity = library::textbook_velocity_body().latency(ops_);
+    const unsigned stage = library::textbook_jacobi_stage(dp).latency(ops_);
+    l.arrays = {{"m_axi read port (a vertex a beat)", 1, 1}, {"m_axi write port", 1, 1}};
+    for (std::size_t s = 0; s < slots.size(); ++s) {
+      l.extra_latency += (slots[s].predict ? predict : 0) + (slots[s].velocity ? velocity : 0);
+      if (slots[s].solve) {
+        l.extra_latency += stage + static_cast<unsigned>(2 * n + 2);
+        l.arrays.push_back(
+            {"line buffer (one read, one write port)", 2, 2, {"stage" + std::to_string(s + 1) + ".line_buffer"}});
+      }
+    }
+    if (dp.pins) {
+      l.arrays.push_back({"pins (read as a vertex enters)", 1, 2, {"pins"}});
+    }
+    if (dp.multipliers) {
+      l.arrays.push_back({"xpbd.lambda (read as a vertex enters, written as it leaves)", 2, 2, {"xpbd.lambda"}});
+    }
+    return l;
+  }
+
+  // DSP of a textbook stage at II=1 (an operator per operation): its
+  // iteration, its predict unit and its velocity unit, counted from their dataflow.
+  unsigned textbook_dsp_per_stage() const {
+    unsigned dsp = 0;
+    for (const Dataflow& d : {library::textbook_jacobi_stage(datapath()), library::textbook_predict_body(datapath()),
+                              library::textbook_velocity_body()}) {
+      for (const auto& [op, count] : d.op_counts()) {
+        dsp += count * ops_.at(op).dsp;
+      }
+    }
+    return dsp;
+  }
+
   // One pass: N^2 trips (a vertex each), II=1 (a vertex in one beat of the
   // 256-bit read and write ports); the iteration latency is the stages' chains
   // plus each stage's line-buffer delay of 2N + 2 vertices.
