@@ -524,7 +524,7 @@ Dataflow textbook_jacobi_stage(const Datapath& dp) {
   return d;
 }
 
-std::vector<BufferSpec> textbook_buffers(std::uint32_t max_n, const Datapath& dp, unsigned banks) {
+std::vector<BufferSpec> textbook_buffers(std::uint32_t max_n, const Datapath& dp, unsigned banks, unsigned per_word) {
   std::vector<BufferSpec> b;
   const std::uint64_t v = std::uint64_t{max_n} * max_n;
   if (dp.pins) {
@@ -539,8 +539,9 @@ std::vector<BufferSpec> textbook_buffers(std::uint32_t max_n, const Datapath& dp
   if (dp.multipliers) {
     BufferSpec s;
     s.name = "xpbd.lambda";
-    s.depth = std::max<std::uint64_t>(1, kernel::constraint_count(static_cast<int>(max_n)));
-    s.width_bits = 32;
+    const std::uint64_t constraints = kernel::constraint_count(static_cast<int>(max_n));
+    s.depth = std::max<std::uint64_t>(1, (constraints + per_word - 1) / per_word);
+    s.width_bits = 32 * per_word;
     s.kind = MemoryKind::Auto;
     s.partitions = static_cast<unsigned>(std::min<std::uint64_t>(banks, s.depth));
     b.push_back(s);

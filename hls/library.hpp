@@ -150,8 +150,11 @@ Dataflow textbook_predict_body(const Datapath& dp);
 Dataflow textbook_velocity_body();
 
 // The buffers the textbook datapath adds to a design's: the pin bitmap (one bit
-// a vertex, in `banks` banks) with pins, and one multiplier a constraint (32
-// bits, `banks` banks; URAM when that takes the smaller share) with multipliers.
-std::vector<BufferSpec> textbook_buffers(std::uint32_t max_n, const Datapath& dp, unsigned banks = 1);
+// a vertex, in `banks` banks) with pins, and with multipliers one 32-bit
+// multiplier a constraint, `per_word` of them side by side in a word (a design
+// that reads a vertex's six together), in `banks` banks, URAM when that takes
+// the smaller share.
+std::vector<BufferSpec> textbook_buffers(std::uint32_t max_n, const Datapath& dp, unsigned banks = 1,
+                                         unsigned per_word = 1);
 
 } // namespace clothsoc::hls::library

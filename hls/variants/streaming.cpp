@@ -63,7 +63,8 @@ public:
     for (BufferSpec& s : b) {
       s.width_bits = 192 + (dp.pins ? 1 : 0) + (dp.multipliers ? 6 * 32 : 0); // p, p*, the pin, the multipliers
     }
-    const std::vector<BufferSpec> extra = library::textbook_buffers(max_n, dp);
+    // The multipliers of the six constraints a vertex owns, in one word: read as it enters a pass.
+    const std::vector<BufferSpec> extra = library::textbook_buffers(max_n, dp, 1, 6);
     b.insert(b.end(), extra.begin(), extra.end());
     return b;
   }
