@@ -45,6 +45,8 @@ clothsoc_test(hls_variants_test NO_SYSTEMC SOURCES hls/variants_test.cpp LIBS cl
 clothsoc_test(hls_registry_test NO_SYSTEMC SOURCES hls/registry_test.cpp LIBS clothsoc_hls)
 # docs/new-variant.md: its code is the tree's, its tables the model's.
 clothsoc_test(hls_new_variant_test NO_SYSTEMC SOURCES hls/new_variant_test.cpp LIBS clothsoc_hls)
+# The textbook datapath in the designs; docs/textbook-hw.md's tables are its.
+clothsoc_test(hls_textbook_test NO_SYSTEMC SOURCES hls/textbook_test.cpp LIBS clothsoc_hls)
 
 # ---- model/: the SystemC modules
 clothsoc_test(systemc_smoke_test SOURCES model/systemc_smoke_test.cpp LIBS clothsoc_model)
