@@ -139,7 +139,9 @@ LoopTiming time_loop(const LoopSpec& loop, const OperatorTable& ops) {
   for (const Recurrence& r : loop.recurrences) {
     const unsigned lat = r.chain.latency(ops);
     const unsigned ii = (lat + r.distance - 1) / std::max(1u, r.distance);
-    if (ii > t.ii) {
+    // A pragma that states the recurrence's II (for the cycle-stepped mode) is
+    // set by the recurrence: it names it.
+    if (ii > t.ii || (ii == t.ii && ii > 1 && t.ii_bound == "pragma")) {
       t.ii = ii;
       t.ii_bound = "recurrence: " + r.why + " (" + std::to_string(lat) + " cycles)";
     }

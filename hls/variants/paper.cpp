@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <memory>
 #include <string>
+#include <utility>
 
 namespace clothsoc::hls {
 
@@ -71,10 +72,14 @@ LoopSpec PaperVariant::relax_loop(std::uint32_t n, unsigned family) const {
   l.body = library::textbook_projection_body(datapath());
   const std::uint64_t d = dependence_distances(n).at(family);
   if (d != 0) {
-    l.recurrences.push_back({"Gauss-Seidel: a constraint reads the vertex one " + std::to_string(d) +
-                                 (d == 1 ? " trip" : " trips") + " before it wrote",
-                             library::textbook_projection_body(datapath(), true),
-                             static_cast<unsigned>(std::min<std::uint64_t>(d, 1u << 30))});
+    const auto distance = static_cast<unsigned>(std::min<std::uint64_t>(d, 1u << 30));
+    Recurrence r{"Gauss-Seidel: a constraint reads the vertex " + std::to_string(d) + (d == 1 ? " trip" : " trips") +
+                     " after one wrote it",
+                 library::textbook_projection_body(datapath(), true), distance};
+    // Vitis schedules the loop at one II, ceil(latency / distance), not in
+    // bursts of `distance` trips: the pragma's II says so to the cycle-stepped mode.
+    l.min_ii = (r.chain.latency(ops_) + distance - 1) / distance;
+    l.recurrences.push_back(std::move(r));
   }
   return l;
 }
