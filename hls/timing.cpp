@@ -130,7 +130,9 @@ LoopTiming time_loop(const LoopSpec& loop, const OperatorTable& ops) {
       throw std::invalid_argument("loop '" + loop.name + "': array '" + a.array + "' has no ports");
     }
     const unsigned ii = (a.accesses + a.ports - 1) / a.ports;
-    if (ii > t.ii) {
+    // A pragma that states the II a bound sets (for the cycle-stepped mode) is
+    // named by that bound.
+    if (ii > t.ii || (ii == t.ii && ii > 1 && t.ii_bound == "pragma")) {
       t.ii = ii;
       t.ii_bound = "ports of " + a.array + " (" + std::to_string(a.accesses) + " accesses, " + std::to_string(a.ports) +
                    " ports)";
@@ -139,8 +141,6 @@ LoopTiming time_loop(const LoopSpec& loop, const OperatorTable& ops) {
   for (const Recurrence& r : loop.recurrences) {
     const unsigned lat = r.chain.latency(ops);
     const unsigned ii = (lat + r.distance - 1) / std::max(1u, r.distance);
-    // A pragma that states the recurrence's II (for the cycle-stepped mode) is
-    // set by the recurrence: it names it.
     if (ii > t.ii || (ii == t.ii && ii > 1 && t.ii_bound == "pragma")) {
       t.ii = ii;
       t.ii_bound = "recurrence: " + r.why + " (" + std::to_string(lat) + " cycles)";

@@ -313,6 +313,7 @@ struct RunArgs {
   double quantum_ns = 1000.0;
   std::optional<int> max_mesh; // default: the run's mesh
   std::string variant = "paper";
+  bool variant_given = false; // --variant on the command line (else chosen for the scene)
   std::vector<std::string> ops;
   bool cycle_accurate = false;
   double clock_ns = 10.0;
@@ -847,8 +848,12 @@ void print_summary(const clothsoc::kernel::Scene& scene, const clothsoc::tb::Nat
 
 void print_soc_summary(const clothsoc::kernel::Scene& scene, const std::string& variant,
                        const clothsoc::tb::SocRunResult& r, const clothsoc::tb::SocConfig& soc) {
-  std::printf("scene %s through the SoC, %dx%d, %d iteration(s) per frame, variant %s, kernel %s, %s%s, %s, %s\n",
-              scene.name.c_str(), scene.n, scene.n, scene.iterations, variant.c_str(), soc.accelerator.kernel.c_str(),
+  const std::string work =
+      scene.model == clothsoc::kernel::Model::Textbook
+          ? std::to_string(scene.iterations) + " iteration(s) x " + std::to_string(scene.substeps) + " substep(s)"
+          : std::to_string(scene.iterations) + " iteration(s)";
+  std::printf("scene %s through the SoC, %dx%d, %s per frame, variant %s, kernel %s, %s%s, %s, %s\n",
+              scene.name.c_str(), scene.n, scene.n, work.c_str(), variant.c_str(), soc.accelerator.kernel.c_str(),
               soc.host.style == clothsoc::model::TimingStyle::LooselyTimed ? "loosely timed" : "approximately timed",
               soc.accelerator.cycle_accurate ? ", cycle-stepped" : "", soc.host.use_interrupt ? "interrupt" : "polling",
               soc.host.use_dmi ? "DMI" : "bursts");
@@ -942,7 +947,7 @@ std::string fit_refusal(const std::string& variant, const clothsoc::kernel::Scen
   return s;
 }
 
-int run(const CLI::App& app, const RunArgs& a) {
+int run(const CLI::App& app, RunArgs a) {
   clothsoc::kernel::Scene scene;
   std::set<int> dump_frames;
   try {
@@ -1057,6 +1062,14 @@ int run(const CLI::App& app, const RunArgs& a) {
     }
     // A variant is an architecture; the scene decides its datapath, which the
     // variant carries or refuses, naming what it lacks and the variants that can.
+    // Not given, the variant is the paper's design if it carries the scene,
+    // else the first design that does.
+    if (!a.variant_given && !clothsoc::tb::design_refusal(a.variant, scene).empty()) {
+      const auto can = clothsoc::hls::variants_carrying(clothsoc::hls::Datapath::of(scene));
+      if (!can.empty()) {
+        a.variant = can.front();
+      }
+    }
     if (const std::string why = clothsoc::tb::design_refusal(a.variant, scene); !why.empty()) {
       std::cerr << "clothsim: error: " << why << "\n";
       return kUsageError;
@@ -1315,7 +1328,10 @@ int sc_main(int argc, char* argv[]) {
                    "SoC: the largest N the accelerator's buffers are built for (default: the run's mesh); a "
                    "design that does not fit the VU9P is refused before simulating")
       ->check(CLI::Range(2, 46340));
-  run_cmd->add_option("--variant", a.variant, "SoC: the accelerator's kernel variant (see --list-variants)")
+  run_cmd
+      ->add_option("--variant", a.variant,
+                   "SoC: the accelerator's kernel variant (see --list-variants; default: paper, or for a "
+                   "scene the paper's design cannot run, the first variant that can)")
       ->capture_default_str();
   run_cmd->add_option("--op", a.ops, "SoC: an operator latency, e.g. --op fdiv=12 (repeatable)");
   run_cmd->add_option("--clock", a.clock_ns, "SoC: the accelerator's clock period in ns (default 10 = 100 MHz)")
@@ -1476,6 +1492,7 @@ int sc_main(int argc, char* argv[]) {
     return 0;
   }
   if (run_cmd->parsed()) {
+    a.variant_given = run_cmd->count("--variant") > 0;
     return run(app, a);
   }
   if (sweep_cmd->parsed()) {

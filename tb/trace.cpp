@@ -539,6 +539,9 @@ void SocTrace::setup(Soc& soc, const TraceOptions& opt) {
   const std::string machine = "state machine (phase by name)";
   trace(a.phase_code, "accel.phase", machine, 32, "dec", filter);
   trace(a.iteration, "accel.iteration", machine, 32, "sdec");
+  if (a.schedule().datapath().textbook) {
+    trace(a.substep, "accel.substep", machine, 32, "sdec");
+  }
   trace(a.bytes_moved, "accel.axi_bytes_moved", machine, 64, "dec");
   for (std::size_t k = 0; k < a.pe_busy.size(); ++k) {
     trace(*a.pe_busy[k], "accel.pe" + std::to_string(k) + "_busy", "processing elements (busy)", 1, "bin");

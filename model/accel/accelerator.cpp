@@ -23,9 +23,10 @@ Accelerator::Accelerator(sc_core::sc_module_name name, const AcceleratorConfig& 
                          std::unique_ptr<hls::Schedule> schedule)
     : sc_core::sc_module(name), regs("regs", cfg.clock * static_cast<double>(cfg.lite_latency_cycles)),
       m_axi("m_axi", cfg.port, cfg.clock, cfg.style), interrupt("interrupt"), phase_code("phase_code", 0),
-      iteration("iteration", -1), ap_start_port("ap_start", false), ap_idle_port("ap_idle", true),
-      ap_done_port("ap_done", false), ap_ready_port("ap_ready", false), bytes_moved("bytes_moved", 0), cfg_(cfg),
-      clock_(cfg.clock), schedule_(std::move(schedule)), stepper_("stepper", cfg.clock) {
+      iteration("iteration", -1), substep("substep", -1), ap_start_port("ap_start", false),
+      ap_idle_port("ap_idle", true), ap_done_port("ap_done", false), ap_ready_port("ap_ready", false),
+      bytes_moved("bytes_moved", 0), cfg_(cfg), clock_(cfg.clock), schedule_(std::move(schedule)),
+      stepper_("stepper", cfg.clock) {
   regs.interrupt(interrupt);
   built_ = schedule_->datapath();
   clothsoc::kernel::check_kernel_name(cfg_.kernel);
@@ -122,6 +123,12 @@ void Accelerator::show_loop_ports(const hls::LoopSpec& loop) {
 void Accelerator::enter(hls::Phase p, int it) {
   phase_code.write(static_cast<int>(p));
   iteration.write(it);
+  if (p == hls::Phase::Load || p == hls::Phase::Done) {
+    substep_ = -1;
+  } else if (p == hls::Phase::Predict) {
+    ++substep_;
+  }
+  substep.write(substep_);
 }
 
 std::uint32_t Accelerator::check(const KernelArgs& a) const {
@@ -636,8 +643,12 @@ void Accelerator::run() {
         // Its cycles: the schedule's steps, in order; timed from the loops' closed
         // form, or stepped cycle by cycle.
         std::uint64_t update = 0, validate = 0;
+        // "update" is the integration: the paper's update loop, or the textbook
+        // frame's predict and velocity loops around each step's solve.
         const auto account = [&](hls::Phase phase, const std::string& name, std::uint64_t cycles) {
-          (phase == hls::Phase::Update ? update : validate) += cycles;
+          const bool integrates =
+              phase == hls::Phase::Update || phase == hls::Phase::Predict || phase == hls::Phase::Velocity;
+          (integrates ? update : validate) += cycles;
           if (phase != hls::Phase::Update) {
             account_row(name, cycles);
           }

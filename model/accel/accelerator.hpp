@@ -83,6 +83,7 @@ public:
   sc_core::sc_out<bool> interrupt;    // the IRQ line
   sc_core::sc_signal<int> phase_code; // the state machine's phase (hls::Phase), for tracing
   sc_core::sc_signal<int> iteration;  // the validation iteration, -1 outside validate
+  sc_core::sc_signal<int> substep;    // the textbook frame's step (from its predict loop on), -1 before
   // The ap_ctrl_hs handshake as the kernel's ports would show it (for traces):
   // ap_start high from the cycle the kernel samples it until it is done (the
   // host holds it until ap_ready, which for this non-pipelined kernel comes
@@ -171,6 +172,7 @@ private:
   std::vector<PhaseRecord> last_phases_;
   std::vector<std::pair<std::string, std::int64_t>> last_savings_;
   std::uint64_t last_cycles_ = 0;
+  int substep_ = -1; // the textbook step the state machine is in (the substep signal)
   std::uint64_t runs_ = 0;
 };
 

@@ -131,9 +131,20 @@ soc_matches_native)
   expect_ok run --scene paper --frames 12 --at --poll --no-dmi --dump soc_at.csv --dump-frames 12
   expect_ok run --native --scene paper --frames 12 --dump native12.csv --dump-frames 12
   cmp -- native12.csv soc_at.csv || fail "the approximately timed, polling, burst SoC run differs from native"
-  cs run --scene drape --frames 2
-  ((rc == 2)) || fail "a textbook scene through the SoC exited with $rc, expected 2"
-  grep -q -- "--native" <<<"$out" || fail "the refusal of a textbook scene does not point to --native: $out"
+  # A textbook scene runs through the SoC on the first design that carries it
+  # (drape: coloured Gauss-Seidel, which the paper's design cannot do), and
+  # reads back what the native kernel of its order computes.
+  expect_ok run --scene drape --mesh 16 --frames 3 --dump drape_soc.csv --dump-frames 1,3
+  grep -q "variant pipelined" <<<"$out" || fail "drape through the SoC did not choose pipelined: $out"
+  expect_ok run --native --scene drape --mesh 16 --frames 3 --dump drape_native.csv --dump-frames 1,3
+  cmp -- drape_native.csv drape_soc.csv || fail "drape through the SoC differs from the native run"
+  # A design that cannot run the scene is refused before anything is built,
+  # naming what it lacks and the variants that can.
+  cs run --scene drape --variant paper --frames 2 --dump refused.csv
+  ((rc == 2)) || fail "drape on the paper's design exited with $rc, expected 2"
+  grep -q "not colour by colour" <<<"$out" || fail "the refusal does not say what the paper's design lacks: $out"
+  grep -q "variants that can: pipelined, multi-pe:4" <<<"$out" || fail "the refusal does not offer the variants that can: $out"
+  [[ ! -e refused.csv ]] || fail "a refused run left a dump"
   # Buffers smaller than the mesh are refused up front (the kernel's
   # mesh-too-large error bit is soc_test's), no dump left.
   cs run --scene paper --mesh 32 --max-mesh 16 --frames 3 --dump big.csv
