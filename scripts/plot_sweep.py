@@ -117,8 +117,12 @@ def read_sweep(path):
     clock_ns = report.get("clock_ns")
     if clock_ns is not None and (not is_number(clock_ns) or not math.isfinite(clock_ns) or clock_ns <= 0):
         raise ReportError(f"{path}: clock_ns is {json.dumps(clock_ns)}, not a positive number of ns")
-    meta = {k: report.get(k) for k in ("tool", "systemc") if isinstance(report.get(k), str)}
+    meta = {k: report.get(k) for k in ("tool", "systemc", "scene") if isinstance(report.get(k), str)}
     meta["clock_ns"] = clock_ns
+    substeps = report.get("substeps", 1)
+    if not isinstance(substeps, int) or isinstance(substeps, bool) or substeps < 1:
+        raise ReportError(f"{path}: substeps is {json.dumps(substeps)}, not a positive integer")
+    meta["substeps"] = substeps
     return {"meta": meta, "points": points, "native": native, "published": published,
             "main_iterations": main_iterations(points)}
 
@@ -149,8 +153,16 @@ def format_ms(value, _pos=None):
     return f"{value:g}"
 
 
+def work_label(iterations, substeps):
+    """What a frame runs: its iterations, and a textbook scene's steps."""
+    it = f"{iterations} iteration{'s' if iterations != 1 else ''}"
+    return f"{it} x {substeps} substeps per frame" if substeps > 1 else f"{it} per frame"
+
+
 def subtitle(meta):
     parts = []
+    if meta.get("scene"):
+        parts.append(f"scene {meta['scene']}")
     if "tool" in meta:
         parts.append(meta["tool"])
     if "systemc" in meta:
@@ -241,7 +253,7 @@ def draw_main(ax, sweep, variants, series, colors, markers):
     legend_handles += handles
     # Outside the axes, to the right: with up to a dozen series no corner is ever free of data.
     ax.legend(handles=legend_handles, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0,
-              fontsize="small", title=f"{k} iteration{'s' if k != 1 else ''} per frame", title_fontsize="small")
+              fontsize="small", title=work_label(k, sweep["meta"]["substeps"]), title_fontsize="small")
 
 
 def bar_entries(sweep, colors):
@@ -265,11 +277,11 @@ def bar_entries(sweep, colors):
     return groups, bars
 
 
-def draw_bars(ax, groups, bars):
+def draw_bars(ax, groups, bars, substeps=1):
     from matplotlib.ticker import FuncFormatter
 
     def group_label(group):
-        return f"{mesh_label(group[0])}, {group[1]} iteration{'s' if group[1] != 1 else ''} per frame"
+        return f"{mesh_label(group[0])}, {work_label(group[1], substeps)}"
 
     # y positions top to bottom, with a gap between groups.
     ys, y, previous = [], 0.0, None
@@ -330,7 +342,7 @@ def render(sweep, out_path, title, dpi):
             ax_main, ax_bars = fig.add_subplot(), None
         draw_main(ax_main, sweep, variants, series, colors, markers)
         if ax_bars is not None:
-            draw_bars(ax_bars, groups, bars)
+            draw_bars(ax_bars, groups, bars, sweep["meta"]["substeps"])
         if title:
             fig.suptitle(title, fontsize="x-large")
         caption = subtitle(sweep["meta"])

@@ -343,9 +343,10 @@ void check_report_paths(const std::string& csv) {
 }
 
 struct SweepArgs {
-  std::string variants; // comma-separated; empty: all
+  std::string variants;        // comma-separated; empty: all
+  std::string scene = "paper"; // NAME (scenes/NAME.json) or a scene file
   std::string meshes = "32:1024";
-  int iterations = 1;
+  std::optional<int> iterations; // default: 1 for the paper's scene, a textbook scene's own
   std::string extra;             // MESH@ITERATIONS,...
   std::string report;            // CSV (+ -phases, -native, .json)
   std::string out;               // DIR: DIR/sweep.csv ... and DIR/latency.png
@@ -396,8 +397,9 @@ void print_sweep_table(const std::vector<clothsoc::tb::SweepPoint>& points,
               "wall_s", "ref_max_m");
   for (const auto& p : points) {
     const double ms = p.kernel_ms();
-    const double pub =
-        p.variant == "paper" && p.clock_ns == 10.0 ? clothsoc::tb::published_hls_ms(p.mesh, p.iterations) : 0.0;
+    const double pub = p.variant == "paper" && p.clock_ns == 10.0 && p.reference_model
+                           ? clothsoc::tb::published_hls_ms(p.mesh, p.iterations)
+                           : 0.0;
     char diff[32] = "-";
     char pubs[32] = "-";
     if (pub > 0.0) {
@@ -419,12 +421,12 @@ void print_sweep_table(const std::vector<clothsoc::tb::SweepPoint>& points,
     }
   }
   if (!native.empty()) {
-    std::printf("\nthe reference kernel on this CPU (median frame):\n%-10s %6s %5s %7s %12s %12s\n", "kernel", "mesh",
-                "iters", "threads", "ms_per_frame", "published_c++_ms");
+    std::printf("\nthe native kernel on this CPU, the same work (median frame):\n%-10s %6s %5s %7s %12s %12s\n",
+                "kernel", "mesh", "iters", "threads", "ms_per_frame", "published_c++_ms");
     for (const auto& t : native) {
       double cpp = 0.0;
       for (const auto& f : clothsoc::tb::published_figures()) {
-        if (f.mesh == t.mesh && f.iterations == t.iterations) {
+        if (t.kernel == "reference" && f.mesh == t.mesh && f.iterations == t.iterations) {
           cpp = f.cpp_ms;
         }
       }
@@ -551,11 +553,27 @@ int sweep(const CLI::App& app, const SweepArgs& a) {
   const auto t_start = std::chrono::steady_clock::now();
   clothsoc::tb::SweepOptions opt;
   try {
+    // The points run this scene at their own mesh and iterations.
+    opt.scene = suggesting<clothsoc::kernel::SceneError>(
+        [&] {
+          std::error_code ec;
+          return clothsoc::tb::did_you_mean(a.scene, clothsoc::kernel::scene_names(scenes_dir(), ec));
+        },
+        [&] { return clothsoc::kernel::load_scene(a.scene, scenes_dir()); });
+    const bool textbook = opt.scene->model == clothsoc::kernel::Model::Textbook;
+    const clothsoc::hls::Datapath datapath = clothsoc::hls::Datapath::of(*opt.scene);
     if (a.variants.empty()) {
+      // The default sweep's variants for the paper's scene; every variant that
+      // carries a textbook scene's datapath for it.
+      const std::vector<std::string> carrying = clothsoc::hls::variants_carrying(datapath);
       for (const auto& v : clothsoc::hls::variant_list()) {
-        if (v.in_default_sweep) {
+        if (textbook ? std::find(carrying.begin(), carrying.end(), v.name) != carrying.end() : v.in_default_sweep) {
           opt.variants.push_back(v.name);
         }
+      }
+      if (opt.variants.empty()) {
+        throw std::invalid_argument("--scene " + a.scene + ": no variant carries its datapath (" + datapath.describe() +
+                                    "); run it with clothsim run --native");
       }
     } else {
       opt.variants = split_list(a.variants);
@@ -563,10 +581,13 @@ int sweep(const CLI::App& app, const SweepArgs& a) {
         (void)named("--variants", [&] {
           return suggesting([&] { return variant_suggestion(v); }, [&] { return clothsoc::hls::make_variant(v); });
         }); // names the known variants
+        if (const std::string why = clothsoc::tb::design_refusal(v, *opt.scene); !why.empty()) {
+          throw std::invalid_argument("--variants: " + why);
+        }
       }
     }
     opt.meshes = named("--mesh", [&] { return clothsoc::tb::parse_mesh_list(a.meshes); });
-    opt.iterations = static_cast<std::uint32_t>(a.iterations);
+    opt.iterations = static_cast<std::uint32_t>(a.iterations ? *a.iterations : textbook ? opt.scene->iterations : 1);
     if (!a.extra.empty()) {
       opt.extra = named("--extra", [&] { return clothsoc::tb::parse_extra_points(a.extra); });
     }
@@ -580,15 +601,13 @@ int sweep(const CLI::App& app, const SweepArgs& a) {
         throw std::invalid_argument(ddr);
       }
     }
-    // The points run the paper scene of the scenes folder at their own mesh and
-    // iterations; each must be one the accelerator's registers can take.
-    opt.scene = clothsoc::kernel::load_scene("paper", scenes_dir());
+    // Each point must be one the accelerator's registers can take.
     for (const auto& [n, iterations] : clothsoc::tb::sweep_points(opt)) {
       clothsoc::kernel::Scene point = *opt.scene;
       point.n = static_cast<int>(n);
       point.iterations = static_cast<int>(iterations);
       clothsoc::kernel::validate_scene(point, "the sweep's point " + std::to_string(n) + "@" +
-                                                  std::to_string(iterations) + " of scene 'paper'");
+                                                  std::to_string(iterations) + " of scene '" + opt.scene->name + "'");
       if (const std::string regs = register_refusal(point); !regs.empty()) {
         throw std::invalid_argument(regs);
       }
@@ -637,6 +656,8 @@ int sweep(const CLI::App& app, const SweepArgs& a) {
     opt.progress = !a.quiet;
     opt.timing_only = a.timing_only;
     opt.verbose = a.verbose;
+  } catch (const clothsoc::kernel::SceneError& e) {
+    return usage_error(app, e.what());
   } catch (const std::invalid_argument& e) {
     return usage_error(app, e.what());
   }
@@ -706,7 +727,7 @@ int sweep(const CLI::App& app, const SweepArgs& a) {
       print_sweep_table(points, native);
     }
     if (!report.empty()) {
-      clothsoc::tb::write_sweep_report(report, points, native, tool_version());
+      clothsoc::tb::write_sweep_report(report, points, native, tool_version(), opt.scene->name, opt.scene->substeps);
     }
     if (opt.traces_dir) {
       // Which file is which point: its level, its kernel latency, its size.
@@ -785,6 +806,28 @@ int sweep(const CLI::App& app, const SweepArgs& a) {
         return kNonFinite;
       }
     }
+  } catch (const std::exception& e) {
+    clothsoc::tb::print_error(e);
+    return 1;
+  }
+  return 0;
+}
+
+// The main job's error figure for drape-64x1: natively at 64x64 over its 300
+// frames (what every design carrying it computes, bit for bit: soc_textbook_test).
+int drape_error() {
+  try {
+    clothsoc::tb::NativeRunOptions opt;
+    opt.scene = clothsoc::kernel::load_scene("drape-64x1", scenes_dir());
+    opt.scene.n = 64;
+    clothsoc::kernel::validate_scene(opt.scene, "drape-64x1 at 64x64");
+    opt.frames = opt.scene.frames;
+    const clothsoc::tb::NativeRunResult r = clothsoc::tb::run_native(opt);
+    std::printf("its error, natively at 64x64 over %d frames (every design above computes the same bits): stretch "
+                "mean %.4f%%, time-averaged max %.4f%%, max %.4f%% (targets 0.3 %% and 4 %%); %.1f ms a frame on "
+                "this CPU (kernel %s)\n",
+                r.frames, 100 * r.run.mean_stretch(), 100 * r.run.mean_max_stretch(), 100 * r.run.max_stretch(),
+                r.frames > 0 ? 1e3 * r.wall_seconds / r.frames : 0.0, r.kernel.c_str());
   } catch (const std::exception& e) {
     clothsoc::tb::print_error(e);
     return 1;
@@ -1378,10 +1421,15 @@ int sc_main(int argc, char* argv[]) {
       ->check(kNoDuplicates)
       ->capture_default_str();
   sweep_cmd
-      ->add_option("--iterations", sw.iterations,
-                   "validation iterations per frame (the plot needs 1: other counts go with --report only)")
-      ->check(CLI::Range(0, 100000))
+      ->add_option("--scene", sw.scene,
+                   "the points' scene: a name (scenes/NAME.json) or a scene file; a textbook scene runs on every "
+                   "variant that carries its datapath (default: every one that does)")
       ->capture_default_str();
+  sweep_cmd
+      ->add_option("--iterations", sw.iterations,
+                   "solver iterations per frame, a textbook scene's per step (default: 1 for the paper's scene, a "
+                   "textbook scene's own)")
+      ->check(CLI::Range(0, 100000));
   sweep_cmd
       ->add_option("--extra", sw.extra,
                    "more points for every variant, MESH@ITERATIONS,... (e.g. 32@96, the paper's 96 iterations)")
@@ -1498,11 +1546,25 @@ int sc_main(int argc, char* argv[]) {
   if (sweep_cmd->parsed()) {
     return sweep(app, sw);
   }
-  // No subcommand: the paper's sweep, the project's main job.
+  // No subcommand: the paper's sweep, the project's main job; then the
+  // physically meaningful comparison, drape with 64 steps of one iteration a
+  // frame on every design that carries it, beside the CPU kernel on the same work.
   SweepArgs paper;
   paper.extra = "32@96";
   paper.out = "out";
   paper.traces = "traces";
   paper.phase_traces = true;
-  return sweep(app, paper);
+  if (const int rc = sweep(app, paper); rc != 0) {
+    return rc;
+  }
+  std::printf("\nscene drape-64x1 (the textbook model, 64 steps of 1 iteration a frame) on every design that carries "
+              "it, timed without its physics (its latency does not depend on the data):\n");
+  SweepArgs drape;
+  drape.scene = "drape-64x1";
+  drape.out = "out/drape-64x1";
+  drape.timing_only = true;
+  if (const int rc = sweep(app, drape); rc != 0) {
+    return rc;
+  }
+  return drape_error();
 }

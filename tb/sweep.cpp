@@ -34,6 +34,11 @@ namespace clothsoc::tb {
 
 namespace {
 
+// The kernel a point is compared with and the CPU is timed on.
+std::string native_kernel(const kernel::Scene& scene) {
+  return scene.model == kernel::Model::Textbook ? kernel::default_kernel(scene) : std::string("reference");
+}
+
 // The scene of the point (mesh, iterations) of a sweep.
 kernel::Scene point_scene(const SweepOptions& opt, std::uint32_t mesh, std::uint32_t iterations) {
   kernel::Scene scene;
@@ -90,10 +95,12 @@ kernel::Scene point_scene(const SweepOptions& opt, std::uint32_t mesh, std::uint
     if (r.first_non_finite_frame >= 0) {
       out << "non_finite " << r.first_non_finite_frame << " " << r.first_non_finite_vertex << "\n";
     }
-    // Distance from the reference kernel's frame (the paper's Jacobi order).
+    // Distance from the native kernel's frame: the reference kernel (the
+    // paper's Jacobi order) for the paper's scene, the kernel of a textbook
+    // scene's order for it (which every design carrying it computes: 0).
     if (!opt.timing_only) {
       kernel::State ref = kernel::make_grid(run.scene);
-      kernel::make_kernel("reference", run.scene, ref)->frame(ref);
+      kernel::make_kernel(native_kernel(run.scene), run.scene, ref)->frame(ref);
       const kernel::Distance d = kernel::distance(ref, r.last_state);
       out << "ref_distance " << d.max << " " << d.rms << "\n";
     }
@@ -233,7 +240,10 @@ SweepPoint run_point(const SweepOptions& opt, const std::string& variant, std::u
   for (const std::string& o : opt.op_overrides) {
     ops.apply_override(o);
   }
-  const hls::Resources res = hls::make_variant(variant, ops)->resources(mesh);
+  const kernel::Scene scene = point_scene(opt, mesh, iterations);
+  p.reference_model = scene.model == kernel::Model::Reference;
+  // The design as built for the scene's datapath (a textbook one holds its velocities too).
+  const hls::Resources res = make_design(variant, scene, ops)->resources(mesh);
   p.fits = res.fits(hls::vu9p());
   p.shortfall = res.shortfall(hls::vu9p());
   p.bram18k = res.memory.bram18k;
@@ -405,7 +415,7 @@ std::vector<NativeTiming> time_native(const SweepOptions& opt, const std::vector
                       std::to_string(n) + "x" + std::to_string(n) + ", " + std::to_string(threads) + " thread(s)");
       const kernel::Scene scene = point_scene(opt, n, it);
       kernel::State state = kernel::make_grid(scene);
-      const auto k = kernel::make_kernel("reference", scene, state, threads);
+      const auto k = kernel::make_kernel(native_kernel(scene), scene, state, threads);
       k->frame(state); // warm-up: caches, pages, thread start
       std::vector<double> ms;
       double total = 0.0;
@@ -418,6 +428,7 @@ std::vector<NativeTiming> time_native(const SweepOptions& opt, const std::vector
       }
       std::sort(ms.begin(), ms.end());
       NativeTiming t;
+      t.kernel = native_kernel(scene);
       t.mesh = n;
       t.iterations = it;
       t.threads = threads;
@@ -443,14 +454,16 @@ std::vector<std::string> sweep_report_paths(const std::string& path) {
 }
 
 void write_sweep_report(const std::string& path, const std::vector<SweepPoint>& points,
-                        const std::vector<NativeTiming>& native, const std::string& tool) {
+                        const std::vector<NativeTiming>& native, const std::string& tool, const std::string& scene,
+                        int substeps) {
   std::ostringstream s;
   s << "variant,mesh,iterations,kernel_cycles,kernel_ms,published_ms,frame_cycles,frame_ms,fits,bram18k,uram,dsp,"
        "wall_s,ref_max_distance_m,ref_rms_distance_m,non_finite_frame,non_finite_vertex\n";
   nlohmann::ordered_json jp = nlohmann::ordered_json::array();
   char line[512];
   for (const SweepPoint& p : points) {
-    const double pub = p.clock_ns == 10.0 && p.variant == "paper" ? published_hls_ms(p.mesh, p.iterations) : 0.0;
+    const double pub =
+        p.clock_ns == 10.0 && p.variant == "paper" && p.reference_model ? published_hls_ms(p.mesh, p.iterations) : 0.0;
     char pubs[32] = "";
     if (pub > 0.0) {
       std::snprintf(pubs, sizeof pubs, "%.9g", pub);
@@ -518,11 +531,17 @@ void write_sweep_report(const std::string& path, const std::vector<SweepPoint>& 
                   {"ms_per_frame", t.ms_per_frame},
                   {"frames", t.frames}});
   }
+  // The paper's figures beside the paper's model only (a textbook scene's
+  // frame is other work).
+  const bool reference =
+      std::all_of(points.begin(), points.end(), [](const SweepPoint& p) { return p.reference_model; });
   nlohmann::ordered_json jpub = nlohmann::ordered_json::array();
-  for (const PublishedFigure& f : published_figures()) {
+  for (const PublishedFigure& f : reference ? published_figures() : std::vector<PublishedFigure>{}) {
     jpub.push_back({{"mesh", f.mesh}, {"iterations", f.iterations}, {"hls_ms", f.hls_ms}, {"cpp_ms", f.cpp_ms}});
   }
   const nlohmann::ordered_json j = {{"tool", tool},
+                                    {"scene", scene},
+                                    {"substeps", substeps},
                                     {"clock_ns", points.empty() ? 10.0 : points.front().clock_ns},
                                     {"units", nlohmann::ordered_json::parse(units_json())},
                                     {"points", jp},

@@ -18,6 +18,9 @@ namespace clothsoc::tb {
 
 struct SweepPoint {
   std::string variant;
+  // The point's scene is the paper's model (its latency is the published
+  // kernel's, comparable with the published figures), or a textbook one.
+  bool reference_model = true;
   std::uint32_t mesh = 0;
   std::uint32_t iterations = 0;
   double clock_ns = 10.0;
@@ -121,8 +124,11 @@ std::vector<NativeTiming> time_native(const SweepOptions& opt, const std::vector
 // PATH-native (kernel,mesh,iterations,threads,ms_per_frame,frames) and PATH.json with all of it and the
 // published figures, each through a temporary file, committed as one set (all replaced or none, see
 // tb/output.hpp). Throws std::runtime_error naming the file and the cause.
+// The JSON names the points' scene and its steps a frame; it lists the published figures only for
+// the paper's model.
 void write_sweep_report(const std::string& path, const std::vector<SweepPoint>& points,
-                        const std::vector<NativeTiming>& native, const std::string& tool);
+                        const std::vector<NativeTiming>& native, const std::string& tool,
+                        const std::string& scene = "paper", int substeps = 1);
 // The files write_sweep_report writes for PATH.
 std::vector<std::string> sweep_report_paths(const std::string& path);
 

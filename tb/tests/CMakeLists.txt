@@ -100,7 +100,7 @@ set_tests_properties(plot_pareto.labels PROPERTIES TIMEOUT 120)
 
 # ---- cli/: the clothsim command line (cli/clothsim_cli_test.sh), one test per case,
 # each in its own work folder.
-foreach(case dump_format trains_identical soc_matches_native sweep_report default_job run_report progress sigint_report skip_latency sleep_latency timing_only non_finite_report drape_targets vcd_trace vcd_levels threads_identical default_dump_frame bad_options hostile_options non_finite_status sweep_non_finite scene_file_limits size_limits
+foreach(case dump_format trains_identical soc_matches_native sweep_report sweep_scene default_job run_report progress sigint_report skip_latency sleep_latency timing_only non_finite_report drape_targets vcd_trace vcd_levels threads_identical default_dump_frame bad_options hostile_options non_finite_status sweep_non_finite scene_file_limits size_limits
              unwritable_dump no_partial_dump full_disk stale_temporaries outputs_one_set
              list_scenes textbook_scenes render mesh_builds_accelerator one_line_errors new_variant_tutorial)
   add_test(NAME clothsim_cli.${case}

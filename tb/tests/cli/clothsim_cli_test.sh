@@ -343,7 +343,52 @@ PY
     fail "the default run does not sum up its traces: $out0"
   ! grep -q '^paper-banked' out/sweep.csv || fail "the default sweep ran paper-banked, which its registry row keeps out"
   ! compgen -G "out/*.tmp.*" >/dev/null && ! compgen -G "traces/*.tmp.*" >/dev/null || fail "temporary files left"
-  pass "the default run wrote the reports, the plot, a bus-level trace per variant at 32x32, a phase-level one of every other point, and their index"
+  # Then drape-64x1 on every design that carries it, the CPU kernel of its order beside it, and its error.
+  for f in out/drape-64x1/sweep.csv out/drape-64x1/sweep.json out/drape-64x1/latency.png; do
+    [[ -s $f ]] || fail "the default run did not write $f"
+  done
+  for v in pipelined multi-pe:4; do
+    grep -q "^$v,1024,1," out/drape-64x1/sweep.csv || fail "no $v at 1024x1024 in the drape-64x1 report"
+  done
+  (($(wc -l <out/drape-64x1/sweep.csv) == 13)) || fail "the drape-64x1 report has $(($(wc -l <out/drape-64x1/sweep.csv) - 1)) rows, expected 12"
+  grep -q "^colored-gs,1024,1,1," out/drape-64x1/sweep-native.csv || fail "no CPU timing of colored-gs at 1024x1024"
+  /usr/bin/python3 "$here/report_check.py" sweep out/drape-64x1/sweep.csv || fail "the drape-64x1 CSV and JSON disagree"
+  grep -qE "^its error, natively at 64x64 over 300 frames .*stretch mean 0\.0976%, time-averaged max 3\.0275%" <<<"$out0" ||
+    fail "the default run does not give drape-64x1's error: $out0"
+  pass "the default run wrote the reports, the plot, a bus-level trace per variant at 32x32, a phase-level one of every other point, and their index; then drape-64x1 on every design that carries it with its error"
+  ;;
+sweep_scene)
+  # Any scene through the sweep: a textbook one on every design that carries its
+  # datapath, the points' physics the native kernel's of its order (distance 0),
+  # the CPU timed on the same kernel; no published figures beside it.
+  expect_ok sweep --scene drape --mesh 16,32 --report d.csv
+  for v in pipelined multi-pe:4; do
+    for m in 16 32; do
+      grep -q "^$v,$m,4,[0-9]*,[0-9.e+-]*,," d.csv || fail "no $v at ${m}x$m x 4 without a published figure: $(cat d.csv)"
+    done
+  done
+  (($(wc -l <d.csv) == 5)) || fail "d.csv has $(($(wc -l <d.csv) - 1)) rows, expected 4"
+  awk -F, 'NR > 1 && $14 != 0 { bad = 1 } END { exit bad }' d.csv || fail "a design's frame differs from the native kernel's: $(cat d.csv)"
+  grep -q "^colored-gs,32,4,1," d-native.csv || fail "the CPU is not timed on the colored-gs kernel: $(cat d-native.csv)"
+  /usr/bin/python3 - <<'PY' || fail "the JSON does not name the scene or lists published figures"
+import json
+j = json.load(open("d.json"))
+assert j["scene"] == "drape" and j["substeps"] == 8 and j["published"] == [], (j["scene"], j["substeps"], j["published"])
+PY
+  /usr/bin/python3 "$here/report_check.py" sweep d.csv || fail "the drape sweep's CSV and JSON disagree"
+  # --iterations sets each step's.
+  expect_ok sweep --scene freefall --variants streaming:4 --mesh 16 --iterations 2 --no-native --report j.csv
+  grep -q "^streaming:4,16,2," j.csv || fail "--iterations 2 is not the points' iterations: $(cat j.csv)"
+  cs sweep --scene drape --variants streaming:4 --mesh 16 --no-native
+  ((rc == 2)) || fail "streaming:4 on drape (coloured Gauss-Seidel) exited with $rc, expected 2"
+  grep -q "variants that can: pipelined, multi-pe:4" <<<"$out" || fail "the refusal does not offer the variants that can: $out"
+  cs sweep --scene freefall --variants paper,streaming:4 --mesh 16 --no-native
+  ((rc == 2)) && grep -q "variant paper cannot run it" <<<"$out" || fail "paper on freefall (Jacobi): rc $rc: $out"
+  expect_ok sweep --scene freefall --mesh 16 --no-native --report f.csv
+  grep -q "^streaming:4,16,8," f.csv || fail "freefall does not run on streaming:4: $(cat f.csv)"
+  cs sweep --scene drap --mesh 16
+  ((rc == 2)) && grep -q "did you mean 'drape'" <<<"$out" || fail "a misspelt scene: rc $rc: $out"
+  pass "sweep --scene: the designs that carry it, distance 0 to the native kernel, the CPU on that kernel, refusals naming the variants that can"
   ;;
 run_report)
   # Per-frame reports of SoC and native runs: CSV = JSON; refused before simulating when unwritable.
@@ -733,7 +778,7 @@ hostile_options)
     [run --clock]=10 [run --vcd]=t.vcd [run --vcd-level]=bus [run --vcd-window]=0:1 [run --vcd-limit]=1
     [sweep --variants]=paper [sweep --mesh]=32:32 [sweep --iterations]=1 [sweep --extra]=32@96
     [sweep --report]=r.csv [sweep --out]=outdir [sweep --plot]=p.png [sweep --traces]=tdir [sweep --trace-mesh]=32 [sweep --traces-budget]=100
-    [sweep --vcd-level]=bus [sweep --op]=fdiv=12 [sweep --clock]=10
+    [sweep --vcd-level]=bus [sweep --op]=fdiv=12 [sweep --clock]=10 [sweep --scene]=paper
   )
   # Values each list or text option refuses beyond the generic ones.
   declare -A extra=(
