@@ -8,8 +8,10 @@ clothsoc_warnings(kernel_bench)
 # Run time against error (docs/pareto.md): every variant at every solver budget,
 # modelled cycles, native time and errors against a converged reference.
 add_executable(pareto pareto.cpp)
-# No SystemC: the cycles and resources come from the estimator (hls/).
-target_link_libraries(pareto PRIVATE clothsoc_tb_io clothsoc_hls clothsoc_kernel CLI11::CLI11 nlohmann_json::nlohmann_json)
+# The hardware rows' cycles come from the SoC model, as clothsim run times a
+# frame (one frame a point, each in a process of its own: tb::run_sweep).
+target_link_libraries(pareto PRIVATE clothsoc_tb clothsoc_tb_io clothsoc_hls clothsoc_kernel CLI11::CLI11
+                                     nlohmann_json::nlohmann_json)
 target_compile_definitions(pareto PRIVATE CLOTHSOC_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
                                           CLOTHSOC_SCRIPTS_DIR="${PROJECT_SOURCE_DIR}/scripts")
 clothsoc_warnings(pareto)

@@ -18,6 +18,8 @@
 #include "tb/output.hpp"
 #include "tb/process.hpp"
 #include "tb/report.hpp"
+#include "tb/soc_run.hpp"
+#include "tb/sweep.hpp"
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -479,17 +481,55 @@ std::vector<Variant> make_variants(const std::vector<std::string>& filter) {
   return out;
 }
 
-// Cycles of one frame: the compute steps of a step of `iterations` iterations,
-// once per substep (the hardware runs the same loops for every substep), and
-// the copies in and out once per frame (the mesh stays on chip between
-// substeps).
-std::uint64_t frame_cycles(const h::TimedVariant& v, int n, const Budget& b) {
-  const auto un = static_cast<std::uint32_t>(n);
-  std::uint64_t step = 0;
-  for (const h::PhaseStep& p : v.compute_steps(un, static_cast<std::uint32_t>(b.iterations))) {
-    step += p.cycles;
+// The kernel a variant runs on a scene: a CPU kernel its own; a design on the
+// paper's model its functional kernel; a design on a textbook scene the kernel
+// of the order it carries (the scene's own if it can, else the first it
+// carries), or none when it carries no order of the scene.
+std::optional<std::string> kernel_on(const Variant& v, const k::Scene& scene) {
+  if (!v.timing || scene.model == k::Model::Reference) {
+    return v.kernel;
   }
-  return step * static_cast<std::uint64_t>(b.substeps) + v.copy_in_cycles(un) + v.copy_out_cycles(un);
+  std::vector<k::Solver> orders{scene.solver};
+  for (const k::Solver o : {k::Solver::ColoredGaussSeidel, k::Solver::GaussSeidel, k::Solver::Jacobi}) {
+    if (o != scene.solver) {
+      orders.push_back(o);
+    }
+  }
+  for (const k::Solver o : orders) {
+    k::Scene s = scene;
+    s.solver = o;
+    if (clothsoc::tb::design_refusal(v.name, s).empty()) {
+      return k::default_kernel(s);
+    }
+  }
+  return std::nullopt;
+}
+
+k::Solver order_of(const std::string& kernel) {
+  if (kernel == "reference" || kernel == "jacobi") {
+    return k::Solver::Jacobi;
+  }
+  if (kernel == "gauss-seidel") {
+    return k::Solver::GaussSeidel;
+  }
+  return k::Solver::ColoredGaussSeidel;
+}
+
+// Kernel cycles of one frame (ap_start to ap_done, the copies in and out with
+// it), by the code path that times `clothsim run` and `clothsim sweep`: one
+// frame of the design built for the scene's datapath through the SoC model, in
+// a process of its own (tb::run_sweep). Data-independent scenes are timed
+// without their physics (the same cycles).
+std::uint64_t frame_cycles(const Variant& v, const k::Scene& scene) {
+  clothsoc::tb::SweepOptions o;
+  o.scene = scene;
+  o.variants = {v.name};
+  o.meshes = {static_cast<std::uint32_t>(scene.n)};
+  o.iterations = static_cast<std::uint32_t>(scene.iterations);
+  o.clock_ns = kClockNs;
+  o.timing_only = !(scene.cull_collision || scene.tolerance > 0.0f || scene.sleeps());
+  const std::vector<clothsoc::tb::SweepPoint> points = clothsoc::tb::run_sweep(o);
+  return points.at(0).kernel_cycles;
 }
 
 std::string solver_of(const std::string& kernel) {
@@ -637,19 +677,28 @@ void run_scene_job(const SceneJob& job, const std::vector<Variant>& variants, co
 
   // Each functional kernel runs once per budget; variants sharing it share the run.
   std::map<std::pair<std::string, Budget>, RunResult> runs;
+  std::vector<std::pair<const Variant*, std::string>> rows_of; // each variant with the kernel it runs here
   for (const Variant& v : variants) {
+    const std::optional<std::string> kernel = kernel_on(v, base);
+    if (!kernel) {
+      if (!opt.quiet) {
+        std::printf("  %-12s carries no solver order of scene %s: left out\n", v.name.c_str(), base.name.c_str());
+      }
+      continue;
+    }
+    rows_of.emplace_back(&v, *kernel);
     for (const Budget& b : job.grid) {
-      const auto key = std::make_pair(v.kernel, b);
+      const auto key = std::make_pair(*kernel, b);
       if (runs.count(key) != 0) {
         continue;
       }
       const k::Scene s = run_scene(base, b, per_frame);
-      const RunResult r = run_kernel(v.kernel, s, job.frames, horizon);
+      const RunResult r = run_kernel(*kernel, s, job.frames, horizon);
       runs.emplace(key, r);
       if (!opt.quiet) {
         std::printf("  %-12s %3dx%-3d %-6s native %8.4f ms  stretch mean %8s  max(avg) %8s  dist max %.3g, before "
                     "contact %.3g\n",
-                    v.kernel.c_str(), b.substeps, b.iterations, k::to_string(b.rsqrt).c_str(), r.native_ms,
+                    kernel->c_str(), b.substeps, b.iterations, k::to_string(b.rsqrt).c_str(), r.native_ms,
                     pct(r.errors.stretch_mean).c_str(), pct(r.errors.stretch_max_avg).c_str(), r.errors.dist_max,
                     r.errors.dist_before_contact);
         std::fflush(stdout);
@@ -658,18 +707,23 @@ void run_scene_job(const SceneJob& job, const std::vector<Variant>& variants, co
   }
 
   Json rows = Json::array();
-  for (const Variant& v : variants) {
+  for (const auto& [vp, kernel] : rows_of) {
+    const Variant& v = *vp;
     for (const Budget& b : job.grid) {
-      const RunResult& r = runs.at(std::make_pair(v.kernel, b));
+      const RunResult& r = runs.at(std::make_pair(kernel, b));
       Json row;
       row["variant"] = v.name;
-      row["kernel"] = v.kernel;
-      row["solver"] = solver_of(v.kernel);
+      row["kernel"] = kernel;
+      row["solver"] = solver_of(kernel);
       row["rsqrt"] = k::to_string(b.rsqrt);
       row["substeps"] = b.substeps;
       row["iterations"] = b.iterations;
       if (v.timing) {
-        const std::uint64_t cycles = frame_cycles(*v.timing, base.n, b);
+        k::Scene s = run_scene(base, b, per_frame);
+        if (s.model == k::Model::Textbook) {
+          s.solver = order_of(kernel);
+        }
+        const std::uint64_t cycles = frame_cycles(v, s);
         row["cycles_per_frame"] = cycles;
         row["modelled_ms"] = static_cast<double>(cycles) * kClockNs * 1e-6;
       } else {
@@ -758,7 +812,7 @@ int usage_error(const CLI::App& app, const std::string& message) {
 
 } // namespace
 
-int main(int argc, char* argv[]) {
+int sc_main(int argc, char* argv[]) {
   CLI::App app{"pareto: run time against error for every kernel variant and solver budget (docs/pareto.md)"};
   Options opt;
   std::vector<std::string> scenes_arg;

@@ -133,6 +133,11 @@ if(CLOTHSOC_BUILD_BENCH)
   set_tests_properties(docs.commands PROPERTIES TIMEOUT 900)
 endif()
 
+# Every design on a textbook scene against the CPU (bench/textbook_designs.py, docs/textbook-designs.md).
+add_test(NAME textbook_designs.smoke
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench/textbook_designs_smoke.sh $<TARGET_FILE:clothsim>
+                 ${PROJECT_SOURCE_DIR}/bench/textbook_designs.py ${CMAKE_CURRENT_BINARY_DIR}/textbook_designs_smoke)
+set_tests_properties(textbook_designs.smoke PROPERTIES TIMEOUT 300)
 # The SoC model's cost against the native kernel (bench/soc_bench.py, docs/bench-soc.md).
 add_test(NAME soc_bench.smoke
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bench/soc_bench_smoke.sh $<TARGET_FILE:clothsim>
@@ -144,7 +149,8 @@ set_tests_properties(soc_bench.smoke PROPERTIES TIMEOUT 120)
 if(CLOTHSOC_BUILD_BENCH)
   add_test(NAME pareto.smoke
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/bench/pareto_smoke.py $<TARGET_FILE:pareto>
-                   ${PROJECT_SOURCE_DIR}/scripts/plot_pareto.py ${CMAKE_CURRENT_BINARY_DIR}/pareto_smoke)
+                   ${PROJECT_SOURCE_DIR}/scripts/plot_pareto.py ${CMAKE_CURRENT_BINARY_DIR}/pareto_smoke
+                   $<TARGET_FILE:clothsim> ${PROJECT_SOURCE_DIR}/scenes)
   set_tests_properties(pareto.smoke PROPERTIES TIMEOUT 300)
   # The stress study's JSON report (bench/stress, docs/stress.md): checked and atomic.
   add_test(NAME stress.smoke

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Smoke test of bench/pareto: a quick grid at 16x16, then its outputs.
 
-    pareto_smoke.py PARETO_BINARY PLOT_SCRIPT WORKDIR
+    pareto_smoke.py PARETO_BINARY PLOT_SCRIPT WORKDIR CLOTHSIM SCENES_DIR
 
 Checks that pareto-SCENE.csv, .json and .png exist for both scenes, that the
 CSV and the JSON hold the same rows, that each scene has at least 5 variants
@@ -10,13 +10,15 @@ and the CPU-only kernels none, that every error is finite and non-negative,
 that the CSV and the JSON are committed as one set, that a bad option exits
 with status 2 and the usage, and that the plot script
 (scripts/plot_pareto.py) refuses a bad report with status 1 and bad usage with
-status 2. Exit 0 when all hold.
+status 2, and that a few hardware rows' cycles are what `clothsim run` gives
+for the same frame. Exit 0 when all hold.
 """
 
 import csv
 import json
 import math
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -105,11 +107,41 @@ def check_scene(work, scene):
     check(doc["horizon"]["last_frame"] >= doc["horizon"]["first_frame"], f"{scene}: empty horizon {doc['horizon']}")
 
 
+def check_cycles_are_clothsim_runs(work, clothsim, scenes_dir):
+    """A few hardware rows' cycles against `clothsim run` of the same frame
+    (the scene with the row's order, rsqrt, substeps and iterations)."""
+    picks = {"drape": [("pipelined", 4, 1, "exact"), ("streaming:4", 2, 1, "exact"), ("paper", 1, 2, "exact"),
+                       ("multi-pe:4", 4, 1, "quake1")],
+             "paper": [("paper", 1, 96, "quake1"), ("streaming:4", 1, 4, "quake1")]}
+    for scene, rows in picks.items():
+        with open(os.path.join(work, f"pareto-{scene}.json"), encoding="utf-8") as f:
+            doc = json.load(f)
+        with open(os.path.join(scenes_dir, scene + ".json"), encoding="utf-8") as f:
+            base = json.load(f)
+        for variant, sub, it, rsqrt in rows:
+            row = [r for r in doc["rows"] if (r["variant"], r["substeps"], r["iterations"], r["rsqrt"]) ==
+                   (variant, sub, it, rsqrt)]
+            if not check(len(row) == 1, f"{scene}: no row {variant} {sub}x{it} {rsqrt}"):
+                continue
+            row = row[0]
+            file = os.path.join(work, f"{scene}-{variant.replace(':', '-')}.json")
+            with open(file, "w", encoding="utf-8") as f:
+                json.dump(dict(base, solver=row["solver"], rsqrt=rsqrt) if base.get("model") == "textbook" else base, f)
+            cmd = [clothsim, "run", "--scene", file, "--variant", variant, "--mesh", str(doc["mesh"]),
+                   "--iterations", str(it), "--substeps", str(sub), "--frames", "1", "--timing-only"]
+            out = subprocess.run(cmd, capture_output=True, text=True)
+            m = re.search(r"kernel latency \(ap_start to ap_done\): (\d+) cycles", out.stdout)
+            if check(out.returncode == 0 and m, f"{' '.join(cmd)}: exit {out.returncode}: {out.stdout}{out.stderr}"):
+                check(int(m.group(1)) == row["cycles_per_frame"],
+                      f"{scene}: {variant} {sub}x{it} {rsqrt}: pareto has {row['cycles_per_frame']} cycles, "
+                      f"clothsim run {m.group(1)}")
+
+
 def main(argv):
-    if len(argv) != 3:
-        print("usage: pareto_smoke.py PARETO_BINARY PLOT_SCRIPT WORKDIR", file=sys.stderr)
+    if len(argv) != 5:
+        print("usage: pareto_smoke.py PARETO_BINARY PLOT_SCRIPT WORKDIR CLOTHSIM SCENES_DIR", file=sys.stderr)
         return 2
-    binary, script, work = argv
+    binary, script, work, clothsim, scenes_dir = argv
     shutil.rmtree(work, ignore_errors=True)
     os.makedirs(work)
     run = subprocess.run([binary, "--quick", "--mesh", "16", "--out", work], capture_output=True, text=True)
@@ -118,6 +150,8 @@ def main(argv):
         return 1
     for scene in ("drape", "paper"):
         check_scene(work, scene)
+    if not failures:
+        check_cycles_are_clothsim_runs(work, clothsim, scenes_dir)
     leftovers = [n for n in os.listdir(work) if ".tmp" in n]
     check(not leftovers, f"temporary files left behind: {leftovers}")
 
