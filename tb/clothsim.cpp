@@ -920,6 +920,13 @@ void print_soc_summary(const clothsoc::kernel::Scene& scene, const std::string& 
   if (!soc.accelerator.timing_only) {
     std::printf("last frame: penetration %.6g m, energy %.6g J/kg, non-finite vertices %zu\n", r.last.penetration,
                 r.last.energy.total, r.last.non_finite);
+    if (r.run.frames() > 0) {
+      // As a native run's summary: the same frames give the same figures.
+      std::printf("over the run (%zu frames): stretch mean %.4f%% (time average over every constraint), "
+                  "time-averaged max %.4f%%, max %.4f%%; max penetration %.6g m\n",
+                  r.run.frames(), 100 * r.run.mean_stretch(), 100 * r.run.mean_max_stretch(), 100 * r.run.max_stretch(),
+                  r.run.max_penetration());
+    }
   } else {
     std::printf("timing only: no physics computed (the latency of this scene does not depend on the data)\n");
   }
@@ -1273,6 +1280,7 @@ int run(const CLI::App& app, RunArgs a) {
       opt.soc.trains = !a.no_trains;
       opt.soc.host.quantum = sc_core::sc_time(a.quantum_ns, sc_core::SC_NS);
       opt.per_frame = !report_path.empty();
+      opt.metrics = !a.quiet; // the run summary's stretch
       opt.progress = !a.quiet;
       opt.estimated_seconds = est.seconds;
       clothsoc::tb::SocRunResult r = clothsoc::tb::run_soc(opt);

@@ -23,6 +23,7 @@ class FrameWatch : public sc_core::sc_module {
 public:
   std::vector<FrameReport> frames;
   std::int64_t first_non_finite_frame = -1, first_non_finite_vertex = -1;
+  kernel::RunMetrics run; // the frames measured, in order
 
   FrameWatch(sc_core::sc_module_name name, Soc& soc, const kernel::Scene& scene, bool metrics, Progress* progress)
       : sc_core::sc_module(name), soc_(soc), scene_(scene), metrics_(metrics), progress_(progress),
@@ -62,6 +63,7 @@ private:
           meter_.emplace(scene_);
         }
         f.metrics = (*meter_)(state_);
+        run.add(f.metrics);
       }
       // Always: the first non-finite value is reported with its frame and vertex.
       if (first_non_finite_frame < 0) {
@@ -256,8 +258,8 @@ SocRunResult run_soc(const SocRunOptions& opt) {
   progress.set_estimate(opt.estimated_seconds);
   std::unique_ptr<FrameWatch> watch;
   {
-    watch =
-        std::make_unique<FrameWatch>("frame_watch", soc, scene, opt.per_frame, progress.active() ? &progress : nullptr);
+    watch = std::make_unique<FrameWatch>("frame_watch", soc, scene, opt.per_frame || opt.metrics,
+                                         progress.active() ? &progress : nullptr);
   }
   const auto t0 = std::chrono::steady_clock::now();
   sc_core::sc_start();
@@ -276,6 +278,7 @@ SocRunResult run_soc(const SocRunOptions& opt) {
   res.savings = soc.accelerator.last_savings();
   res.first_non_finite_frame = watch->first_non_finite_frame;
   res.first_non_finite_vertex = watch->first_non_finite_vertex;
+  res.run = watch->run;
   if (opt.per_frame) {
     res.per_frame = std::move(watch->frames);
     for (std::size_t k = 0; k < res.per_frame.size() && k < res.frames.size(); ++k) {

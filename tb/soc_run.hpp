@@ -32,6 +32,9 @@ struct SocRunOptions {
   // Record a FrameReport per frame (the tb reads each result from DDR without
   // bus traffic, so the run's timing is unchanged).
   bool per_frame = false;
+  // Measure every frame the host reads back into SocRunResult::run (the
+  // stretch over the run, as a native run's summary); per_frame does too.
+  bool metrics = false;
   bool progress = false;          // a status line on a terminal
   double estimated_seconds = 0.0; // the run's expected wall time, for the status line until a frame is done
 };
@@ -42,6 +45,7 @@ struct SocRunResult {
   double wall_seconds = 0.0;
   std::uint64_t ddr_bytes_read = 0, ddr_bytes_written = 0;
   kernel::FrameMetrics last;                                 // of the last read-back frame
+  kernel::RunMetrics run;                                    // over the frames, with metrics or per_frame
   kernel::State last_state;                                  // the last frame as the host read it back
   hls::Allocation allocation;                                // the variant's buffers on the device
   std::vector<FrameReport> per_frame;                        // with SocRunOptions::per_frame

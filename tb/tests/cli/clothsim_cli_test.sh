@@ -742,7 +742,16 @@ drape_targets)
   awk -v m="$mean" -v t="$tmax" 'BEGIN { exit !(m <= 0.3 && t <= 4.0 && m > 0) }' ||
     fail "drape-64x1: mean $mean %, time-averaged max $tmax % (targets 0.3 %, 4 %)"
   grep -q "non-finite vertices 0" <<<"$out" || fail "drape-64x1 went non-finite"
-  pass "drape 64x64, 64 x 1: mean stretch $mean %, time-averaged max $tmax %"
+  # Through the SoC, on every design that carries it: the same figures, and
+  # its latency and fit.
+  for v in pipelined multi-pe:4; do
+    expect_ok run --scene drape-64x1 --variant "$v"
+    soc=$(grep "^over the run" <<<"$out")
+    [[ ${soc%%; max penetration*} == "${line%%; max penetration*}" ]] ||
+      fail "drape-64x1 on $v: '$soc', natively '$line'"
+    grep -q "^kernel latency (ap_start to ap_done): [0-9]* cycles" <<<"$out" || fail "drape-64x1 on $v: no latency: $out"
+  done
+  pass "drape 64x64, 64 x 1: mean stretch $mean %, time-averaged max $tmax %, natively and through the SoC on pipelined and multi-pe:4"
   ;;
 threads_identical)
   for t in 1 2; do
