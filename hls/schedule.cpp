@@ -30,6 +30,11 @@ const char* phase_name(Phase p) {
 
 std::string build_refusal(const Schedule& s, bool sleep, bool approximately_timed) {
   if (sleep && !s.can_sleep()) {
+    if (s.datapath().textbook) {
+      return "variant " + s.name() +
+             " has no sleeping hardware for the textbook frame (its predict loop runs every vertex every step): run "
+             "the scene without sleep_speed, or with --native";
+    }
     return "variant " + s.name() +
            " has no sleeping hardware: its update is a stage of the streamed pass, so skipping it would save nothing";
   }

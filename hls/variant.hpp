@@ -77,7 +77,9 @@ public:
   LoopSpec copy_out_loop(std::uint32_t n) const override { return copy_out(n); }
   std::vector<LoopTiming> loop_timings(std::uint32_t n) const override;
   // Sleeping: the copy-in loop classifies, the update walks the awake list.
-  bool can_sleep() const override { return true; }
+  // The paper's frame only: the textbook frame's predict loop runs every vertex
+  // every step (its sleeping hardware is not modelled).
+  bool can_sleep() const override { return !datapath().textbook; }
   // The previous frame's input positions (to see how far each vertex moved),
   // each vertex's count of slow frames (8 bits), and the list of awake vertices.
   std::vector<BufferSpec> sleep_buffers(std::uint32_t max_n) const override;

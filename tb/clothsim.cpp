@@ -567,13 +567,17 @@ int sweep(const CLI::App& app, const SweepArgs& a) {
       // carries a textbook scene's datapath for it.
       const std::vector<std::string> carrying = clothsoc::hls::variants_carrying(datapath);
       for (const auto& v : clothsoc::hls::variant_list()) {
-        if (textbook ? std::find(carrying.begin(), carrying.end(), v.name) != carrying.end() : v.in_default_sweep) {
+        if (textbook ? std::find(carrying.begin(), carrying.end(), v.name) != carrying.end() &&
+                           clothsoc::hls::build_refusal(*clothsoc::tb::make_design(v.name, *opt.scene),
+                                                        opt.scene->sleeps(), false)
+                               .empty()
+                     : v.in_default_sweep) {
           opt.variants.push_back(v.name);
         }
       }
       if (opt.variants.empty()) {
         throw std::invalid_argument("--scene " + a.scene + ": no variant carries its datapath (" + datapath.describe() +
-                                    "); run it with clothsim run --native");
+                                    (opt.scene->sleeps() ? ", sleeping" : "") + "); run it with clothsim run --native");
       }
     } else {
       opt.variants = split_list(a.variants);
@@ -582,6 +586,11 @@ int sweep(const CLI::App& app, const SweepArgs& a) {
           return suggesting([&] { return variant_suggestion(v); }, [&] { return clothsoc::hls::make_variant(v); });
         }); // names the known variants
         if (const std::string why = clothsoc::tb::design_refusal(v, *opt.scene); !why.empty()) {
+          throw std::invalid_argument("--variants: " + why);
+        }
+        if (const std::string why =
+                clothsoc::hls::build_refusal(*clothsoc::tb::make_design(v, *opt.scene), opt.scene->sleeps(), false);
+            !why.empty()) {
           throw std::invalid_argument("--variants: " + why);
         }
       }
@@ -986,7 +995,10 @@ std::string fit_refusal(const std::string& variant, const clothsoc::kernel::Scen
     }
   }
   if (others.empty()) {
-    s += "; no variant fits at " + at + ": run a smaller --mesh";
+    s += scene.model == clothsoc::kernel::Model::Textbook
+             ? "; no variant that carries the scene's datapath fits at " + at +
+                   ": run a smaller --mesh (or the scene with --native)"
+             : "; no variant fits at " + at + ": run a smaller --mesh";
   } else {
     s += "; at " + at + " these fit (default parameters):";
     for (const std::string& o : others) {
@@ -1134,7 +1146,7 @@ int run(const CLI::App& app, RunArgs a) {
     // What the accelerator would refuse at elaboration (status 1 there), refused
     // before anything is built, in its words.
     const std::string build =
-        clothsoc::hls::build_refusal(*clothsoc::hls::make_variant(a.variant), scene.sleeps(), a.at);
+        clothsoc::hls::build_refusal(*clothsoc::tb::make_design(a.variant, scene), scene.sleeps(), a.at);
     if (!build.empty()) {
       std::cerr << "clothsim: error: " << build << "\n";
       return kUsageError;

@@ -130,7 +130,10 @@ private:
   };
 
   std::vector<PlannedStep> textbook_plan(std::uint32_t n, const FrameWork& work) const {
-    const std::uint32_t k = std::max(work.started_iterations(), work.iterations);
+    // Every step runs the iterations it was started with: a pass runs its fused
+    // stages to the end, so an early exit saves nothing here (work.iterations
+    // of a data-dependent frame counts those of every step).
+    const std::uint32_t k = work.started != 0 ? work.started : work.iterations;
     std::vector<Slot> slots;
     for (std::uint32_t s = 0; s < datapath().substeps; ++s) {
       const std::uint32_t stages = std::max(k, 1u);

@@ -546,6 +546,10 @@ void Accelerator::run() {
           for (int i : st.iterations) {
             work.iterations += static_cast<std::uint32_t>(i);
           }
+          if (args.textbook()) {
+            // Per step: each substep's solve stops on its own.
+            work.step_iterations.assign(st.iterations.begin(), st.iterations.end());
+          }
           work.collided = st.collided;
           work.integrated_rows = st.integrated_rows;
         }
@@ -571,6 +575,7 @@ void Accelerator::run() {
         // what the classifying copy-in loop adds), then culling (the rest).
         const std::int64_t all = total(hls::FrameWork{args.iterations, {}, false, false});
         hls::FrameWork ran{work.iterations, {}, false, false};
+        ran.step_iterations = work.step_iterations;
         ran.started = args.iterations;
         const std::int64_t run = total(ran);
         last_savings_.push_back({"early_exit", all - run});

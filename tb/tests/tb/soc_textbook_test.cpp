@@ -136,6 +136,101 @@ INSTANTIATE_TEST_SUITE_P(ScenesByVariant, SocEqualsNative, ::testing::ValuesIn(c
                            return identifier(i.param.scene.name + "_" + i.param.variant);
                          });
 
+// The skips of a textbook scene through the SoC (culling, early exit) and a
+// plane for the sphere: drape at 32x32 over 45 frames, in every order, on
+// every design that carries it, bit for bit against the native kernel, the
+// cycles following the data. Sleeping is refused (SleepingTextbookScenesAreRefused).
+std::vector<Case> skip_cases() {
+  const kernel::Scene drape = scene_named("drape");
+  std::vector<Case> cases;
+  for (const char* skip : {"cull", "tolerance", "plane"}) {
+    for (const kernel::Solver order :
+         {kernel::Solver::Jacobi, kernel::Solver::GaussSeidel, kernel::Solver::ColoredGaussSeidel}) {
+      kernel::Scene s = drape;
+      s.n = 32;
+      s.frames = 45;
+      s.solver = order;
+      s.name = std::string("drape-") + skip + "-" + kernel::to_string(order);
+      if (std::string(skip) == "cull") {
+        s.cull_collision = true;
+      } else if (std::string(skip) == "tolerance") {
+        s.tolerance = 1e-5f;
+      } else {
+        s.sphere.reset();
+        s.plane = kernel::PlaneCollider{{0.0f, 0.0f, 1.0f}, 1.5f}; // met at about frame 30
+        s.cull_collision = true;
+      }
+      kernel::validate_scene(s, s.name);
+      for (const hls::VariantInfo& v : hls::variant_list()) {
+        if (tb::design_refusal(v.name, s).empty() &&
+            hls::build_refusal(*tb::make_design(v.name, s), s.sleeps(), false).empty()) {
+          cases.push_back({s, v.name});
+        }
+      }
+    }
+  }
+  return cases;
+}
+
+class SkipsThroughTheSoc : public ::testing::TestWithParam<Case> {};
+
+TEST_P(SkipsThroughTheSoc, BitForBit) {
+  const Case& c = GetParam();
+  tb::SocRunOptions opt;
+  opt.scene = c.scene;
+  opt.variant = c.variant;
+  opt.frames = c.scene.frames;
+  opt.per_frame = true;
+  opt.soc.accelerator.kernel = kernel::default_kernel(c.scene);
+  opt.soc.accelerator.max_resolution = static_cast<std::uint32_t>(c.scene.n);
+  const tb::SocRunResult soc = tb::run_soc(opt);
+  ASSERT_EQ(soc.frames.size(), static_cast<std::size_t>(c.scene.frames));
+  kernel::State s = kernel::make_grid(c.scene);
+  auto k = kernel::make_kernel(opt.soc.accelerator.kernel, c.scene, s);
+  for (int f = 0; f < c.scene.frames; ++f) {
+    k->frame(s);
+  }
+  const kernel::State& h = soc.last_state;
+  EXPECT_TRUE(same_bits(h.x, s.x) && same_bits(h.y, s.y) && same_bits(h.z, s.z)) << "positions differ";
+  EXPECT_TRUE(same_bits(h.vx, s.vx) && same_bits(h.vy, s.vy) && same_bits(h.vz, s.vz)) << "velocities differ";
+  // The skips are data-dependent: the frames do not all take the same cycles,
+  // but on a streaming design, whose passes run their stages whatever the data.
+  if (hls::make_variant(c.variant)->streams()) {
+    for (const tb::FrameReport& r : soc.per_frame) {
+      EXPECT_EQ(r.kernel_cycles, soc.per_frame.front().kernel_cycles) << "frame " << r.frame;
+    }
+    return;
+  }
+  ASSERT_EQ(soc.per_frame.size(), soc.frames.size());
+  std::uint64_t lo = soc.per_frame.front().kernel_cycles, hi = lo;
+  for (const tb::FrameReport& r : soc.per_frame) {
+    lo = std::min(lo, r.kernel_cycles);
+    hi = std::max(hi, r.kernel_cycles);
+  }
+  EXPECT_LT(lo, hi) << "every frame took " << lo << " cycles";
+}
+
+INSTANTIATE_TEST_SUITE_P(Skips, SkipsThroughTheSoc, ::testing::ValuesIn(skip_cases()),
+                         [](const ::testing::TestParamInfo<Case>& i) {
+                           return identifier(i.param.scene.name + "_" + i.param.variant);
+                         });
+
+// No design models sleeping hardware for the textbook frame: a sleeping
+// textbook scene is refused when the design is built, saying so.
+TEST(SocTextbook, SleepingTextbookScenesAreRefused) {
+  kernel::Scene s = scene_named("ground");
+  s.n = 16;
+  s.sleep_speed = 0.01f;
+  s.sleep_steps = 4;
+  kernel::validate_scene(s, "ground, sleeping");
+  for (const std::string& v : hls::variants_carrying(hls::Datapath::of(s))) {
+    const std::string why = hls::build_refusal(*tb::make_design(v, s), true, false);
+    EXPECT_NE(why.find("no sleeping hardware for the textbook frame"), std::string::npos) << v << ": " << why;
+  }
+  // The paper's frame keeps its sleeping hardware.
+  EXPECT_EQ(hls::build_refusal(*hls::make_variant("paper"), true, false), "");
+}
+
 // Every textbook scene is carried by some design, and a design that cannot run
 // a scene says what it lacks and offers those that can.
 TEST(SocTextbook, EveryTextbookSceneHasADesignAndRefusalsOfferThem) {
