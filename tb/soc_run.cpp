@@ -161,28 +161,8 @@ std::unique_ptr<hls::TimedVariant> make_design(const std::string& variant, const
   return design;
 }
 
-SocRunResult run_soc(const SocRunOptions& opt) {
-  const kernel::Scene& scene = opt.scene;
-  hls::OperatorTable ops = hls::OperatorTable::vitis_ultrascale_plus();
-  for (const std::string& o : opt.op_overrides) {
-    ops.apply_override(o);
-  }
-  std::unique_ptr<hls::TimedVariant> design = make_design(opt.variant, scene, ops);
-  if (opt.soc.accelerator.timing_only && (scene.cull_collision || scene.tolerance > 0.0f || scene.sleeps())) {
-    throw std::invalid_argument("--timing-only: scene '" + scene.name +
-                                "' culls collisions, exits early or lets vertices sleep, so its latency depends on "
-                                "the data; run it without --timing-only");
-  }
-  check_dump_frames(opt.dump_frames, opt.frames);
-  std::unique_ptr<DumpWriter> dump;
-  if (opt.dump_path) {
-    dump = std::make_unique<DumpWriter>(*opt.dump_path);
-  }
-  const kernel::State initial = kernel::make_grid(scene);
+host::HostJob host_job(const kernel::Scene& scene, const kernel::State& initial, int frames) {
   const kernel::RestLengths rest = kernel::rest_lengths(initial);
-  if (dump && opt.dump_frames.count(0) != 0) {
-    dump->write_frame(0, initial);
-  }
   const auto packed = kernel::pack(initial);
   host::HostJob job;
   job.resolution = static_cast<std::uint32_t>(scene.n);
@@ -193,7 +173,7 @@ SocRunResult run_soc(const SocRunOptions& opt) {
   job.bias = scene.relaxation;
   job.constraint_two = rest.edge;
   job.constraint_dia = rest.diagonal;
-  job.frames = opt.frames;
+  job.frames = frames;
   job.flags = (scene.sphere ? 0u : model::reg::kFlagNoCollider) | (scene.cull_collision ? model::reg::kFlagCull : 0u);
   job.tolerance = scene.tolerance;
   job.sleep_speed = scene.sleep_speed;
@@ -225,6 +205,31 @@ SocRunResult run_soc(const SocRunOptions& opt) {
     }
     job.flags &= ~model::reg::kFlagNoCollider; // the textbook frame names its colliders in MODEL
   }
+  return job;
+}
+
+SocRunResult run_soc(const SocRunOptions& opt) {
+  const kernel::Scene& scene = opt.scene;
+  hls::OperatorTable ops = hls::OperatorTable::vitis_ultrascale_plus();
+  for (const std::string& o : opt.op_overrides) {
+    ops.apply_override(o);
+  }
+  std::unique_ptr<hls::TimedVariant> design = make_design(opt.variant, scene, ops);
+  if (opt.soc.accelerator.timing_only && (scene.cull_collision || scene.tolerance > 0.0f || scene.sleeps())) {
+    throw std::invalid_argument("--timing-only: scene '" + scene.name +
+                                "' culls collisions, exits early or lets vertices sleep, so its latency depends on "
+                                "the data; run it without --timing-only");
+  }
+  check_dump_frames(opt.dump_frames, opt.frames);
+  std::unique_ptr<DumpWriter> dump;
+  if (opt.dump_path) {
+    dump = std::make_unique<DumpWriter>(*opt.dump_path);
+  }
+  const kernel::State initial = kernel::make_grid(scene);
+  if (dump && opt.dump_frames.count(0) != 0) {
+    dump->write_frame(0, initial);
+  }
+  host::HostJob job = host_job(scene, initial, opt.frames);
   job.read_back = opt.dump_frames;
   job.read_back.insert(opt.frames); // the last frame, for the metrics
   SocRunResult res;

@@ -66,6 +66,11 @@ make_design(const std::string& variant, const kernel::Scene& scene,
 // The MODEL word (model/accel/register_map.hpp) of a textbook scene.
 std::uint32_t textbook_model_word(const kernel::Scene& scene);
 
+// The host's job for `frames` frames of `scene` from `initial`: the image,
+// the paper's arguments, the skips' and, for a textbook scene, its registers
+// and pin bitmap (run_soc adds what it reads back).
+host::HostJob host_job(const kernel::Scene& scene, const kernel::State& initial, int frames);
+
 // Elaborates the SoC and simulates it (SystemC elaborates once per process:
 // call this once). Throws std::invalid_argument for a scene the accelerator
 // cannot run and std::runtime_error when the run fails (the host's message).

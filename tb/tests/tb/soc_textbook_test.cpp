@@ -257,43 +257,7 @@ TEST(SocTextbook, EveryTextbookSceneHasADesignAndRefusalsOfferThem) {
 
 // A 16x16 textbook frame of `scene` for the host, as run_soc writes it.
 host::HostJob textbook_job(const kernel::Scene& scene, int frames = 2) {
-  const kernel::State s = kernel::make_grid(scene);
-  const auto packed = kernel::pack(s);
-  host::HostJob job;
-  job.resolution = static_cast<std::uint32_t>(scene.n);
-  job.initial_image.resize(packed.size() * sizeof(kernel::PackedVertex));
-  std::memcpy(job.initial_image.data(), packed.data(), job.initial_image.size());
-  job.time_step = scene.dt;
-  job.iterations = static_cast<std::uint32_t>(scene.iterations);
-  job.bias = scene.relaxation;
-  job.constraint_two = kernel::rest_lengths(s).edge;
-  job.constraint_dia = kernel::rest_lengths(s).diagonal;
-  job.frames = frames;
-  job.model = tb::textbook_model_word(scene);
-  job.substeps = static_cast<std::uint32_t>(scene.substeps);
-  for (int k = 0; k < 3; ++k) {
-    job.gravity[k] = scene.gravity[static_cast<std::size_t>(k)];
-  }
-  job.damping = scene.damping_per_frame ? *scene.damping_per_frame : scene.damping;
-  job.compliance[0] = scene.compliance.stretch;
-  job.compliance[1] = scene.compliance.shear;
-  job.compliance[2] = scene.compliance.bend;
-  if (scene.sphere) {
-    for (int k = 0; k < 3; ++k) {
-      job.sphere[k] = scene.sphere->center[static_cast<std::size_t>(k)];
-    }
-    job.sphere[3] = scene.sphere->radius;
-  }
-  if (scene.plane) {
-    for (int k = 0; k < 3; ++k) {
-      job.plane[k] = scene.plane->normal[static_cast<std::size_t>(k)];
-    }
-    job.plane[3] = scene.plane->offset;
-  }
-  if (!scene.pinned.empty()) {
-    job.pins = host::pin_bitmap(job.resolution, kernel::pinned_indices(scene));
-  }
-  return job;
+  return tb::host_job(scene, kernel::make_grid(scene), frames);
 }
 
 kernel::Scene small(const std::string& name) {
