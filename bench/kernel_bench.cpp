@@ -82,6 +82,47 @@ void run_variant(benchmark::State& st, const char* name) {
 void BM_ColoredGs1T(benchmark::State& st) {
   run_variant(st, "colored-gs");
 }
+void BM_Jacobi1T(benchmark::State& st) {
+  run_variant(st, "jacobi");
+}
+void BM_GaussSeidel1T(benchmark::State& st) {
+  run_variant(st, "gauss-seidel");
+}
+
+// The textbook model (gravity, inverse masses, the exact 1/sqrt, a sphere, one
+// step a frame) in each projection order, one thread.
+void run_textbook(benchmark::State& st, Solver solver) {
+  Scene scene;
+  scene.model = Model::Textbook;
+  scene.solver = solver;
+  scene.n = static_cast<int>(st.range(0));
+  scene.iterations = static_cast<int>(st.range(1));
+  scene.dt = 1.0f / 60.0f;
+  scene.relaxation = 1.0f;
+  scene.rsqrt = Rsqrt::Exact;
+  scene.gravity = {0.0f, 0.0f, -9.81f};
+  scene.sphere = SphereCollider{};
+  State s = make_grid(scene);
+  const auto kernel = make_kernel(to_string(solver), scene, s, 1);
+  const auto t0 = std::chrono::steady_clock::now();
+  for (auto _ : st) {
+    kernel->frame(s);
+    benchmark::DoNotOptimize(s.x.data());
+  }
+  set_counters(st, scene.n, scene.iterations,
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  st.SetLabel("paper C++: 5-6 M proj/s");
+}
+
+void BM_TextbookJacobi1T(benchmark::State& st) {
+  run_textbook(st, Solver::Jacobi);
+}
+void BM_TextbookGaussSeidel1T(benchmark::State& st) {
+  run_textbook(st, Solver::GaussSeidel);
+}
+void BM_TextbookColoredGs1T(benchmark::State& st) {
+  run_textbook(st, Solver::ColoredGaussSeidel);
+}
 
 void sizes(benchmark::internal::Benchmark* b) {
   for (int n : {32, 64, 128, 256, 512, 1024}) {
@@ -99,6 +140,11 @@ BENCHMARK(BM_ReferenceScalar)->Apply(sizes);
 BENCHMARK(BM_ReferenceFused1T)->Apply(sizes);
 BENCHMARK(BM_ReferenceFusedAllT)->Apply(sizes);
 BENCHMARK(BM_ColoredGs1T)->Apply(sizes);
+BENCHMARK(BM_Jacobi1T)->Apply(sizes);
+BENCHMARK(BM_GaussSeidel1T)->Apply(sizes);
+BENCHMARK(BM_TextbookJacobi1T)->Apply(sizes);
+BENCHMARK(BM_TextbookGaussSeidel1T)->Apply(sizes);
+BENCHMARK(BM_TextbookColoredGs1T)->Apply(sizes);
 
 } // namespace
 
