@@ -5,6 +5,7 @@ add_library(clothsoc_kernel
   metrics.cpp
   normals.cpp
   pbd.cpp
+  sweep.cpp
   reference.cpp
   variants.cpp
   scene.cpp

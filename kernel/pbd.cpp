@@ -9,6 +9,7 @@
 #include <bit>
 #include <cmath>
 #include <numeric>
+#include <span>
 #include <stdexcept>
 
 namespace clothsoc::kernel {
@@ -58,11 +59,15 @@ std::array<float, kFamilies> compliance_per_step(const Compliance& c, float h) {
   return a;
 }
 
-PbdKernel::PbdKernel(const Scene& scene, const State& initial, Solver solver)
-    : PbdKernel(scene, rest_lengths(initial), solver) {}
+PbdKernel::PbdKernel(const Scene& scene, const State& initial, Solver solver, PbdPath path)
+    : PbdKernel(scene, rest_lengths(initial), solver, path) {}
 
-PbdKernel::PbdKernel(const Scene& scene, const RestLengths& rest, Solver solver) : scene_(scene), solver_(solver) {
+PbdKernel::PbdKernel(const Scene& scene, const RestLengths& rest, Solver solver, PbdPath path)
+    : scene_(scene), solver_(solver) {
   order_ = grid_constraints(scene.n, rest);
+  if (path == PbdPath::Fast && solver != Solver::Jacobi) {
+    sweep_.emplace(scene.n, solver, rest);
+  }
   if (solver == Solver::ColoredGaussSeidel) {
     const std::vector<int> color = color_constraints(order_, scene.n * scene.n, &colors_);
     std::vector<std::size_t> idx(order_.size());
@@ -192,7 +197,15 @@ void PbdKernel::reference_frame(State& s) {
     const Array& rx = jacobi ? x0 : s.x;
     const Array& ry = jacobi ? y0 : s.y;
     const Array& rz = jacobi ? z0 : s.z;
-    for (const Constraint& c : order_) {
+    if (!jacobi && sweep_) {
+      InPlaceSweep::Params sp;
+      sp.rule = InPlaceSweep::Rule::Reference;
+      sp.rsqrt = scene_.rsqrt;
+      sp.guard = guard;
+      sp.scale = bias;
+      sweep_->run(s.x.data(), s.y.data(), s.z.data(), sp);
+    }
+    for (const Constraint& c : !jacobi && sweep_ ? std::span<const Constraint>{} : std::span{order_}) {
       const float ddx = rx[c.a] - rx[c.b];
       const float ddy = ry[c.a] - ry[c.b];
       const float ddz = rz[c.a] - rz[c.b];
@@ -370,6 +383,16 @@ void PbdKernel::project_jacobi(float omega) {
 }
 
 void PbdKernel::project_in_place(float stiffness) {
+  if (sweep_) {
+    InPlaceSweep::Params sp;
+    sp.rule = InPlaceSweep::Rule::Pbd;
+    sp.rsqrt = scene_.rsqrt;
+    sp.guard = scene_.zero_length_guard;
+    sp.scale = stiffness;
+    sp.w = inv_mass_.data();
+    sweep_->run(px_.data(), py_.data(), pz_.data(), sp);
+    return;
+  }
   for (const Constraint& c : order_) {
     const float wa = inv_mass_[static_cast<std::size_t>(c.a)];
     const float wb = inv_mass_[static_cast<std::size_t>(c.b)];
@@ -434,6 +457,18 @@ void PbdKernel::project_jacobi_xpbd(float omega) {
 // In place, as project_in_place: the relaxation factor scales dlambda (and so
 // the move and the multiplier alike).
 void PbdKernel::project_in_place_xpbd(float stiffness) {
+  if (sweep_) {
+    InPlaceSweep::Params sp;
+    sp.rule = InPlaceSweep::Rule::Pbd;
+    sp.rsqrt = scene_.rsqrt;
+    sp.guard = scene_.zero_length_guard;
+    sp.scale = stiffness;
+    sp.w = inv_mass_.data();
+    sp.alpha = alpha_.data();
+    sp.lambda = lambda_.data();
+    sweep_->run(px_.data(), py_.data(), pz_.data(), sp);
+    return;
+  }
   for (std::size_t k = 0; k < order_.size(); ++k) {
     const Constraint& c = order_[k];
     const float wa = inv_mass_[static_cast<std::size_t>(c.a)];

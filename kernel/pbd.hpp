@@ -7,11 +7,13 @@
 
 #include "kernel/scene.hpp"
 #include "kernel/state.hpp"
+#include "kernel/sweep.hpp"
 #include "kernel/topology.hpp"
 #include "kernel/variants.hpp"
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 namespace clothsoc::kernel {
@@ -35,14 +37,19 @@ std::vector<int> color_constraints(const std::vector<Constraint>& cs, int vertic
 // into the accelerator's registers.
 std::array<float, kFamilies> compliance_per_step(const Compliance& c, float h);
 
+// How PbdKernel projects: Fast runs the in-place orders as kernel/sweep.hpp's
+// fused, vectorised sweep; Scalar constraint by constraint in order (the
+// definition, kept as the yardstick: the two give the same bits, tested).
+enum class PbdPath { Fast, Scalar };
+
 class PbdKernel {
 public:
   // `solver` chooses the projection order; the scene's model chooses the frame:
   // Model::Reference runs the paper's update rule and relax formula (BIAS),
   // Model::Textbook the textbook loop.
-  PbdKernel(const Scene& scene, const State& initial, Solver solver);
+  PbdKernel(const Scene& scene, const State& initial, Solver solver, PbdPath path = PbdPath::Fast);
   // With the rest lengths given (as the accelerator receives them in registers).
-  PbdKernel(const Scene& scene, const RestLengths& rest, Solver solver);
+  PbdKernel(const Scene& scene, const RestLengths& rest, Solver solver, PbdPath path = PbdPath::Fast);
 
   void frame(State& s);
   // What the last frame ran (kernel/variants.hpp).
@@ -78,12 +85,14 @@ private:
   Solver solver_;
   std::vector<Constraint> order_; // in projection order (coloured order for ColoredGaussSeidel)
   int colors_ = 1;
+  std::optional<InPlaceSweep> sweep_;    // PbdPath::Fast, in-place orders
   std::vector<float> inv_mass_;          // 0 for pinned vertices
   Array px_, py_, pz_;                   // predicted positions p
   Array dx_, dy_, dz_;                   // Jacobi accumulators
   std::vector<int> count_;               // Jacobi: constraints that touched each vertex
   std::array<float, kFamilies> alpha_{}; // XPBD: this step's alpha~ per family (all 0: PBD)
   std::vector<float> lambda_;            // XPBD: each constraint's multiplier in this step, in order_'s order
+                                         // (in grid order with sweep_: the layout is the sweep's own)
   Array savex_, savey_, savez_;          // positions at an iteration's start (early exit)
   std::vector<std::uint8_t> still_;      // per vertex: consecutive slow steps, saturating (sleeping)
   Array startx_, starty_, startz_;       // positions at a reference frame's start (sleeping)

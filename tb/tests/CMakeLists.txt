@@ -33,6 +33,8 @@ clothsoc_test(kernel_state_test NO_SYSTEMC SOURCES kernel/state_test.cpp LIBS cl
 clothsoc_test(kernel_metrics_test NO_SYSTEMC SOURCES kernel/metrics_test.cpp LIBS clothsoc_kernel)
 clothsoc_test(kernel_reference_test NO_SYSTEMC SOURCES kernel/reference_test.cpp LIBS clothsoc_kernel)
 clothsoc_test(kernel_pbd_test NO_SYSTEMC SCENES SOURCES kernel/pbd_test.cpp LIBS clothsoc_kernel)
+# PbdKernel's fast path (kernel/sweep.hpp, the fused Jacobi) against its scalar path, bit for bit.
+clothsoc_test(kernel_fast_test NO_SYSTEMC SCENES SOURCES kernel/fast_test.cpp LIBS clothsoc_kernel)
 clothsoc_test(kernel_scene_test NO_SYSTEMC SCENES SOURCES kernel/scene_test.cpp LIBS clothsoc_kernel)
 clothsoc_test(kernel_skip_test NO_SYSTEMC SCENES SOURCES kernel/skip_test.cpp LIBS clothsoc_kernel)
 clothsoc_test(kernel_converged_test NO_SYSTEMC SOURCES kernel/converged_test.cpp LIBS clothsoc_kernel)

@@ -1,0 +1,78 @@
+// The in-place projection orders (Gauss-Seidel, coloured Gauss-Seidel) as a
+// fused, vectorised sweep, bit-identical to PbdKernel's constraint-by-constraint
+// loops (kept as the scalar path, tested against this one).
+//
+// Why the bits are the same: an in-place order's result is fixed by, for each
+// pair of constraints that share a vertex, which of the two runs first (every
+// constraint reads its two vertices as the earlier ones left them and writes
+// them). Any schedule that keeps those pairwise orders computes the same
+// operations on the same values.
+// - Constraints of one colour share no vertex, so a colour's constraints of one
+//   pass and row can run sixteen at a time (a vector; those of other colours in
+//   that row are masked out).
+// - Gauss-Seidel's own order is the six passes, rows outer, columns inner. In
+//   passes 1, 3, 5 and 6 (a and b on different rows) the constraints of one row
+//   share no vertex, so they run sixteen at a time too; passes 2 and 4 (a and b
+//   on the same row) chain along the row and stay scalar, in column order: their
+//   order is the definition and cannot be vectorised along the row.
+// - A constraint whose vertex a is on row q touches rows q-1..q+2, so two that
+//   share a vertex are at most 3 rows apart. Group g (the colour, or the pass
+//   for Gauss-Seidel) processing row q at step q + 3g, groups in order within a
+//   step, keeps every such pair in order; and the rows in flight, about 3 per
+//   group, stay in cache (one sweep over the cloth instead of one per group).
+#pragma once
+
+#include "kernel/rsqrt.hpp"
+#include "kernel/scene.hpp"
+#include "kernel/topology.hpp"
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace clothsoc::kernel {
+
+class InPlaceSweep {
+public:
+  // The projection rule of one constraint.
+  enum class Rule {
+    Reference, // the paper's relax: f = (1 - L/|d|) * bias, x_a -= d f, x_b += d f
+    Pbd,       // textbook: f = scale (1 - L/|d|) / (w_a + w_b), x_a -= (w_a f) d, x_b += (w_b f) d
+  };
+  struct Params {
+    Rule rule = Rule::Pbd;
+    Rsqrt rsqrt = Rsqrt::Exact;
+    bool guard = true;
+    float scale = 1.0f;           // BIAS (Reference) or the stiffness scale (Pbd)
+    const float* w = nullptr;     // inverse masses (Pbd)
+    const float* alpha = nullptr; // XPBD (Pbd only): alpha~ per Family, nullptr for PBD
+    float* lambda = nullptr;      // XPBD: the multipliers, one per constraint in grid order
+  };
+
+  // solver: GaussSeidel or ColoredGaussSeidel.
+  InPlaceSweep(int n, Solver solver, const RestLengths& rest);
+
+  // One iteration over all constraints of the n x n grid (x, y, z: n*n each).
+  void run(float* x, float* y, float* z, const Params& p) const;
+
+  // Index of constraint (pass, row q, column c) in grid order (grid_constraints).
+  std::size_t grid_index(int pass, int q, int c) const;
+
+private:
+  struct Segment {
+    std::int16_t pass;      // index into kPasses
+    std::uint8_t scalar;    // 1: run constraint by constraint in column order (passes 2, 4 of Gauss-Seidel)
+    std::int32_t q;         // row of vertex a
+    std::int32_t c0, c1;    // columns [c0, c1) of vertex a
+    std::int32_t mask = -1; // index into masks_ of the first 16-column chunk's member bits; -1: all members
+  };
+  template <Rule R, Rsqrt K, bool Xpbd> void run_segments(float* x, float* y, float* z, const Params& p) const;
+
+  int n_;
+  std::array<float, 6> rest_{};
+  std::array<std::size_t, 6> pass_offset_{};
+  std::vector<Segment> segments_;
+  std::vector<std::uint16_t> masks_;
+};
+
+} // namespace clothsoc::kernel

@@ -1,0 +1,213 @@
+// PbdKernel's fast path (kernel/sweep.hpp and the fused Jacobi) against its
+// scalar path, the constraint-by-constraint definition: the same bits for every
+// order, every scene in scenes/ and synthetic scenes exercising each feature, at
+// several mesh sizes (odd ones too) and several frames.
+#include "kernel/grid.hpp"
+#include "kernel/pbd.hpp"
+#include "kernel/scene.hpp"
+#include "tb/testing/helpers.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <string>
+
+namespace {
+
+using namespace clothsoc::kernel;
+using clothsoc::testing::same_bits;
+
+const std::string kScenesDir = CLOTHSOC_SCENES_DIR;
+
+constexpr Solver kSolvers[] = {Solver::Jacobi, Solver::GaussSeidel, Solver::ColoredGaussSeidel};
+
+// Runs `frames` frames on the fast and the scalar path from the same state and
+// expects every position, velocity and statistic the same, frame by frame.
+void expect_same(const Scene& scene, Solver solver, int frames, const std::function<void(State&)>& perturb = {}) {
+  SCOPED_TRACE("solver " + to_string(solver) + ", n " + std::to_string(scene.n));
+  State fast = make_grid(scene);
+  if (perturb) {
+    perturb(fast);
+  }
+  State scalar = fast;
+  const RestLengths rest = rest_lengths(make_grid(scene));
+  PbdKernel kf(scene, rest, solver, PbdPath::Fast);
+  PbdKernel ks(scene, rest, solver, PbdPath::Scalar);
+  for (int f = 0; f < frames; ++f) {
+    kf.frame(fast);
+    ks.frame(scalar);
+    ASSERT_TRUE(same_bits(fast, scalar)) << "frame " << f;
+    const FrameStats& a = kf.last_stats();
+    const FrameStats& b = ks.last_stats();
+    ASSERT_EQ(a.iterations, b.iterations) << "frame " << f;
+    ASSERT_EQ(a.collided, b.collided) << "frame " << f;
+    ASSERT_EQ(a.slept, b.slept) << "frame " << f;
+    ASSERT_EQ(a.integrated_rows, b.integrated_rows) << "frame " << f;
+  }
+}
+
+// A textbook scene with nothing switched on but gravity.
+Scene textbook(int n) {
+  Scene s;
+  s.model = Model::Textbook;
+  s.n = n;
+  s.dt = 1.0f / 60.0f;
+  s.substeps = 1;
+  s.iterations = 3;
+  s.relaxation = 1.0f;
+  s.rsqrt = Rsqrt::Exact;
+  s.gravity = {0.0f, 0.0f, -9.81f};
+  return s;
+}
+
+constexpr int kSizes[] = {2, 3, 4, 5, 6, 7, 10, 16, 17, 31, 33, 64};
+
+TEST(KernelFast, EveryScene) {
+  std::error_code ec;
+  const std::vector<std::string> names = scene_names(kScenesDir, ec);
+  ASSERT_FALSE(ec);
+  ASSERT_FALSE(names.empty());
+  for (const std::string& name : names) {
+    SCOPED_TRACE(name);
+    Scene scene = load_scene(name, kScenesDir);
+    for (int n : {scene.n, 7, 33, 64}) {
+      scene.n = n;
+      scene.iterations = std::min(scene.iterations, 24);
+      for (Solver solver : kSolvers) {
+        expect_same(scene, solver, 4);
+      }
+    }
+  }
+}
+
+TEST(KernelFast, RsqrtKindsAndGuard) {
+  for (Model model : {Model::Textbook, Model::Reference}) {
+    for (Rsqrt r : {Rsqrt::Exact, Rsqrt::Quake0, Rsqrt::Quake1, Rsqrt::Quake2}) {
+      for (bool guard : {true, false}) {
+        SCOPED_TRACE(to_string(r) + (guard ? " guard" : " no guard") + (model == Model::Reference ? " ref" : ""));
+        Scene s = textbook(17);
+        s.model = model;
+        s.rsqrt = r;
+        s.zero_length_guard = guard;
+        s.relaxation = model == Model::Reference ? 0.17f : 1.0f;
+        s.sphere = SphereCollider{};
+        // Coincident pairs (the guard's case; without it NaNs spread, the same NaNs).
+        const auto coincide = [](State& st) {
+          for (int i : {0, 5, 40, 100}) {
+            st.x[i + 17] = st.x[i];
+            st.y[i + 17] = st.y[i];
+            st.z[i + 17] = st.z[i];
+            st.x[i + 1] = st.x[i];
+            st.y[i + 1] = st.y[i];
+            st.z[i + 1] = st.z[i];
+          }
+        };
+        for (Solver solver : kSolvers) {
+          expect_same(s, solver, 3, coincide);
+        }
+      }
+    }
+  }
+}
+
+TEST(KernelFast, PinsCollidersDampingSubsteps) {
+  for (int n : kSizes) {
+    Scene s = textbook(n);
+    s.pinned = {{0, 0}, {0, -1}, {-1, -1}};
+    s.sphere = SphereCollider{{0.1f, -0.2f, 0.0f}, 1.1f};
+    s.plane = PlaneCollider{{0.0f, 0.0f, 1.0f}, -0.5f};
+    s.damping = 0.02f;
+    s.substeps = 3;
+    s.iterations = 5;
+    for (Solver solver : kSolvers) {
+      expect_same(s, solver, 30);
+    }
+    s.cull_collision = true;
+    for (Solver solver : kSolvers) {
+      expect_same(s, solver, 30);
+    }
+  }
+}
+
+// All pinned but one row: constraints whose ends both have inverse mass 0.
+TEST(KernelFast, BothEndsPinned) {
+  Scene s = textbook(9);
+  for (int c = 0; c < 9; ++c) {
+    s.pinned.push_back({0, c});
+    s.pinned.push_back({1, c});
+  }
+  for (Solver solver : kSolvers) {
+    expect_same(s, solver, 10);
+  }
+}
+
+TEST(KernelFast, ToleranceAndSleeping) {
+  for (int n : {7, 33}) {
+    for (Model model : {Model::Textbook, Model::Reference}) {
+      Scene s = textbook(n);
+      s.model = model;
+      s.relaxation = model == Model::Reference ? 0.17f : 1.0f;
+      s.rsqrt = model == Model::Reference ? Rsqrt::Quake1 : Rsqrt::Exact;
+      s.iterations = 20;
+      s.plane = PlaneCollider{{0.0f, 0.0f, 1.0f}, 1.5f};
+      s.sphere = SphereCollider{};
+      s.tolerance = 1e-4f;
+      s.sleep_speed = 0.05f;
+      s.sleep_steps = 3;
+      s.damping = 0.05f;
+      for (Solver solver : kSolvers) {
+        expect_same(s, solver, 40);
+      }
+    }
+  }
+}
+
+TEST(KernelFast, XpbdCompliance) {
+  for (int n : kSizes) {
+    Scene s = textbook(n);
+    s.pinned = {{0, 0}, {0, -1}};
+    s.sphere = SphereCollider{};
+    s.substeps = 2;
+    s.iterations = 4;
+    for (const Compliance& c :
+         {Compliance{1e-4f, 1e-5f, 1e-3f}, Compliance{0.0f, 1e-6f, 0.0f}, Compliance{1e-30f, 1e-30f, 1e-30f}}) {
+      s.compliance = c;
+      for (Solver solver : kSolvers) {
+        expect_same(s, solver, 12);
+      }
+    }
+  }
+}
+
+// Every size up to 40 for the in-place orders: their schedule's row lag must hold
+// whatever the greedy colouring does near the edges (a lag of 2 rows a colour
+// broke at n = 6 and 10 only).
+TEST(KernelFast, EverySmallSize) {
+  for (int n = 1; n <= 40; ++n) {
+    Scene s = textbook(n);
+    s.pinned = {{0, 0}};
+    s.sphere = SphereCollider{};
+    for (Solver solver : kSolvers) {
+      expect_same(s, solver, 3);
+    }
+    s.model = Model::Reference;
+    s.rsqrt = Rsqrt::Quake1;
+    s.relaxation = 0.17f;
+    for (Solver solver : kSolvers) {
+      expect_same(s, solver, 3);
+    }
+  }
+}
+
+// Relaxation other than 1 (the stiffness scale of the in-place orders, Jacobi's omega).
+TEST(KernelFast, Relaxation) {
+  Scene s = textbook(33);
+  s.relaxation = 0.6f;
+  s.sphere = SphereCollider{};
+  for (Solver solver : kSolvers) {
+    expect_same(s, solver, 10);
+  }
+}
+
+} // namespace
