@@ -59,14 +59,20 @@ std::array<float, kFamilies> compliance_per_step(const Compliance& c, float h) {
   return a;
 }
 
-PbdKernel::PbdKernel(const Scene& scene, const State& initial, Solver solver, PbdPath path)
-    : PbdKernel(scene, rest_lengths(initial), solver, path) {}
+PbdKernel::PbdKernel(const Scene& scene, const State& initial, Solver solver, PbdPath path, int threads)
+    : PbdKernel(scene, rest_lengths(initial), solver, path, threads) {}
 
-PbdKernel::PbdKernel(const Scene& scene, const RestLengths& rest, Solver solver, PbdPath path)
+PbdKernel::PbdKernel(const Scene& scene, const RestLengths& rest, Solver solver, PbdPath path, int threads)
     : scene_(scene), solver_(solver) {
+  if (threads < 1) {
+    throw std::invalid_argument("PbdKernel: threads must be >= 1, got " + std::to_string(threads));
+  }
   order_ = grid_constraints(scene.n, rest);
   if (path == PbdPath::Fast && solver != Solver::Jacobi) {
     sweep_.emplace(scene.n, solver, rest);
+  }
+  if (path == PbdPath::Fast && solver == Solver::Jacobi) {
+    jacobi_.emplace(scene.n, rest, threads);
   }
   if (solver == Solver::ColoredGaussSeidel) {
     const std::vector<int> color = color_constraints(order_, scene.n * scene.n, &colors_);
@@ -92,10 +98,17 @@ PbdKernel::PbdKernel(const Scene& scene, const RestLengths& rest, Solver solver,
   count_.assign(vertices, 0);
   if (scene.model == Model::Textbook && scene.compliance.any()) {
     lambda_.assign(order_.size(), 0.0f);
+    if (jacobi_ && jacobi_->threads() > 1) {
+      lambda_next_.assign(order_.size(), 0.0f);
+    }
   }
   if (scene.sleeps()) {
     still_.assign(vertices, 0);
   }
+}
+
+int PbdKernel::threads() const {
+  return jacobi_ ? jacobi_->threads() : 1;
 }
 
 void PbdKernel::count_integrated(std::size_t i) {
@@ -188,8 +201,19 @@ void PbdKernel::reference_frame(State& s) {
     // Jacobi sums every correction against the iteration-start state, as the
     // reference does; the in-place orders read the positions as they change.
     const bool jacobi = solver_ == Solver::Jacobi;
+    if (jacobi && jacobi_) {
+      JacobiSweep::Params sp;
+      sp.rule = JacobiSweep::Rule::Reference;
+      sp.rsqrt = scene_.rsqrt;
+      sp.guard = guard;
+      sp.scale = bias;
+      jacobi_->run(s.x.data(), s.y.data(), s.z.data(), dx_.data(), dy_.data(), dz_.data(), sp, nullptr);
+      s.x.swap(dx_);
+      s.y.swap(dy_);
+      s.z.swap(dz_);
+    }
     Array x0, y0, z0;
-    if (jacobi) {
+    if (jacobi && !jacobi_) {
       x0 = s.x;
       y0 = s.y;
       z0 = s.z;
@@ -205,7 +229,8 @@ void PbdKernel::reference_frame(State& s) {
       sp.scale = bias;
       sweep_->run(s.x.data(), s.y.data(), s.z.data(), sp);
     }
-    for (const Constraint& c : !jacobi && sweep_ ? std::span<const Constraint>{} : std::span{order_}) {
+    const bool fused = jacobi ? jacobi_.has_value() : sweep_.has_value();
+    for (const Constraint& c : fused ? std::span<const Constraint>{} : std::span{order_}) {
       const float ddx = rx[c.a] - rx[c.b];
       const float ddy = ry[c.a] - ry[c.b];
       const float ddz = rz[c.a] - rz[c.b];
@@ -280,6 +305,7 @@ void PbdKernel::textbook_step(State& s, float h) {
   const bool xpbd = !lambda_.empty();
   if (xpbd) {
     std::fill(lambda_.begin(), lambda_.end(), 0.0f); // a step's multipliers start from 0
+    std::fill(lambda_next_.begin(), lambda_next_.end(), 0.0f);
   }
   int run = 0;
   for (int it = 0; it < scene_.iterations; ++it) {
@@ -348,7 +374,33 @@ inline float correction_xpbd(Rsqrt kind, bool guard, float n2, float rest, float
 
 } // namespace
 
+void PbdKernel::jacobi_sweep(float omega, bool xpbd) {
+  JacobiSweep::Params sp;
+  sp.rule = JacobiSweep::Rule::Pbd;
+  sp.rsqrt = scene_.rsqrt;
+  sp.guard = scene_.zero_length_guard;
+  sp.scale = omega;
+  sp.w = inv_mass_.data();
+  float* lambda_out = nullptr;
+  if (xpbd) {
+    sp.alpha = alpha_.data();
+    sp.lambda = lambda_.data();
+    lambda_out = lambda_next_.empty() ? lambda_.data() : lambda_next_.data();
+  }
+  jacobi_->run(px_.data(), py_.data(), pz_.data(), dx_.data(), dy_.data(), dz_.data(), sp, lambda_out);
+  px_.swap(dx_);
+  py_.swap(dy_);
+  pz_.swap(dz_);
+  if (xpbd && !lambda_next_.empty()) {
+    lambda_.swap(lambda_next_);
+  }
+}
+
 void PbdKernel::project_jacobi(float omega) {
+  if (jacobi_) {
+    jacobi_sweep(omega, false);
+    return;
+  }
   dx_.setZero();
   dy_.setZero();
   dz_.setZero();
@@ -413,6 +465,10 @@ void PbdKernel::project_in_place(float stiffness) {
 // Jacobi with averaging, as project_jacobi: each constraint's multiplier takes
 // its whole dlambda; its ends move by the averaged, relaxed corrections.
 void PbdKernel::project_jacobi_xpbd(float omega) {
+  if (jacobi_) {
+    jacobi_sweep(omega, true);
+    return;
+  }
   dx_.setZero();
   dy_.setZero();
   dz_.setZero();

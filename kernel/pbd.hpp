@@ -37,9 +37,10 @@ std::vector<int> color_constraints(const std::vector<Constraint>& cs, int vertic
 // into the accelerator's registers.
 std::array<float, kFamilies> compliance_per_step(const Compliance& c, float h);
 
-// How PbdKernel projects: Fast runs the in-place orders as kernel/sweep.hpp's
-// fused, vectorised sweep; Scalar constraint by constraint in order (the
-// definition, kept as the yardstick: the two give the same bits, tested).
+// How PbdKernel projects: Fast runs every order as kernel/sweep.hpp's fused,
+// vectorised sweeps (InPlaceSweep, JacobiSweep); Scalar constraint by
+// constraint in order (the definition, kept as the yardstick: the two give the
+// same bits, tested).
 enum class PbdPath { Fast, Scalar };
 
 class PbdKernel {
@@ -47,15 +48,20 @@ public:
   // `solver` chooses the projection order; the scene's model chooses the frame:
   // Model::Reference runs the paper's update rule and relax formula (BIAS),
   // Model::Textbook the textbook loop.
-  PbdKernel(const Scene& scene, const State& initial, Solver solver, PbdPath path = PbdPath::Fast);
+  // `threads` (>= 1) splits the fast path's sweeps into bands of rows where the
+  // order allows it (see threads()); the results do not depend on it.
+  PbdKernel(const Scene& scene, const State& initial, Solver solver, PbdPath path = PbdPath::Fast, int threads = 1);
   // With the rest lengths given (as the accelerator receives them in registers).
-  PbdKernel(const Scene& scene, const RestLengths& rest, Solver solver, PbdPath path = PbdPath::Fast);
+  PbdKernel(const Scene& scene, const RestLengths& rest, Solver solver, PbdPath path = PbdPath::Fast, int threads = 1);
 
   void frame(State& s);
   // What the last frame ran (kernel/variants.hpp).
   const FrameStats& last_stats() const { return stats_; }
 
   Solver solver() const { return solver_; }
+  // The threads the projection runs on: 1 on the scalar path and for Gauss-Seidel
+  // (its order is sequential), else the threads asked for (at most n).
+  int threads() const;
   int colors() const { return colors_; }
   const std::vector<Constraint>& constraints() const { return order_; }
 
@@ -69,6 +75,9 @@ private:
   // PBD arithmetic above exactly.
   void project_jacobi_xpbd(float omega);
   void project_in_place_xpbd(float stiffness);
+  // PbdPath::Fast's Jacobi: one JacobiSweep iteration from p into the d*_
+  // buffers, which then become p.
+  void jacobi_sweep(float omega, bool xpbd);
   void collide();
   // With scene.cull_collision: whether a collision stage would move any vertex.
   bool collision_needed() const;
@@ -86,13 +95,15 @@ private:
   std::vector<Constraint> order_; // in projection order (coloured order for ColoredGaussSeidel)
   int colors_ = 1;
   std::optional<InPlaceSweep> sweep_;    // PbdPath::Fast, in-place orders
+  std::optional<JacobiSweep> jacobi_;    // PbdPath::Fast, Jacobi
   std::vector<float> inv_mass_;          // 0 for pinned vertices
   Array px_, py_, pz_;                   // predicted positions p
-  Array dx_, dy_, dz_;                   // Jacobi accumulators
+  Array dx_, dy_, dz_;                   // Jacobi accumulators (with jacobi_: the sweep's output)
   std::vector<int> count_;               // Jacobi: constraints that touched each vertex
   std::array<float, kFamilies> alpha_{}; // XPBD: this step's alpha~ per family (all 0: PBD)
   std::vector<float> lambda_;            // XPBD: each constraint's multiplier in this step, in order_'s order
                                          // (in grid order with sweep_: the layout is the sweep's own)
+  std::vector<float> lambda_next_;       // XPBD, Jacobi on several threads: the multipliers moved this iteration
   Array savex_, savey_, savez_;          // positions at an iteration's start (early exit)
   std::vector<std::uint8_t> still_;      // per vertex: consecutive slow steps, saturating (sleeping)
   Array startx_, starty_, startz_;       // positions at a reference frame's start (sleeping)

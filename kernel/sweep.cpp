@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
+#include <string>
+#include <thread>
 
 #if defined(__AVX512F__)
 #include <immintrin.h>
@@ -144,6 +146,32 @@ struct Lanes {
   bool guard;
 };
 
+// The paper's relax factor of PbdKernel::reference_frame: the move is d f.
+template <Rsqrt K, class T> inline T reference_factor(T n2, const Lanes& l) {
+  const T inv = rsq<K>(n2);
+  T f = (1.0f - l.rest * inv) * l.scale;
+  if (l.guard) {
+    f = sel(land(lnot(n2 > 0.0f), is_inf(inv)), T{} + 0.0f, f);
+  }
+  return f;
+}
+
+// correction() / correction_xpbd() of pbd.cpp, before any relaxation: vertex a
+// moves by -(w_a f) d, b by (w_b f) d. Xpbd sets `length`, |d| (0 where f is 0).
+template <Rsqrt K, bool Xpbd, class T> inline T pbd_factor(T n2, T wsum, T lam, const Lanes& l, T& length) {
+  auto zero = wsum == 0.0f;
+  if (l.guard) {
+    zero = lor(zero, lnot(n2 > 0.0f));
+  }
+  if constexpr (Xpbd) {
+    const T inv = rsq<K>(n2);
+    length = sel(zero, T{} + 0.0f, n2 * inv);
+    return sel(zero, T{} + 0.0f, (1.0f - (l.rest - l.at * lam) * inv) / (wsum + l.at));
+  } else {
+    return sel(zero, T{} + 0.0f, (1.0f - l.rest * rsq<K>(n2)) / wsum);
+  }
+}
+
 // One constraint (T = float) or sixteen (T = V), as PbdKernel's scalar loops do it.
 template <InPlaceSweep::Rule R, Rsqrt K, bool Xpbd, class T>
 inline void project(T& xa, T& ya, T& za, T& xb, T& yb, T& zb, T wa, T wb, T& lam, const Lanes& l) {
@@ -152,12 +180,7 @@ inline void project(T& xa, T& ya, T& za, T& xb, T& yb, T& zb, T wa, T wb, T& lam
   const T ddz = za - zb;
   const T n2 = (ddx * ddx + ddy * ddy) + ddz * ddz;
   if constexpr (R == InPlaceSweep::Rule::Reference) {
-    // PbdKernel::reference_frame's relax.
-    const T inv = rsq<K>(n2);
-    T f = (1.0f - l.rest * inv) * l.scale;
-    if (l.guard) {
-      f = sel(land(lnot(n2 > 0.0f), is_inf(inv)), T{} + 0.0f, f);
-    }
+    const T f = reference_factor<K>(n2, l);
     xa = xa - ddx * f;
     ya = ya - ddy * f;
     za = za - ddz * f;
@@ -165,20 +188,11 @@ inline void project(T& xa, T& ya, T& za, T& xb, T& yb, T& zb, T wa, T wb, T& lam
     yb = yb + ddy * f;
     zb = zb + ddz * f;
   } else {
-    // correction() / correction_xpbd() of pbd.cpp, then project_in_place(_xpbd).
-    const T wsum = wa + wb;
-    auto zero = wsum == 0.0f;
-    if (l.guard) {
-      zero = lor(zero, lnot(n2 > 0.0f));
-    }
-    T f;
+    // project_in_place: the relaxation scales f, and with it the multiplier's step.
+    T length{};
+    const T f = l.scale * pbd_factor<K, Xpbd>(n2, wa + wb, lam, l, length);
     if constexpr (Xpbd) {
-      const T inv = rsq<K>(n2);
-      const T length = sel(zero, T{} + 0.0f, n2 * inv);
-      f = l.scale * sel(zero, T{} + 0.0f, (1.0f - (l.rest - l.at * lam) * inv) / (wsum + l.at));
       lam = lam - f * length;
-    } else {
-      f = l.scale * sel(zero, T{} + 0.0f, (1.0f - l.rest * rsq<K>(n2)) / wsum);
     }
     xa = xa - wa * f * ddx;
     ya = ya - wa * f * ddy;
@@ -410,6 +424,296 @@ void InPlaceSweep::run(float* x, float* y, float* z, const Params& p) const {
   } else {
     dispatch.template operator()<Rule::Pbd, false>();
   }
+}
+
+// ------------------------------------------------------------------ Jacobi
+
+JacobiSweep::JacobiSweep(int n, const RestLengths& rest, int threads)
+    : n_(n), threads_(std::max(1, std::min(threads, std::max(n, 1)))),
+      stride_((static_cast<std::size_t>(std::max(n, 1)) + kLanes - 1) / kLanes * kLanes) {
+  if (threads < 1) {
+    throw std::invalid_argument("JacobiSweep: threads must be >= 1, got " + std::to_string(threads));
+  }
+  std::size_t offset = 0;
+  for (std::size_t pi = 0; pi < kPasses.size(); ++pi) {
+    // The ring's rows are indexed by vertex a's column: every pass starts at column 0.
+    if (kPasses[pi].c_lo != 0) {
+      throw std::logic_error("JacobiSweep: a pass starting past column 0");
+    }
+    rest_[pi] = rest.of(kPasses[pi].family);
+    pass_offset_[pi] = offset;
+    offset += pass_count(kPasses[pi], n);
+  }
+  rings_.assign(6 * 4 * 4 * stride_ * static_cast<std::size_t>(threads_), 0.0f);
+}
+
+namespace {
+
+constexpr int kSlots = 4; // constraint rows r-2..r+1 of a pass are in use for vertex row r
+
+// The ring: for pass pi and constraint row q (vertex a's row), four components
+// per column of a: Rule::Reference d*f (x, y, z); Rule::Pbd d (x, y, z) and f.
+struct JacobiRing {
+  float* base;
+  std::size_t stride;
+  int tag[6][kSlots];
+
+  float* row(int pi, int q, int comp) const {
+    return base + (static_cast<std::size_t>((pi * kSlots + (q & (kSlots - 1))) * 4 + comp)) * stride;
+  }
+};
+
+// Per vertex, the corrections in the scalar loop's order: {pass, row offset,
+// column offset, +1 as vertex b / -1 as vertex a}.
+struct Term {
+  int pi, dq, dc, sign;
+};
+constexpr std::array<Term, 12> kTerms{{
+    {0, -1, 0, +1},
+    {0, 0, 0, -1},
+    {1, 0, -1, +1},
+    {1, 0, 0, -1},
+    {2, -2, 0, +1},
+    {2, 0, 0, -1},
+    {3, 0, -2, +1},
+    {3, 0, 0, -1},
+    {4, -1, -1, +1},
+    {4, 0, 0, -1},
+    {5, 0, 0, -1},
+    {5, 1, -1, +1},
+}};
+
+// Whether vertex (r, c) has term t's constraint.
+inline bool has_term(const Term& t, int n, int r, int c) {
+  const Pass& ps = kPasses[static_cast<std::size_t>(t.pi)];
+  const int q = r + t.dq;
+  const int col = c + t.dc;
+  return q >= ps.r_lo && q <= n - 1 - ps.r_hi && col >= ps.c_lo && col <= n - 1 - ps.c_hi;
+}
+
+// Projects constraint row q of pass pi into the ring (XPBD: moves its multipliers once).
+// lam: the row's multipliers (nullptr: PBD); lam_out: where the moved ones go
+// (nullptr: not this thread's row, they are left to its owner).
+template <InPlaceSweep::Rule R, Rsqrt K>
+void jacobi_row(JacobiRing& ring, const float* x, const float* y, const float* z, int n, int pi, int q,
+                const InPlaceSweep::Params& p, float rest, const float* lam, float* lam_out) {
+  const Pass& ps = kPasses[static_cast<std::size_t>(pi)];
+  const int cols = n - ps.c_lo - ps.c_hi;
+  const std::ptrdiff_t ao = static_cast<std::ptrdiff_t>(q) * n;
+  const std::ptrdiff_t bo = static_cast<std::ptrdiff_t>(q + ps.dr) * n + ps.dc;
+  const float at = lam != nullptr ? p.alpha[static_cast<std::size_t>(ps.family)] : 0.0f;
+  const Lanes l{rest, at, p.scale, p.guard};
+  float* t0 = ring.row(pi, q, 0);
+  float* t1 = ring.row(pi, q, 1);
+  float* t2 = ring.row(pi, q, 2);
+  float* t3 = ring.row(pi, q, 3);
+  for (int c = 0; c < cols; c += kLanes) {
+    const Mask m = cols - c >= kLanes ? kAll : (1u << (cols - c)) - 1u;
+    const auto ld = [&](const float* base) { return m == kAll ? vload(base + c) : vload(base + c, m); };
+    const auto st = [&](float* base, V v) { m == kAll ? vstore(base + c, v) : vstore(base + c, v, m); };
+    const V ddx = ld(x + ao) - ld(x + bo);
+    const V ddy = ld(y + ao) - ld(y + bo);
+    const V ddz = ld(z + ao) - ld(z + bo);
+    const V n2 = (ddx * ddx + ddy * ddy) + ddz * ddz;
+    if constexpr (R == InPlaceSweep::Rule::Reference) {
+      const V f = reference_factor<K>(n2, l);
+      st(t0, ddx * f);
+      st(t1, ddy * f);
+      st(t2, ddz * f);
+    } else {
+      const V wsum = ld(p.w + ao) + ld(p.w + bo);
+      V length{};
+      V f;
+      // A family whose alpha~ is 0 takes the PBD arithmetic, as project_jacobi_xpbd does.
+      if (at != 0.0f) {
+        const V lm = ld(lam);
+        f = pbd_factor<K, true>(n2, wsum, lm, l, length);
+        if (lam_out != nullptr) {
+          st(lam_out, lm - f * length);
+        }
+      } else {
+        f = pbd_factor<K, false>(n2, wsum, V{}, l, length);
+      }
+      st(t0, ddx);
+      st(t1, ddy);
+      st(t2, ddz);
+      st(t3, f);
+    }
+  }
+}
+
+} // namespace
+
+template <InPlaceSweep::Rule R, Rsqrt K>
+void JacobiSweep::run_rows(const float* x, const float* y, const float* z, float* ox, float* oy, float* oz,
+                           const Params& p, float* lambda_out, int r0, int r1, float* ring_base) const {
+  constexpr bool kPbd = R == Rule::Pbd;
+  const int n = n_;
+  JacobiRing ring{ring_base, stride_, {}};
+  for (auto& t : ring.tag) {
+    std::fill(std::begin(t), std::end(t), -1000);
+  }
+  const bool xpbd = kPbd && p.alpha != nullptr && p.lambda != nullptr;
+  const auto need = [&](int pi, int q) {
+    const Pass& ps = kPasses[static_cast<std::size_t>(pi)];
+    int& tag = ring.tag[pi][q & (kSlots - 1)];
+    if (q < ps.r_lo || q > n - 1 - ps.r_hi || tag == q) {
+      return;
+    }
+    const auto cols = static_cast<std::size_t>(n - ps.c_lo - ps.c_hi);
+    const std::size_t at = pass_offset_[static_cast<std::size_t>(pi)] + static_cast<std::size_t>(q - ps.r_lo) * cols;
+    const float* lam = xpbd ? p.lambda + at : nullptr;
+    float* lam_out = xpbd && q >= r0 && q < r1 ? lambda_out + at : nullptr;
+    jacobi_row<R, K>(ring, x, y, z, n, pi, q, p, rest_[static_cast<std::size_t>(pi)], lam, lam_out);
+    tag = q;
+  };
+  const float* in[3] = {x, y, z};
+  float* out[3] = {ox, oy, oz};
+  // One vertex with every check (the grid's two outer rows and columns).
+  const auto vertex = [&](int r, int c) {
+    const std::ptrdiff_t i = static_cast<std::ptrdiff_t>(r) * n + c;
+    float acc[3] = {0.0f, 0.0f, 0.0f};
+    float v[3] = {x[i], y[i], z[i]};
+    int k = 0;
+    for (const Term& t : kTerms) {
+      if (!has_term(t, n, r, c)) {
+        continue;
+      }
+      ++k;
+      const int q = r + t.dq;
+      const std::size_t col = static_cast<std::size_t>(c + t.dc);
+      if constexpr (kPbd) {
+        const float wf = p.w[i] * ring.row(t.pi, q, 3)[col];
+        for (int d = 0; d < 3; ++d) {
+          const float m = wf * ring.row(t.pi, q, d)[col];
+          acc[d] = t.sign > 0 ? acc[d] + m : acc[d] - m;
+        }
+      } else {
+        for (int d = 0; d < 3; ++d) {
+          const float m = ring.row(t.pi, q, d)[col];
+          v[d] = t.sign > 0 ? v[d] + m : v[d] - m;
+        }
+      }
+    }
+    if constexpr (kPbd) {
+      if (k > 0) {
+        const float scale = p.scale / static_cast<float>(k);
+        for (int d = 0; d < 3; ++d) {
+          v[d] = v[d] + scale * acc[d];
+        }
+      }
+    }
+    for (int d = 0; d < 3; ++d) {
+      out[d][i] = v[d];
+    }
+  };
+  // Sixteen interior vertices (2 <= r, c <= n-3): all twelve terms, in the same order.
+  const auto interior = [&](int r, int c0, int c1) {
+    const std::ptrdiff_t ro = static_cast<std::ptrdiff_t>(r) * n;
+    const float* rows[12][4];
+    for (std::size_t k = 0; k < kTerms.size(); ++k) {
+      for (int d = 0; d < 4; ++d) {
+        rows[k][d] = ring.row(kTerms[k].pi, r + kTerms[k].dq, d) + kTerms[k].dc;
+      }
+    }
+    const float scale = p.scale / 12.0f; // omega / k with k = 12, as the scalar loop computes it
+    for (int c = c0; c < c1; c += kLanes) {
+      const Mask m = c1 - c >= kLanes ? kAll : (1u << (c1 - c)) - 1u;
+      const auto ld = [&](const float* base) { return m == kAll ? vload(base + c) : vload(base + c, m); };
+      V v[3] = {ld(in[0] + ro), ld(in[1] + ro), ld(in[2] + ro)};
+      if constexpr (kPbd) {
+        const V w = ld(p.w + ro);
+        V acc[3] = {V{} + 0.0f, V{} + 0.0f, V{} + 0.0f};
+#pragma GCC unroll 12
+        for (std::size_t k = 0; k < kTerms.size(); ++k) {
+          const V wf = w * ld(rows[k][3]);
+          for (int d = 0; d < 3; ++d) {
+            const V t = wf * ld(rows[k][d]);
+            acc[d] = kTerms[k].sign > 0 ? acc[d] + t : acc[d] - t;
+          }
+        }
+        for (int d = 0; d < 3; ++d) {
+          v[d] = v[d] + scale * acc[d];
+        }
+      } else {
+#pragma GCC unroll 12
+        for (std::size_t k = 0; k < kTerms.size(); ++k) {
+          for (int d = 0; d < 3; ++d) {
+            const V t = ld(rows[k][d]);
+            v[d] = kTerms[k].sign > 0 ? v[d] + t : v[d] - t;
+          }
+        }
+      }
+      for (int d = 0; d < 3; ++d) {
+        m == kAll ? vstore(out[d] + ro + c, v[d]) : vstore(out[d] + ro + c, v[d], m);
+      }
+    }
+  };
+  for (int r = r0; r < r1; ++r) {
+    // The constraint rows vertex row r needs (r - dr for a pass whose b lies
+    // below: those were computed for an earlier row and are kept).
+    for (int pi = 0; pi < 6; ++pi) {
+      const int dr = kPasses[static_cast<std::size_t>(pi)].dr;
+      if (dr > 0) {
+        need(pi, r - dr);
+      }
+      need(pi, r);
+      if (dr < 0) {
+        need(pi, r - dr);
+      }
+    }
+    if (r >= 2 && r <= n - 3) {
+      interior(r, 2, n - 2);
+      for (int c : {0, 1, n - 2, n - 1}) {
+        vertex(r, c);
+      }
+    } else {
+      for (int c = 0; c < n; ++c) {
+        vertex(r, c);
+      }
+    }
+  }
+}
+
+void JacobiSweep::run(const float* x, const float* y, const float* z, float* ox, float* oy, float* oz, const Params& p,
+                      float* lambda_out) {
+  if (threads_ > 1 && lambda_out != nullptr && lambda_out == p.lambda) {
+    throw std::invalid_argument("JacobiSweep: with threads the multipliers need a second buffer");
+  }
+  const std::size_t ring_floats = rings_.size() / static_cast<std::size_t>(threads_);
+  const auto band = [&](int w) {
+    // Bands of whole rows, as ReferenceKernel splits them.
+    const int r0 = static_cast<int>(static_cast<long long>(n_) * w / threads_);
+    const int r1 = static_cast<int>(static_cast<long long>(n_) * (w + 1) / threads_);
+    float* ring = rings_.data() + ring_floats * static_cast<std::size_t>(w);
+    const auto dispatch = [&]<Rule R>() {
+      switch (p.rsqrt) {
+      case Rsqrt::Exact:
+        return run_rows<R, Rsqrt::Exact>(x, y, z, ox, oy, oz, p, lambda_out, r0, r1, ring);
+      case Rsqrt::Quake0:
+        return run_rows<R, Rsqrt::Quake0>(x, y, z, ox, oy, oz, p, lambda_out, r0, r1, ring);
+      case Rsqrt::Quake1:
+        return run_rows<R, Rsqrt::Quake1>(x, y, z, ox, oy, oz, p, lambda_out, r0, r1, ring);
+      case Rsqrt::Quake2:
+        return run_rows<R, Rsqrt::Quake2>(x, y, z, ox, oy, oz, p, lambda_out, r0, r1, ring);
+      }
+    };
+    if (p.rule == Rule::Reference) {
+      dispatch.template operator()<Rule::Reference>();
+    } else {
+      dispatch.template operator()<Rule::Pbd>();
+    }
+  };
+  if (threads_ == 1) {
+    band(0);
+    return;
+  }
+  std::vector<std::jthread> pool;
+  pool.reserve(static_cast<std::size_t>(threads_ - 1));
+  for (int w = 1; w < threads_; ++w) {
+    pool.emplace_back(band, w);
+  }
+  band(0);
 }
 
 } // namespace clothsoc::kernel

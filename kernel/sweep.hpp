@@ -75,4 +75,49 @@ private:
   std::vector<std::uint16_t> masks_;
 };
 
+// The Jacobi order fused as ReferenceKernel fuses the paper's frame: the
+// constraint rows a vertex row needs are projected into a small ring (once per
+// iteration each, so an XPBD multiplier moves once), then each vertex sums its
+// up to twelve corrections in the order the constraint-by-constraint loop adds
+// them (pass by pass; within a pass as vertex b of the earlier constraint, then
+// as a, pass 6 the other way round: its b lies on the next row). Same operations
+// in the same order on the same values: the same bits, sixteen vertices at a time
+// inside the grid, one by one with every check on its two outer rows and columns.
+//
+// Threads: as ReferenceKernel, each thread owns a band of whole vertex rows and
+// its own ring; the constraint rows next to a band's edge are computed by both
+// neighbours (the same values), and only the owner of a constraint row (the
+// thread whose band holds its vertex a) writes its XPBD multipliers.
+class JacobiSweep {
+public:
+  // Params as InPlaceSweep's, but with Rule::Pbd `scale` is the relaxation omega
+  // applied to each vertex's averaged sum (Jacobi with averaging), not to f.
+  using Rule = InPlaceSweep::Rule;
+  using Params = InPlaceSweep::Params;
+
+  // threads >= 1; the results do not depend on it.
+  JacobiSweep(int n, const RestLengths& rest, int threads = 1);
+
+  // One iteration: every constraint reads (x, y, z); the result goes to (ox, oy,
+  // oz). XPBD: the multipliers are read from p.lambda and written to lambda_out,
+  // which may be p.lambda itself only with one thread (with more, a band's
+  // neighbour may still read a multiplier its owner has moved).
+  void run(const float* x, const float* y, const float* z, float* ox, float* oy, float* oz, const Params& p,
+           float* lambda_out);
+
+  int threads() const { return threads_; }
+
+private:
+  template <Rule R, Rsqrt K>
+  void run_rows(const float* x, const float* y, const float* z, float* ox, float* oy, float* oz, const Params& p,
+                float* lambda_out, int r0, int r1, float* ring) const;
+
+  int n_;
+  int threads_;
+  std::size_t stride_; // floats per ring row (n rounded up to whole vectors)
+  std::array<float, 6> rest_{};
+  std::array<std::size_t, 6> pass_offset_{};
+  std::vector<float> rings_; // per thread: 6 passes x 4 constraint rows x 4 components (d*f, or d and f)
+};
+
 } // namespace clothsoc::kernel

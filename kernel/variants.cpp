@@ -37,8 +37,8 @@ private:
 
 class PbdVariant final : public ClothKernel {
 public:
-  PbdVariant(std::string name, const Scene& scene, const RestLengths& rest, Solver solver)
-      : name_(std::move(name)), kernel_(scene, rest, solver) {}
+  PbdVariant(std::string name, const Scene& scene, const RestLengths& rest, Solver solver, int threads)
+      : name_(std::move(name)), kernel_(scene, rest, solver, PbdPath::Fast, threads) {}
   const std::string& name() const override { return name_; }
   void frame(State& s) override { kernel_.frame(s); }
   const FrameStats& last_stats() const override { return kernel_.last_stats(); }
@@ -93,16 +93,16 @@ std::unique_ptr<ClothKernel> make_kernel(const std::string& name, const Scene& s
     if (is_paper_frame(scene) && scene.tolerance == 0.0f && !scene.sleeps()) {
       return std::make_unique<ReferenceVariant>(scene, rest, threads);
     }
-    return std::make_unique<PbdVariant>(name, scene, rest, Solver::Jacobi);
+    return std::make_unique<PbdVariant>(name, scene, rest, Solver::Jacobi, threads);
   }
   if (name == "jacobi") {
-    return std::make_unique<PbdVariant>(name, scene, rest, Solver::Jacobi);
+    return std::make_unique<PbdVariant>(name, scene, rest, Solver::Jacobi, threads);
   }
   if (name == "gauss-seidel") {
-    return std::make_unique<PbdVariant>(name, scene, rest, Solver::GaussSeidel);
+    return std::make_unique<PbdVariant>(name, scene, rest, Solver::GaussSeidel, threads);
   }
   if (name == "colored-gs") {
-    return std::make_unique<PbdVariant>(name, scene, rest, Solver::ColoredGaussSeidel);
+    return std::make_unique<PbdVariant>(name, scene, rest, Solver::ColoredGaussSeidel, threads);
   }
   check_kernel_name(name);
   throw std::logic_error("make_kernel: kernel '" + name + "' is listed but not built");

@@ -22,17 +22,20 @@ const std::string kScenesDir = CLOTHSOC_SCENES_DIR;
 
 constexpr Solver kSolvers[] = {Solver::Jacobi, Solver::GaussSeidel, Solver::ColoredGaussSeidel};
 
-// Runs `frames` frames on the fast and the scalar path from the same state and
-// expects every position, velocity and statistic the same, frame by frame.
-void expect_same(const Scene& scene, Solver solver, int frames, const std::function<void(State&)>& perturb = {}) {
-  SCOPED_TRACE("solver " + to_string(solver) + ", n " + std::to_string(scene.n));
+// Runs `frames` frames on the fast path (on `threads` threads) and the scalar
+// path from the same state and expects every position, velocity and statistic
+// the same, frame by frame.
+void expect_same(const Scene& scene, Solver solver, int frames, const std::function<void(State&)>& perturb = {},
+                 int threads = 1) {
+  SCOPED_TRACE("solver " + to_string(solver) + ", n " + std::to_string(scene.n) + ", threads " +
+               std::to_string(threads));
   State fast = make_grid(scene);
   if (perturb) {
     perturb(fast);
   }
   State scalar = fast;
   const RestLengths rest = rest_lengths(make_grid(scene));
-  PbdKernel kf(scene, rest, solver, PbdPath::Fast);
+  PbdKernel kf(scene, rest, solver, PbdPath::Fast, threads);
   PbdKernel ks(scene, rest, solver, PbdPath::Scalar);
   for (int f = 0; f < frames; ++f) {
     kf.frame(fast);
@@ -207,6 +210,107 @@ TEST(KernelFast, Relaxation) {
   s.sphere = SphereCollider{};
   for (Solver solver : kSolvers) {
     expect_same(s, solver, 10);
+  }
+}
+
+// The fused Jacobi (JacobiSweep) against the scalar loop over the whole matrix:
+// tiny, odd and larger meshes; PBD and XPBD; every rsqrt; the guard on and off
+// (with coincident pairs); relaxation 1 and not; pins; several frames.
+TEST(KernelFast, JacobiMatrix) {
+  for (int n : {1, 2, 3, 4, 5, 17, 33, 64}) {
+    for (bool xpbd : {false, true}) {
+      for (Rsqrt r : {Rsqrt::Exact, Rsqrt::Quake0, Rsqrt::Quake1, Rsqrt::Quake2}) {
+        for (bool guard : {true, false}) {
+          for (float omega : {1.0f, 0.6f, 1.5f}) {
+            SCOPED_TRACE(to_string(r) + (guard ? " guard" : " no guard") + (xpbd ? " xpbd" : " pbd") + " omega " +
+                         std::to_string(omega));
+            Scene s = textbook(n);
+            s.rsqrt = r;
+            s.zero_length_guard = guard;
+            s.relaxation = omega;
+            s.iterations = 4;
+            s.substeps = 2;
+            s.pinned = {{0, 0}, {0, -1}};
+            s.sphere = SphereCollider{};
+            if (xpbd) {
+              s.compliance = Compliance{1e-4f, 1e-5f, 1e-3f};
+            }
+            const auto coincide = [n](State& st) {
+              for (int i : {0, 3, 40, 100}) {
+                if (i + n + 1 < n * n) {
+                  st.x[i + n] = st.x[i];
+                  st.y[i + n] = st.y[i];
+                  st.z[i + n] = st.z[i];
+                  st.x[i + 1] = st.x[i];
+                  st.y[i + 1] = st.y[i];
+                  st.z[i + 1] = st.z[i];
+                }
+              }
+            };
+            expect_same(s, Solver::Jacobi, 5, coincide);
+          }
+        }
+      }
+    }
+  }
+}
+
+// XPBD with every compliance 0 is plain PBD, bit for bit, on both paths; and a
+// compliance of 0 in one family gives that family PBD's arithmetic.
+TEST(KernelFast, ZeroComplianceIsPbd) {
+  for (int n : {5, 17, 33}) {
+    for (Solver solver : kSolvers) {
+      for (PbdPath path : {PbdPath::Fast, PbdPath::Scalar}) {
+        SCOPED_TRACE("solver " + to_string(solver) + ", n " + std::to_string(n) +
+                     (path == PbdPath::Fast ? " fast" : " scalar"));
+        Scene pbd = textbook(n);
+        pbd.pinned = {{0, 0}, {0, -1}};
+        pbd.sphere = SphereCollider{};
+        pbd.iterations = 5;
+        Scene zero = pbd;
+        zero.compliance = Compliance{0.0f, 0.0f, 0.0f};
+        State a = make_grid(pbd);
+        State b = a;
+        const RestLengths rest = rest_lengths(a);
+        PbdKernel ka(pbd, rest, solver, path);
+        PbdKernel kb(zero, rest, solver, path);
+        for (int f = 0; f < 6; ++f) {
+          ka.frame(a);
+          kb.frame(b);
+          ASSERT_TRUE(same_bits(a, b)) << "frame " << f;
+        }
+      }
+    }
+    // Stretch and bending compliant, shear 0: the diagonal rows take PBD's arithmetic.
+    Scene s = textbook(n);
+    s.sphere = SphereCollider{};
+    s.compliance = Compliance{1e-4f, 0.0f, 1e-3f};
+    for (Solver solver : kSolvers) {
+      expect_same(s, solver, 6);
+    }
+  }
+}
+
+// Threads over bands of rows: the same bits as the scalar loop (and so as one
+// thread) for any thread count, including more threads than rows.
+TEST(KernelFast, JacobiThreads) {
+  for (int n : {1, 2, 3, 5, 17, 33, 64}) {
+    for (int threads : {2, 3, 4, 7}) {
+      Scene s = textbook(n);
+      s.pinned = {{0, 0}, {0, -1}};
+      s.sphere = SphereCollider{};
+      s.substeps = 2;
+      s.iterations = 5;
+      s.relaxation = 0.8f;
+      expect_same(s, Solver::Jacobi, 4, {}, threads);
+      s.compliance = Compliance{1e-4f, 1e-5f, 1e-3f};
+      expect_same(s, Solver::Jacobi, 4, {}, threads);
+      s.compliance = Compliance{};
+      s.model = Model::Reference;
+      s.rsqrt = Rsqrt::Quake1;
+      s.relaxation = 0.17f;
+      expect_same(s, Solver::Jacobi, 4, {}, threads);
+    }
   }
 }
 
