@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <functional>
 #include <numeric>
 #include <span>
 #include <stdexcept>
@@ -96,6 +97,9 @@ PbdKernel::PbdKernel(const Scene& scene, const RestLengths& rest, Solver solver,
     a->setZero(count);
   }
   count_.assign(vertices, 0);
+  unit_masses_ = std::all_of(inv_mass_.begin(), inv_mass_.end(), [](float w) { return w == 0.0f || w == 1.0f; });
+  fused_collide_ = jacobi_.has_value() && scene.model == Model::Textbook && !scene.cull_collision &&
+                   (scene.sphere.has_value() || scene.plane.has_value());
   if (scene.model == Model::Textbook && scene.compliance.any()) {
     lambda_.assign(order_.size(), 0.0f);
     if (jacobi_ && jacobi_->threads() > 1) {
@@ -281,24 +285,30 @@ void PbdKernel::reference_frame(State& s) {
 void PbdKernel::textbook_step(State& s, float h) {
   const float keep = static_cast<float>(1.0 - step_damping(scene_));
   const auto& g = scene_.gravity;
-  for (Eigen::Index i = 0; i < s.x.size(); ++i) {
-    const bool pinned = inv_mass_[static_cast<std::size_t>(i)] == 0.0f;
-    if (pinned || asleep(static_cast<std::size_t>(i))) {
-      // Not integrated: the predicted position is the current one (the
-      // velocity is recomputed from the positions at the step's end).
-      stats_.slept += pinned ? 0 : 1;
-      px_[i] = s.x[i];
-      py_[i] = s.y[i];
-      pz_[i] = s.z[i];
-      continue;
+  const bool fast = sweep_.has_value() || jacobi_.has_value();
+  if (fast && !scene_.sleeps()) {
+    integrate_vertices(s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data(), px_.data(),
+                       py_.data(), pz_.data(), inv_mass_.data(), s.x.size(), {h * g[0], h * g[1], h * g[2]}, h, keep);
+  } else {
+    for (Eigen::Index i = 0; i < s.x.size(); ++i) {
+      const bool pinned = inv_mass_[static_cast<std::size_t>(i)] == 0.0f;
+      if (pinned || asleep(static_cast<std::size_t>(i))) {
+        // Not integrated: the predicted position is the current one (the
+        // velocity is recomputed from the positions at the step's end).
+        stats_.slept += pinned ? 0 : 1;
+        px_[i] = s.x[i];
+        py_[i] = s.y[i];
+        pz_[i] = s.z[i];
+        continue;
+      }
+      count_integrated(static_cast<std::size_t>(i));
+      s.vx[i] = (s.vx[i] + h * g[0]) * keep;
+      s.vy[i] = (s.vy[i] + h * g[1]) * keep;
+      s.vz[i] = (s.vz[i] + h * g[2]) * keep;
+      px_[i] = s.x[i] + h * s.vx[i];
+      py_[i] = s.y[i] + h * s.vy[i];
+      pz_[i] = s.z[i] + h * s.vz[i];
     }
-    count_integrated(static_cast<std::size_t>(i));
-    s.vx[i] = (s.vx[i] + h * g[0]) * keep;
-    s.vy[i] = (s.vy[i] + h * g[1]) * keep;
-    s.vz[i] = (s.vz[i] + h * g[2]) * keep;
-    px_[i] = s.x[i] + h * s.vx[i];
-    py_[i] = s.y[i] + h * s.vy[i];
-    pz_[i] = s.z[i] + h * s.vz[i];
   }
   const bool early_exit = scene_.tolerance > 0.0f;
   const bool colliders = scene_.sphere.has_value() || scene_.plane.has_value();
@@ -321,7 +331,7 @@ void PbdKernel::textbook_step(State& s, float h) {
       xpbd ? project_in_place_xpbd(scene_.relaxation) : project_in_place(scene_.relaxation);
     }
     const bool needed = colliders && collision_needed();
-    if (needed) {
+    if (needed && !fused_collide_) {
       collide();
     }
     stats_.collided.push_back(needed ? 1 : 0);
@@ -334,6 +344,11 @@ void PbdKernel::textbook_step(State& s, float h) {
     update_sleep(s.x, s.y, s.z, px_, py_, pz_, h);
   }
   const float inv_h = 1.0f / h;
+  if (fast) {
+    finish_vertices(s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data(), px_.data(), py_.data(),
+                    pz_.data(), s.x.size(), inv_h);
+    return;
+  }
   for (Eigen::Index i = 0; i < s.x.size(); ++i) {
     s.vx[i] = (px_[i] - s.x[i]) * inv_h;
     s.vy[i] = (py_[i] - s.y[i]) * inv_h;
@@ -381,13 +396,19 @@ void PbdKernel::jacobi_sweep(float omega, bool xpbd) {
   sp.guard = scene_.zero_length_guard;
   sp.scale = omega;
   sp.w = inv_mass_.data();
+  sp.unit_masses = unit_masses_;
   float* lambda_out = nullptr;
   if (xpbd) {
     sp.alpha = alpha_.data();
     sp.lambda = lambda_.data();
     lambda_out = lambda_next_.empty() ? lambda_.data() : lambda_next_.data();
   }
-  jacobi_->run(px_.data(), py_.data(), pz_.data(), dx_.data(), dy_.data(), dz_.data(), sp, lambda_out);
+  std::function<void(int)> after_row;
+  if (fused_collide_) {
+    // The collision of each finished row while it is in cache (collide()'s loop, per row).
+    after_row = [this](int r) { collide_rows(dx_.data(), dy_.data(), dz_.data(), r, r + 1); };
+  }
+  jacobi_->run(px_.data(), py_.data(), pz_.data(), dx_.data(), dy_.data(), dz_.data(), sp, lambda_out, after_row);
   px_.swap(dx_);
   py_.swap(dy_);
   pz_.swap(dz_);
@@ -442,6 +463,7 @@ void PbdKernel::project_in_place(float stiffness) {
     sp.guard = scene_.zero_length_guard;
     sp.scale = stiffness;
     sp.w = inv_mass_.data();
+    sp.unit_masses = unit_masses_;
     sweep_->run(px_.data(), py_.data(), pz_.data(), sp);
     return;
   }
@@ -520,6 +542,7 @@ void PbdKernel::project_in_place_xpbd(float stiffness) {
     sp.guard = scene_.zero_length_guard;
     sp.scale = stiffness;
     sp.w = inv_mass_.data();
+    sp.unit_masses = unit_masses_;
     sp.alpha = alpha_.data();
     sp.lambda = lambda_.data();
     sweep_->run(px_.data(), py_.data(), pz_.data(), sp);
@@ -552,7 +575,17 @@ void PbdKernel::project_in_place_xpbd(float stiffness) {
   }
 }
 
+void PbdKernel::collide_rows(float* x, float* y, float* z, int r0, int r1) const {
+  const std::ptrdiff_t i0 = static_cast<std::ptrdiff_t>(r0) * scene_.n;
+  collide_vertices(x + i0, y + i0, z + i0, inv_mass_.data() + i0, static_cast<std::ptrdiff_t>(r1 - r0) * scene_.n,
+                   scene_.sphere ? &*scene_.sphere : nullptr, scene_.plane ? &*scene_.plane : nullptr);
+}
+
 void PbdKernel::collide() {
+  if (sweep_ || jacobi_) {
+    collide_rows(px_.data(), py_.data(), pz_.data(), 0, scene_.n);
+    return;
+  }
   for (Eigen::Index i = 0; i < px_.size(); ++i) {
     if (inv_mass_[static_cast<std::size_t>(i)] == 0.0f) {
       continue;

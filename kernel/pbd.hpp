@@ -79,6 +79,8 @@ private:
   // buffers, which then become p.
   void jacobi_sweep(float omega, bool xpbd);
   void collide();
+  // PbdPath::Fast's collide() of vertex rows [r0, r1) of (x, y, z).
+  void collide_rows(float* x, float* y, float* z, int r0, int r1) const;
   // With scene.cull_collision: whether a collision stage would move any vertex.
   bool collision_needed() const;
   // The largest coordinate change since positions were saved into save*_ (early exit).
@@ -96,6 +98,8 @@ private:
   int colors_ = 1;
   std::optional<InPlaceSweep> sweep_;    // PbdPath::Fast, in-place orders
   std::optional<JacobiSweep> jacobi_;    // PbdPath::Fast, Jacobi
+  bool unit_masses_ = false;             // every inverse mass is 0 or 1 (InPlaceSweep::Params::unit_masses)
+  bool fused_collide_ = false;           // jacobi_ collides each row as it is finished (colliders, not culled)
   std::vector<float> inv_mass_;          // 0 for pinned vertices
   Array px_, py_, pz_;                   // predicted positions p
   Array dx_, dy_, dz_;                   // Jacobi accumulators (with jacobi_: the sweep's output)

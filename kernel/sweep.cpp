@@ -144,6 +144,7 @@ struct Lanes {
   float at; // XPBD alpha~ of the pass's family (Xpbd only)
   float scale;
   bool guard;
+  bool unit; // every inverse mass 0 or 1 (Params::unit_masses)
 };
 
 // The paper's relax factor of PbdKernel::reference_frame: the move is d f.
@@ -168,7 +169,13 @@ template <Rsqrt K, bool Xpbd, class T> inline T pbd_factor(T n2, T wsum, T lam, 
     length = sel(zero, T{} + 0.0f, n2 * inv);
     return sel(zero, T{} + 0.0f, (1.0f - (l.rest - l.at * lam) * inv) / (wsum + l.at));
   } else {
-    return sel(zero, T{} + 0.0f, (1.0f - l.rest * rsq<K>(n2)) / wsum);
+    const T num = 1.0f - l.rest * rsq<K>(n2);
+    if (l.unit) {
+      // w_a + w_b is 1 or 2 (0 is masked): / 1 and / 2 are * 1 and * 0.5, the
+      // same real quotient rounded once, so the same bits, without a division.
+      return sel(zero, T{} + 0.0f, num * sel(wsum == 2.0f, T{} + 0.5f, T{} + 1.0f));
+    }
+    return sel(zero, T{} + 0.0f, num / wsum);
   }
 }
 
@@ -382,7 +389,7 @@ void InPlaceSweep::run_segments(float* x, float* y, float* z, const Params& p) c
   for (const Segment& s : segments_) {
     const Pass& ps = kPasses[static_cast<std::size_t>(s.pass)];
     const float at = Xpbd ? p.alpha[static_cast<std::size_t>(ps.family)] : 0.0f;
-    const Lanes l{rest_[static_cast<std::size_t>(s.pass)], at, p.scale, p.guard};
+    const Lanes l{rest_[static_cast<std::size_t>(s.pass)], at, p.scale, p.guard, p.unit_masses};
     const std::ptrdiff_t ao = static_cast<std::ptrdiff_t>(s.q) * n_;
     const std::ptrdiff_t bo = static_cast<std::ptrdiff_t>(s.q + ps.dr) * n_ + ps.dc;
     float* lam = Xpbd ? p.lambda + grid_index(s.pass, s.q, ps.c_lo) - ps.c_lo : nullptr;
@@ -430,7 +437,9 @@ void InPlaceSweep::run(float* x, float* y, float* z, const Params& p) const {
 
 JacobiSweep::JacobiSweep(int n, const RestLengths& rest, int threads)
     : n_(n), threads_(std::max(1, std::min(threads, std::max(n, 1)))),
-      stride_((static_cast<std::size_t>(std::max(n, 1)) + kLanes - 1) / kLanes * kLanes) {
+      // Whole vectors and one more: rows 4 KiB apart (n = 1024) would all fall
+      // into the same cache sets, and a vertex row reads 48 of them at once.
+      stride_((static_cast<std::size_t>(std::max(n, 1)) + kLanes - 1) / kLanes * kLanes + kLanes) {
   if (threads < 1) {
     throw std::invalid_argument("JacobiSweep: threads must be >= 1, got " + std::to_string(threads));
   }
@@ -502,7 +511,7 @@ void jacobi_row(JacobiRing& ring, const float* x, const float* y, const float* z
   const std::ptrdiff_t ao = static_cast<std::ptrdiff_t>(q) * n;
   const std::ptrdiff_t bo = static_cast<std::ptrdiff_t>(q + ps.dr) * n + ps.dc;
   const float at = lam != nullptr ? p.alpha[static_cast<std::size_t>(ps.family)] : 0.0f;
-  const Lanes l{rest, at, p.scale, p.guard};
+  const Lanes l{rest, at, p.scale, p.guard, p.unit_masses};
   float* t0 = ring.row(pi, q, 0);
   float* t1 = ring.row(pi, q, 1);
   float* t2 = ring.row(pi, q, 2);
@@ -546,7 +555,8 @@ void jacobi_row(JacobiRing& ring, const float* x, const float* y, const float* z
 
 template <InPlaceSweep::Rule R, Rsqrt K>
 void JacobiSweep::run_rows(const float* x, const float* y, const float* z, float* ox, float* oy, float* oz,
-                           const Params& p, float* lambda_out, int r0, int r1, float* ring_base) const {
+                           const Params& p, float* lambda_out, int r0, int r1, float* ring_base,
+                           const std::function<void(int r)>& after_row) const {
   constexpr bool kPbd = R == Rule::Pbd;
   const int n = n_;
   JacobiRing ring{ring_base, stride_, {}};
@@ -672,11 +682,14 @@ void JacobiSweep::run_rows(const float* x, const float* y, const float* z, float
         vertex(r, c);
       }
     }
+    if (after_row) {
+      after_row(r);
+    }
   }
 }
 
 void JacobiSweep::run(const float* x, const float* y, const float* z, float* ox, float* oy, float* oz, const Params& p,
-                      float* lambda_out) {
+                      float* lambda_out, const std::function<void(int r)>& after_row) {
   if (threads_ > 1 && lambda_out != nullptr && lambda_out == p.lambda) {
     throw std::invalid_argument("JacobiSweep: with threads the multipliers need a second buffer");
   }
@@ -689,13 +702,13 @@ void JacobiSweep::run(const float* x, const float* y, const float* z, float* ox,
     const auto dispatch = [&]<Rule R>() {
       switch (p.rsqrt) {
       case Rsqrt::Exact:
-        return run_rows<R, Rsqrt::Exact>(x, y, z, ox, oy, oz, p, lambda_out, r0, r1, ring);
+        return run_rows<R, Rsqrt::Exact>(x, y, z, ox, oy, oz, p, lambda_out, r0, r1, ring, after_row);
       case Rsqrt::Quake0:
-        return run_rows<R, Rsqrt::Quake0>(x, y, z, ox, oy, oz, p, lambda_out, r0, r1, ring);
+        return run_rows<R, Rsqrt::Quake0>(x, y, z, ox, oy, oz, p, lambda_out, r0, r1, ring, after_row);
       case Rsqrt::Quake1:
-        return run_rows<R, Rsqrt::Quake1>(x, y, z, ox, oy, oz, p, lambda_out, r0, r1, ring);
+        return run_rows<R, Rsqrt::Quake1>(x, y, z, ox, oy, oz, p, lambda_out, r0, r1, ring, after_row);
       case Rsqrt::Quake2:
-        return run_rows<R, Rsqrt::Quake2>(x, y, z, ox, oy, oz, p, lambda_out, r0, r1, ring);
+        return run_rows<R, Rsqrt::Quake2>(x, y, z, ox, oy, oz, p, lambda_out, r0, r1, ring, after_row);
       }
     };
     if (p.rule == Rule::Reference) {
@@ -714,6 +727,98 @@ void JacobiSweep::run(const float* x, const float* y, const float* z, float* ox,
     pool.emplace_back(band, w);
   }
   band(0);
+}
+
+// ------------------------------------------------------------------ per-vertex loops
+
+namespace {
+
+// f(i, m) over the vertices [0, count) sixteen at a time, m the lanes in range.
+template <class F> inline void chunks(std::ptrdiff_t count, F&& f) {
+  for (std::ptrdiff_t i = 0; i < count; i += kLanes) {
+    f(i, count - i >= kLanes ? kAll : (1u << (count - i)) - 1u);
+  }
+}
+inline V ld(const float* p, Mask m) {
+  return m == kAll ? vload(p) : vload(p, m);
+}
+inline void st(float* p, V v, Mask m) {
+  m == kAll ? vstore(p, v) : vstore(p, v, m);
+}
+
+} // namespace
+
+void integrate_vertices(const float* x, const float* y, const float* z, float* vx, float* vy, float* vz, float* px,
+                        float* py, float* pz, const float* w, std::ptrdiff_t count, const std::array<float, 3>& hg,
+                        float h, float keep) {
+  const float* in[3] = {x, y, z};
+  float* vel[3] = {vx, vy, vz};
+  float* out[3] = {px, py, pz};
+  chunks(count, [&](std::ptrdiff_t i, Mask m) {
+    const VI pinned = ld(w + i, m) == 0.0f;
+    for (int d = 0; d < 3; ++d) {
+      const V v = ld(vel[d] + i, m);
+      const V p = ld(in[d] + i, m);
+      const V nv = (v + hg[static_cast<std::size_t>(d)]) * keep;
+      st(vel[d] + i, sel(pinned, v, nv), m);
+      st(out[d] + i, sel(pinned, p, p + h * nv), m);
+    }
+  });
+}
+
+void finish_vertices(float* x, float* y, float* z, float* vx, float* vy, float* vz, const float* px, const float* py,
+                     const float* pz, std::ptrdiff_t count, float inv_h) {
+  float* pos[3] = {x, y, z};
+  float* vel[3] = {vx, vy, vz};
+  const float* p[3] = {px, py, pz};
+  chunks(count, [&](std::ptrdiff_t i, Mask m) {
+    for (int d = 0; d < 3; ++d) {
+      const V np = ld(p[d] + i, m);
+      st(vel[d] + i, (np - ld(pos[d] + i, m)) * inv_h, m);
+      st(pos[d] + i, np, m);
+    }
+  });
+}
+
+void collide_vertices(float* x, float* y, float* z, const float* w, std::ptrdiff_t count, const SphereCollider* sphere,
+                      const PlaneCollider* plane) {
+  const auto run = [&]<bool Sphere, bool Plane>() {
+    const SphereCollider sp = sphere != nullptr ? *sphere : SphereCollider{};
+    const PlaneCollider pl = plane != nullptr ? *plane : PlaneCollider{};
+    const float r2 = sp.radius * sp.radius;
+    chunks(count, [&](std::ptrdiff_t i, Mask m) {
+      const VI movable = ld(w + i, m) != 0.0f;
+      V px = ld(x + i, m), py = ld(y + i, m), pz = ld(z + i, m);
+      if constexpr (Sphere) {
+        const V ex = px - sp.center[0];
+        const V ey = py - sp.center[1];
+        const V ez = pz - sp.center[2];
+        const V d2 = (ex * ex + ey * ey) + ez * ez;
+        const VI inside = land(movable, land(d2<r2, d2> 0.0f));
+        const V k = sp.radius / vsqrt(d2);
+        px = sel(inside, sp.center[0] + ex * k, px);
+        py = sel(inside, sp.center[1] + ey * k, py);
+        pz = sel(inside, sp.center[2] + ez * k, pz);
+      }
+      if constexpr (Plane) {
+        const V depth = pl.offset - ((pl.normal[0] * px + pl.normal[1] * py) + pl.normal[2] * pz);
+        const VI push = land(movable, depth > 0.0f);
+        px = sel(push, px + depth * pl.normal[0], px);
+        py = sel(push, py + depth * pl.normal[1], py);
+        pz = sel(push, pz + depth * pl.normal[2], pz);
+      }
+      st(x + i, px, m);
+      st(y + i, py, m);
+      st(z + i, pz, m);
+    });
+  };
+  if (sphere != nullptr && plane != nullptr) {
+    run.template operator()<true, true>();
+  } else if (sphere != nullptr) {
+    run.template operator()<true, false>();
+  } else if (plane != nullptr) {
+    run.template operator()<false, true>();
+  }
 }
 
 } // namespace clothsoc::kernel

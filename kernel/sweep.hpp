@@ -28,6 +28,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 namespace clothsoc::kernel {
@@ -47,6 +48,7 @@ public:
     const float* w = nullptr;     // inverse masses (Pbd)
     const float* alpha = nullptr; // XPBD (Pbd only): alpha~ per Family, nullptr for PBD
     float* lambda = nullptr;      // XPBD: the multipliers, one per constraint in grid order
+    bool unit_masses = false;     // every w is 0 or 1 (PbdKernel's are): PBD's / (w_a + w_b) becomes a product
   };
 
   // solver: GaussSeidel or ColoredGaussSeidel.
@@ -102,15 +104,17 @@ public:
   // oz). XPBD: the multipliers are read from p.lambda and written to lambda_out,
   // which may be p.lambda itself only with one thread (with more, a band's
   // neighbour may still read a multiplier its owner has moved).
+  // after_row, if set, is called with each vertex row r once its outputs are
+  // final (on the thread that owns the row; it may change that row's outputs).
   void run(const float* x, const float* y, const float* z, float* ox, float* oy, float* oz, const Params& p,
-           float* lambda_out);
+           float* lambda_out, const std::function<void(int r)>& after_row = {});
 
   int threads() const { return threads_; }
 
 private:
   template <Rule R, Rsqrt K>
   void run_rows(const float* x, const float* y, const float* z, float* ox, float* oy, float* oz, const Params& p,
-                float* lambda_out, int r0, int r1, float* ring) const;
+                float* lambda_out, int r0, int r1, float* ring, const std::function<void(int r)>& after_row) const;
 
   int n_;
   int threads_;
@@ -119,5 +123,20 @@ private:
   std::array<std::size_t, 6> pass_offset_{};
   std::vector<float> rings_; // per thread: 6 passes x 4 constraint rows x 4 components (d*f, or d and f)
 };
+
+// PbdKernel's per-vertex loops on PbdPath::Fast, sixteen vertices at a time:
+// the scalar loops' operations per vertex, both sides of each choice computed
+// and one selected, so the same bits.
+// The integration without sleeping: a pinned vertex (w = 0) keeps its velocity
+// and predicts its own position; hg is h times gravity.
+void integrate_vertices(const float* x, const float* y, const float* z, float* vx, float* vy, float* vz, float* px,
+                        float* py, float* pz, const float* w, std::ptrdiff_t count, const std::array<float, 3>& hg,
+                        float h, float keep);
+// The step's end: v = (p - x) / h (times inv_h), then x = p.
+void finish_vertices(float* x, float* y, float* z, float* vx, float* vy, float* vz, const float* px, const float* py,
+                     const float* pz, std::ptrdiff_t count, float inv_h);
+// The sphere (if given), then the plane (if given), for vertices with w != 0.
+void collide_vertices(float* x, float* y, float* z, const float* w, std::ptrdiff_t count, const SphereCollider* sphere,
+                      const PlaneCollider* plane);
 
 } // namespace clothsoc::kernel
