@@ -90,8 +90,9 @@ void BM_GaussSeidel1T(benchmark::State& st) {
 }
 
 // The textbook model (gravity, inverse masses, the exact 1/sqrt, a sphere, one
-// step a frame) in each projection order, one thread.
-void run_textbook(benchmark::State& st, Solver solver) {
+// step a frame) in each projection order, on `threads` threads (PbdKernel's
+// fast path: kernel/sweep.hpp).
+void run_textbook(benchmark::State& st, Solver solver, int threads = 1) {
   Scene scene;
   scene.model = Model::Textbook;
   scene.solver = solver;
@@ -103,7 +104,7 @@ void run_textbook(benchmark::State& st, Solver solver) {
   scene.gravity = {0.0f, 0.0f, -9.81f};
   scene.sphere = SphereCollider{};
   State s = make_grid(scene);
-  const auto kernel = make_kernel(to_string(solver), scene, s, 1);
+  const auto kernel = make_kernel(to_string(solver), scene, s, threads);
   const auto t0 = std::chrono::steady_clock::now();
   for (auto _ : st) {
     kernel->frame(s);
@@ -112,6 +113,17 @@ void run_textbook(benchmark::State& st, Solver solver) {
   set_counters(st, scene.n, scene.iterations,
                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   st.SetLabel("paper C++: 5-6 M proj/s");
+}
+
+int all_threads() {
+  return static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
+void BM_TextbookJacobiAllT(benchmark::State& st) {
+  run_textbook(st, Solver::Jacobi, all_threads());
+}
+void BM_TextbookColoredGsAllT(benchmark::State& st) {
+  run_textbook(st, Solver::ColoredGaussSeidel, all_threads());
 }
 
 void BM_TextbookJacobi1T(benchmark::State& st) {
@@ -136,6 +148,13 @@ void sizes(benchmark::internal::Benchmark* b) {
   b->ArgNames({"n", "iters"})->Unit(benchmark::kMillisecond)->UseRealTime();
 }
 
+// 1024x1024 at 16 iterations as well, for the fused reference and the textbook
+// orders side by side (docs/bench-kernel.md): with one iteration a frame the
+// per-vertex work outside the projection weighs more in the textbook frame.
+void wide(benchmark::internal::Benchmark* b) {
+  b->Args({1024, 16})->ArgNames({"n", "iters"})->Unit(benchmark::kMillisecond)->UseRealTime();
+}
+
 BENCHMARK(BM_ReferenceScalar)->Apply(sizes);
 BENCHMARK(BM_ReferenceFused1T)->Apply(sizes);
 BENCHMARK(BM_ReferenceFusedAllT)->Apply(sizes);
@@ -145,6 +164,15 @@ BENCHMARK(BM_GaussSeidel1T)->Apply(sizes);
 BENCHMARK(BM_TextbookJacobi1T)->Apply(sizes);
 BENCHMARK(BM_TextbookGaussSeidel1T)->Apply(sizes);
 BENCHMARK(BM_TextbookColoredGs1T)->Apply(sizes);
+BENCHMARK(BM_TextbookJacobiAllT)->Apply(sizes);
+BENCHMARK(BM_TextbookColoredGsAllT)->Apply(sizes);
+BENCHMARK(BM_ReferenceFused1T)->Apply(wide);
+BENCHMARK(BM_ReferenceFusedAllT)->Apply(wide);
+BENCHMARK(BM_TextbookJacobi1T)->Apply(wide);
+BENCHMARK(BM_TextbookGaussSeidel1T)->Apply(wide);
+BENCHMARK(BM_TextbookColoredGs1T)->Apply(wide);
+BENCHMARK(BM_TextbookJacobiAllT)->Apply(wide);
+BENCHMARK(BM_TextbookColoredGsAllT)->Apply(wide);
 
 } // namespace
 

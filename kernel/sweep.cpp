@@ -435,6 +435,10 @@ void InPlaceSweep::run(float* x, float* y, float* z, const Params& p) const {
 
 // ------------------------------------------------------------------ Jacobi
 
+namespace {
+constexpr std::size_t kRingRows = 11; // constraint rows in a ring: the sum over the passes of 1 + |dr|
+} // namespace
+
 JacobiSweep::JacobiSweep(int n, const RestLengths& rest, int threads)
     : n_(n), threads_(std::max(1, std::min(threads, std::max(n, 1)))),
       // Whole vectors and one more: rows 4 KiB apart (n = 1024) would all fall
@@ -453,22 +457,32 @@ JacobiSweep::JacobiSweep(int n, const RestLengths& rest, int threads)
     pass_offset_[pi] = offset;
     offset += pass_count(kPasses[pi], n);
   }
-  rings_.assign(6 * 4 * 4 * stride_ * static_cast<std::size_t>(threads_), 0.0f);
+  rings_.assign(kRingRows * 4 * stride_ * static_cast<std::size_t>(threads_), 0.0f);
 }
 
 namespace {
 
-constexpr int kSlots = 4; // constraint rows r-2..r+1 of a pass are in use for vertex row r
-
-// The ring: for pass pi and constraint row q (vertex a's row), four components
-// per column of a: Rule::Reference d*f (x, y, z); Rule::Pbd d (x, y, z) and f.
+// The ring: for pass pi, constraint rows q (vertex a's row) q mod (1 + |dr|):
+// vertex row r needs rows r - dr and r of a pass whose b lies below (and keeps
+// r - 1 of pass 3 for the next row), rows r and r + 1 of pass 6. Per column of
+// vertex a, per row: Rule::Reference d*f (x, y, z); Rule::Pbd d (x, y, z) and f.
 struct JacobiRing {
   float* base;
   std::size_t stride;
-  int tag[6][kSlots];
+  int comps; // 3 or 4
+  int tag[6][3];
 
+  static int slots(int pi) { return 1 + std::abs(kPasses[static_cast<std::size_t>(pi)].dr); }
+  static int first(int pi) {
+    int k = 0;
+    for (int i = 0; i < pi; ++i) {
+      k += slots(i);
+    }
+    return k;
+  }
+  int& tag_of(int pi, int q) { return tag[pi][q % slots(pi)]; }
   float* row(int pi, int q, int comp) const {
-    return base + (static_cast<std::size_t>((pi * kSlots + (q & (kSlots - 1))) * 4 + comp)) * stride;
+    return base + static_cast<std::size_t>((first(pi) + q % slots(pi)) * comps + comp) * stride;
   }
 };
 
@@ -515,7 +529,7 @@ void jacobi_row(JacobiRing& ring, const float* x, const float* y, const float* z
   float* t0 = ring.row(pi, q, 0);
   float* t1 = ring.row(pi, q, 1);
   float* t2 = ring.row(pi, q, 2);
-  float* t3 = ring.row(pi, q, 3);
+  float* t3 = R == InPlaceSweep::Rule::Pbd ? ring.row(pi, q, 3) : nullptr;
   for (int c = 0; c < cols; c += kLanes) {
     const Mask m = cols - c >= kLanes ? kAll : (1u << (cols - c)) - 1u;
     const auto ld = [&](const float* base) { return m == kAll ? vload(base + c) : vload(base + c, m); };
@@ -559,15 +573,14 @@ void JacobiSweep::run_rows(const float* x, const float* y, const float* z, float
                            const std::function<void(int r)>& after_row) const {
   constexpr bool kPbd = R == Rule::Pbd;
   const int n = n_;
-  JacobiRing ring{ring_base, stride_, {}};
+  JacobiRing ring{ring_base, stride_, kPbd ? 4 : 3, {}};
   for (auto& t : ring.tag) {
-    std::fill(std::begin(t), std::end(t), -1000);
+    std::fill(std::begin(t), std::end(t), -1);
   }
   const bool xpbd = kPbd && p.alpha != nullptr && p.lambda != nullptr;
   const auto need = [&](int pi, int q) {
     const Pass& ps = kPasses[static_cast<std::size_t>(pi)];
-    int& tag = ring.tag[pi][q & (kSlots - 1)];
-    if (q < ps.r_lo || q > n - 1 - ps.r_hi || tag == q) {
+    if (q < ps.r_lo || q > n - 1 - ps.r_hi || ring.tag_of(pi, q) == q) {
       return;
     }
     const auto cols = static_cast<std::size_t>(n - ps.c_lo - ps.c_hi);
@@ -575,32 +588,34 @@ void JacobiSweep::run_rows(const float* x, const float* y, const float* z, float
     const float* lam = xpbd ? p.lambda + at : nullptr;
     float* lam_out = xpbd && q >= r0 && q < r1 ? lambda_out + at : nullptr;
     jacobi_row<R, K>(ring, x, y, z, n, pi, q, p, rest_[static_cast<std::size_t>(pi)], lam, lam_out);
-    tag = q;
+    ring.tag_of(pi, q) = q;
   };
   const float* in[3] = {x, y, z};
   float* out[3] = {ox, oy, oz};
+  // Per term, the ring rows of vertex row r's constraints, offset by the term's
+  // column offset: term k of vertex (r, c), component d, is rows[k][d][c].
+  const float* rows[12][4] = {};
   // One vertex with every check (the grid's two outer rows and columns).
   const auto vertex = [&](int r, int c) {
     const std::ptrdiff_t i = static_cast<std::ptrdiff_t>(r) * n + c;
     float acc[3] = {0.0f, 0.0f, 0.0f};
     float v[3] = {x[i], y[i], z[i]};
     int k = 0;
-    for (const Term& t : kTerms) {
+    for (std::size_t j = 0; j < kTerms.size(); ++j) {
+      const Term& t = kTerms[j];
       if (!has_term(t, n, r, c)) {
         continue;
       }
       ++k;
-      const int q = r + t.dq;
-      const std::size_t col = static_cast<std::size_t>(c + t.dc);
       if constexpr (kPbd) {
-        const float wf = p.w[i] * ring.row(t.pi, q, 3)[col];
+        const float wf = p.w[i] * rows[j][3][c];
         for (int d = 0; d < 3; ++d) {
-          const float m = wf * ring.row(t.pi, q, d)[col];
+          const float m = wf * rows[j][d][c];
           acc[d] = t.sign > 0 ? acc[d] + m : acc[d] - m;
         }
       } else {
         for (int d = 0; d < 3; ++d) {
-          const float m = ring.row(t.pi, q, d)[col];
+          const float m = rows[j][d][c];
           v[d] = t.sign > 0 ? v[d] + m : v[d] - m;
         }
       }
@@ -620,12 +635,6 @@ void JacobiSweep::run_rows(const float* x, const float* y, const float* z, float
   // Sixteen interior vertices (2 <= r, c <= n-3): all twelve terms, in the same order.
   const auto interior = [&](int r, int c0, int c1) {
     const std::ptrdiff_t ro = static_cast<std::ptrdiff_t>(r) * n;
-    const float* rows[12][4];
-    for (std::size_t k = 0; k < kTerms.size(); ++k) {
-      for (int d = 0; d < 4; ++d) {
-        rows[k][d] = ring.row(kTerms[k].pi, r + kTerms[k].dq, d) + kTerms[k].dc;
-      }
-    }
     const float scale = p.scale / 12.0f; // omega / k with k = 12, as the scalar loop computes it
     for (int c = c0; c < c1; c += kLanes) {
       const Mask m = c1 - c >= kLanes ? kAll : (1u << (c1 - c)) - 1u;
@@ -670,6 +679,17 @@ void JacobiSweep::run_rows(const float* x, const float* y, const float* z, float
       need(pi, r);
       if (dr < 0) {
         need(pi, r - dr);
+      }
+    }
+    for (std::size_t k = 0; k < kTerms.size(); ++k) {
+      const Term& t = kTerms[k];
+      const Pass& ps = kPasses[static_cast<std::size_t>(t.pi)];
+      const int q = r + t.dq;
+      if (q < ps.r_lo || q > n - 1 - ps.r_hi) {
+        continue; // no vertex of this row has the term
+      }
+      for (int d = 0; d < (kPbd ? 4 : 3); ++d) {
+        rows[k][d] = ring.row(t.pi, q, d) + t.dc;
       }
     }
     if (r >= 2 && r <= n - 3) {
@@ -794,7 +814,9 @@ void collide_vertices(float* x, float* y, float* z, const float* w, std::ptrdiff
         const V ey = py - sp.center[1];
         const V ez = pz - sp.center[2];
         const V d2 = (ex * ex + ey * ey) + ez * ez;
-        const VI inside = land(movable, land(d2<r2, d2> 0.0f));
+        const VI near = d2 < r2;
+        const VI away = d2 > 0.0f;
+        const VI inside = land(movable, land(near, away));
         const V k = sp.radius / vsqrt(d2);
         px = sel(inside, sp.center[0] + ex * k, px);
         py = sel(inside, sp.center[1] + ey * k, py);

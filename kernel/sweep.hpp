@@ -121,7 +121,7 @@ private:
   std::size_t stride_; // floats per ring row (n rounded up to whole vectors)
   std::array<float, 6> rest_{};
   std::array<std::size_t, 6> pass_offset_{};
-  std::vector<float> rings_; // per thread: 6 passes x 4 constraint rows x 4 components (d*f, or d and f)
+  std::vector<float> rings_; // per thread: 11 constraint rows x 4 components (d*f, or d and f; see sweep.cpp)
 };
 
 // PbdKernel's per-vertex loops on PbdPath::Fast, sixteen vertices at a time:
