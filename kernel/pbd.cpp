@@ -70,7 +70,7 @@ PbdKernel::PbdKernel(const Scene& scene, const RestLengths& rest, Solver solver,
   }
   order_ = grid_constraints(scene.n, rest);
   if (path == PbdPath::Fast && solver != Solver::Jacobi) {
-    sweep_.emplace(scene.n, solver, rest);
+    sweep_.emplace(scene.n, solver, rest, threads);
   }
   if (path == PbdPath::Fast && solver == Solver::Jacobi) {
     jacobi_.emplace(scene.n, rest, threads);
@@ -112,7 +112,7 @@ PbdKernel::PbdKernel(const Scene& scene, const RestLengths& rest, Solver solver,
 }
 
 int PbdKernel::threads() const {
-  return jacobi_ ? jacobi_->threads() : 1;
+  return jacobi_ ? jacobi_->threads() : sweep_ ? sweep_->threads() : 1;
 }
 
 void PbdKernel::count_integrated(std::size_t i) {

@@ -3,6 +3,7 @@
 #include "kernel/pbd.hpp"
 
 #include <algorithm>
+#include <barrier>
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -212,9 +213,15 @@ inline void project(T& xa, T& ya, T& za, T& xb, T& yb, T& zb, T wa, T wb, T& lam
 
 } // namespace
 
-InPlaceSweep::InPlaceSweep(int n, Solver solver, const RestLengths& rest) : n_(n) {
+InPlaceSweep::InPlaceSweep(int n, Solver solver, const RestLengths& rest, int threads) : n_(n) {
   if (solver != Solver::GaussSeidel && solver != Solver::ColoredGaussSeidel) {
     throw std::invalid_argument("InPlaceSweep: an in-place order is needed");
+  }
+  if (threads < 1) {
+    throw std::invalid_argument("InPlaceSweep: threads must be >= 1, got " + std::to_string(threads));
+  }
+  if (solver == Solver::ColoredGaussSeidel) {
+    threads_ = std::max(1, std::min(threads, n));
   }
   std::size_t offset = 0;
   for (std::size_t pi = 0; pi < kPasses.size(); ++pi) {
@@ -246,7 +253,7 @@ InPlaceSweep::InPlaceSweep(int n, Solver solver, const RestLengths& rest) : n_(n
     }
   } else {
     const std::vector<Constraint> cs = grid_constraints(n, rest);
-    const std::vector<int> color = color_constraints(cs, n * n);
+    const std::vector<int> color = color_constraints(cs, n * n, &colors_);
     std::size_t k = 0;
     for (int pi = 0; pi < 6; ++pi) {
       const Pass& ps = kPasses[static_cast<std::size_t>(pi)];
@@ -304,6 +311,30 @@ InPlaceSweep::InPlaceSweep(int n, Solver solver, const RestLengths& rest) : n_(n
   for (const Keyed& kd : keyed) {
     segments_.push_back(kd.seg);
   }
+  if (threads_ > 1) {
+    std::stable_sort(keyed.begin(), keyed.end(), [](const Keyed& l, const Keyed& r) {
+      return l.group != r.group ? l.group < r.group : l.seg.q < r.seg.q;
+    });
+    by_color_.reserve(keyed.size());
+    for (const Keyed& kd : keyed) {
+      by_color_.push_back(kd.seg);
+    }
+    // Bands of whole rows of vertex a, as ReferenceKernel splits them.
+    band_.push_back(0);
+    std::size_t k = 0;
+    for (int g = 0; g < colors_; ++g) {
+      for (int w = 0; w < threads_; ++w) {
+        const int r1 = static_cast<int>(static_cast<long long>(n) * (w + 1) / threads_);
+        while (k < keyed.size() && keyed[k].group == g && keyed[k].seg.q < r1) {
+          ++k;
+        }
+        band_.push_back(k);
+      }
+    }
+    if (k != keyed.size()) {
+      throw std::logic_error("InPlaceSweep: a segment outside the colours' bands");
+    }
+  }
 }
 
 std::size_t InPlaceSweep::grid_index(int pass, int q, int c) const {
@@ -344,7 +375,9 @@ void vector_row(float* x, float* y, float* z, const float* w, float* lam, std::p
     const std::ptrdiff_t a = ao + c;
     const std::ptrdiff_t b = bo + c;
     V xa, ya, za, xb, yb, zb, wa{}, wb{}, lm{};
-    if (whole) {
+    // Only member lanes are read unless all are members: with threads another
+    // band may be writing a vertex in a lane this colour does not touch.
+    if (m == kAll) {
       xa = vload(x + a), ya = vload(y + a), za = vload(z + a);
       xb = vload(x + b), yb = vload(y + b), zb = vload(z + b);
       if constexpr (R == InPlaceSweep::Rule::Pbd) {
@@ -385,8 +418,10 @@ void vector_row(float* x, float* y, float* z, const float* w, float* lam, std::p
 } // namespace
 
 template <InPlaceSweep::Rule R, Rsqrt K, bool Xpbd>
-void InPlaceSweep::run_segments(float* x, float* y, float* z, const Params& p) const {
-  for (const Segment& s : segments_) {
+void InPlaceSweep::run_segments(float* x, float* y, float* z, const Params& p, const Segment* begin,
+                                const Segment* end) const {
+  for (const Segment* it = begin; it != end; ++it) {
+    const Segment& s = *it;
     const Pass& ps = kPasses[static_cast<std::size_t>(s.pass)];
     const float at = Xpbd ? p.alpha[static_cast<std::size_t>(ps.family)] : 0.0f;
     const Lanes l{rest_[static_cast<std::size_t>(s.pass)], at, p.scale, p.guard, p.unit_masses};
@@ -411,17 +446,39 @@ void InPlaceSweep::run_segments(float* x, float* y, float* z, const Params& p) c
 }
 
 void InPlaceSweep::run(float* x, float* y, float* z, const Params& p) const {
+  if (threads_ == 1) {
+    run_range(x, y, z, p, segments_.data(), segments_.data() + segments_.size());
+    return;
+  }
+  std::barrier sync(threads_);
+  const auto work = [&](int w) {
+    for (int g = 0; g < colors_; ++g) {
+      const std::size_t k = static_cast<std::size_t>(g * threads_ + w);
+      run_range(x, y, z, p, by_color_.data() + band_[k], by_color_.data() + band_[k + 1]);
+      sync.arrive_and_wait(); // the colour is done everywhere before the next one reads its vertices
+    }
+  };
+  std::vector<std::jthread> pool;
+  pool.reserve(static_cast<std::size_t>(threads_ - 1));
+  for (int w = 1; w < threads_; ++w) {
+    pool.emplace_back(work, w);
+  }
+  work(0);
+}
+
+void InPlaceSweep::run_range(float* x, float* y, float* z, const Params& p, const Segment* begin,
+                             const Segment* end) const {
   const bool xpbd = p.rule == Rule::Pbd && p.alpha != nullptr;
   const auto dispatch = [&]<Rule R, bool X>() {
     switch (p.rsqrt) {
     case Rsqrt::Exact:
-      return run_segments<R, Rsqrt::Exact, X>(x, y, z, p);
+      return run_segments<R, Rsqrt::Exact, X>(x, y, z, p, begin, end);
     case Rsqrt::Quake0:
-      return run_segments<R, Rsqrt::Quake0, X>(x, y, z, p);
+      return run_segments<R, Rsqrt::Quake0, X>(x, y, z, p, begin, end);
     case Rsqrt::Quake1:
-      return run_segments<R, Rsqrt::Quake1, X>(x, y, z, p);
+      return run_segments<R, Rsqrt::Quake1, X>(x, y, z, p, begin, end);
     case Rsqrt::Quake2:
-      return run_segments<R, Rsqrt::Quake2, X>(x, y, z, p);
+      return run_segments<R, Rsqrt::Quake2, X>(x, y, z, p, begin, end);
     }
   };
   if (p.rule == Rule::Reference) {

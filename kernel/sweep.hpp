@@ -51,11 +51,19 @@ public:
     bool unit_masses = false;     // every w is 0 or 1 (PbdKernel's are): PBD's / (w_a + w_b) becomes a product
   };
 
-  // solver: GaussSeidel or ColoredGaussSeidel.
-  InPlaceSweep(int n, Solver solver, const RestLengths& rest);
+  // solver: GaussSeidel or ColoredGaussSeidel. threads >= 1 is used by
+  // ColoredGaussSeidel only: Gauss-Seidel's order of the six passes is one
+  // sequence (each constraint may depend on the one before), so it runs on one.
+  InPlaceSweep(int n, Solver solver, const RestLengths& rest, int threads = 1);
 
   // One iteration over all constraints of the n x n grid (x, y, z: n*n each).
+  // With threads, colour by colour: each thread takes the colour's constraints
+  // whose vertex a lies in its band of rows, and all meet before the next colour
+  // (a colour's constraints share no vertex: the same bits in any order).
   void run(float* x, float* y, float* z, const Params& p) const;
+
+  // The threads run() uses (1 for Gauss-Seidel, at most n).
+  int threads() const { return threads_; }
 
   // Index of constraint (pass, row q, column c) in grid order (grid_constraints).
   std::size_t grid_index(int pass, int q, int c) const;
@@ -68,13 +76,21 @@ private:
     std::int32_t c0, c1;    // columns [c0, c1) of vertex a
     std::int32_t mask = -1; // index into masks_ of the first 16-column chunk's member bits; -1: all members
   };
-  template <Rule R, Rsqrt K, bool Xpbd> void run_segments(float* x, float* y, float* z, const Params& p) const;
+  template <Rule R, Rsqrt K, bool Xpbd>
+  void run_segments(float* x, float* y, float* z, const Params& p, const Segment* begin, const Segment* end) const;
+  void run_range(float* x, float* y, float* z, const Params& p, const Segment* begin, const Segment* end) const;
 
   int n_;
   std::array<float, 6> rest_{};
   std::array<std::size_t, 6> pass_offset_{};
   std::vector<Segment> segments_;
   std::vector<std::uint16_t> masks_;
+  int threads_ = 1;
+  int colors_ = 0;
+  // threads_ > 1: the segments by colour, then row; band w of colour g is
+  // by_color_[band_[g * threads_ + w], band_[g * threads_ + w + 1]).
+  std::vector<Segment> by_color_;
+  std::vector<std::size_t> band_;
 };
 
 // The Jacobi order fused as ReferenceKernel fuses the paper's frame: the

@@ -314,4 +314,34 @@ TEST(KernelFast, JacobiThreads) {
   }
 }
 
+// Coloured Gauss-Seidel on threads (colour by colour, bands of rows within a
+// colour): the same bits as the scalar loop for any thread count; Gauss-Seidel
+// ignores the threads (its order is one sequence).
+TEST(KernelFast, InPlaceThreads) {
+  for (int n : {1, 2, 3, 5, 6, 10, 17, 33, 64}) {
+    for (int threads : {2, 3, 4, 7}) {
+      Scene s = textbook(n);
+      s.pinned = {{0, 0}, {0, -1}};
+      s.sphere = SphereCollider{};
+      s.substeps = 2;
+      s.iterations = 5;
+      s.relaxation = 0.8f;
+      expect_same(s, Solver::ColoredGaussSeidel, 4, {}, threads);
+      s.compliance = Compliance{1e-4f, 1e-5f, 1e-3f};
+      expect_same(s, Solver::ColoredGaussSeidel, 4, {}, threads);
+      s.compliance = Compliance{};
+      s.model = Model::Reference;
+      s.rsqrt = Rsqrt::Quake1;
+      s.relaxation = 0.17f;
+      expect_same(s, Solver::ColoredGaussSeidel, 4, {}, threads);
+      expect_same(s, Solver::GaussSeidel, 2, {}, threads);
+    }
+  }
+  const Scene s = textbook(33);
+  EXPECT_EQ(PbdKernel(s, make_grid(s), Solver::ColoredGaussSeidel, PbdPath::Fast, 2).threads(), 2);
+  EXPECT_EQ(PbdKernel(s, make_grid(s), Solver::Jacobi, PbdPath::Fast, 2).threads(), 2);
+  EXPECT_EQ(PbdKernel(s, make_grid(s), Solver::GaussSeidel, PbdPath::Fast, 2).threads(), 1);
+  EXPECT_EQ(PbdKernel(s, make_grid(s), Solver::Jacobi, PbdPath::Scalar, 2).threads(), 1);
+}
+
 } // namespace
