@@ -276,6 +276,44 @@ InPlaceSweep::InPlaceSweep(int n, Solver solver, const RestLengths& rest, int th
           if (members == 0) {
             continue;
           }
+          if (ps.dr == 0) {
+            // Passes 2 and 4: the colours alternate along the row (every other
+            // constraint, or two in four). Where 16 members' a and b ends tile 32
+            // columns, they run as one pair segment (pair_row), the rest as below.
+            const int dc = ps.dc;
+            int c = first;
+            const auto tiles = [&](int cb) {
+              for (int j = 0; j < 2 * kLanes; ++j) {
+                if (j % (2 * dc) < dc && color[k + static_cast<std::size_t>(cb + j)] != g) {
+                  return false;
+                }
+              }
+              return true;
+            };
+            while (c + 2 * kLanes - dc <= cols && tiles(c)) {
+              c += 2 * kLanes;
+            }
+            if (c > first) {
+              Segment s{};
+              s.pass = static_cast<std::int16_t>(pi);
+              s.pair = 1;
+              s.q = q;
+              s.c0 = ps.c_lo + first;
+              s.c1 = ps.c_lo + c;
+              keyed.push_back({q + 3 * g, g, s});
+              first = -1;
+              members = 0;
+              for (int cc = c; cc <= last; ++cc) {
+                if (color[k + static_cast<std::size_t>(cc)] == g) {
+                  first = first < 0 ? cc : first;
+                  ++members;
+                }
+              }
+              if (members == 0) {
+                continue;
+              }
+            }
+          }
           Segment s{};
           s.pass = static_cast<std::int16_t>(pi);
           s.scalar = 0;
@@ -415,6 +453,80 @@ void vector_row(float* x, float* y, float* z, const float* w, float* lam, std::p
   }
 }
 
+// The lanes of a pair segment of pass 2 (Dc = 1) or 4 (Dc = 2): 16 constraints
+// whose vertices a and b = a + Dc tile the 32 columns [c, c + 32); constraint j
+// has a at column c + kA[j] (the columns whose offset mod 2 Dc is below Dc).
+template <int Dc> struct PairLanes {
+  VI a, b;           // the window's lanes of the constraints' a and b ends
+  VI back_lo;        // for each lane of the window's first half: its a (0..15) or b (16..31) lane
+  VI back_hi;        // the same for the second half
+  Mask a_lo, a_hi;   // the a lanes in each half (the multipliers' columns)
+  VI lam_lo, lam_hi; // constraint j's multiplier back to its lane in each half
+  PairLanes() : a{}, b{}, back_lo{}, back_hi{}, a_lo(0), a_hi(0), lam_lo{}, lam_hi{} {
+    int k = 0;
+    for (int w = 0; w < 2 * kLanes; ++w) {
+      if (w % (2 * Dc) < Dc) {
+        a[k] = w;
+        b[k] = w + Dc;
+        ++k;
+      }
+    }
+    // The inverse maps, lane by lane.
+    for (int j = 0; j < kLanes; ++j) {
+      const int wa = a[j], wb = b[j];
+      (wa < kLanes ? back_lo[wa] : back_hi[wa - kLanes]) = j;
+      (wb < kLanes ? back_lo[wb] : back_hi[wb - kLanes]) = kLanes + j;
+      if (wa < kLanes) {
+        a_lo |= 1u << wa;
+        lam_lo[wa] = j;
+      } else {
+        a_hi |= 1u << (wa - kLanes);
+        lam_hi[wa - kLanes] = j;
+      }
+    }
+  }
+};
+
+inline V perm2(V lo, V hi, VI idx) {
+  return __builtin_shuffle(lo, hi, idx);
+}
+
+template <InPlaceSweep::Rule R, Rsqrt K, bool Xpbd, int Dc>
+void pair_row(float* x, float* y, float* z, const float* w, float* lam, std::ptrdiff_t ao, int c0, int c1,
+              const Lanes& l) {
+  static const PairLanes<Dc> pl;
+  float* pos[3] = {x, y, z};
+  for (int c = c0; c < c1; c += 2 * kLanes) {
+    float* base[3] = {pos[0] + ao + c, pos[1] + ao + c, pos[2] + ao + c};
+    V va[3], vb[3];
+    for (int d = 0; d < 3; ++d) {
+      const V lo = vload(base[d]);
+      const V hi = vload(base[d] + kLanes);
+      va[d] = perm2(lo, hi, pl.a);
+      vb[d] = perm2(lo, hi, pl.b);
+    }
+    V wa{}, wb{}, lm{};
+    if constexpr (R == InPlaceSweep::Rule::Pbd) {
+      const V lo = vload(w + ao + c);
+      const V hi = vload(w + ao + c + kLanes);
+      wa = perm2(lo, hi, pl.a);
+      wb = perm2(lo, hi, pl.b);
+    }
+    if constexpr (Xpbd) {
+      lm = perm2(vload(lam + c, pl.a_lo), vload(lam + c + kLanes, pl.a_hi), pl.a);
+    }
+    project<R, K, Xpbd>(va[0], va[1], va[2], vb[0], vb[1], vb[2], wa, wb, lm, l);
+    for (int d = 0; d < 3; ++d) {
+      vstore(base[d], perm2(va[d], vb[d], pl.back_lo));
+      vstore(base[d] + kLanes, perm2(va[d], vb[d], pl.back_hi));
+    }
+    if constexpr (Xpbd) {
+      vstore(lam + c, perm2(lm, lm, pl.lam_lo), pl.a_lo);
+      vstore(lam + c + kLanes, perm2(lm, lm, pl.lam_hi), pl.a_hi);
+    }
+  }
+}
+
 } // namespace
 
 template <InPlaceSweep::Rule R, Rsqrt K, bool Xpbd>
@@ -429,7 +541,13 @@ void InPlaceSweep::run_segments(float* x, float* y, float* z, const Params& p, c
     const std::ptrdiff_t bo = static_cast<std::ptrdiff_t>(s.q + ps.dr) * n_ + ps.dc;
     float* lam = Xpbd ? p.lambda + grid_index(s.pass, s.q, ps.c_lo) - ps.c_lo : nullptr;
     const auto go = [&]<bool X>() {
-      if (s.scalar != 0) {
+      if (s.pair != 0) {
+        if (ps.dc == 1) {
+          pair_row<R, K, X, 1>(x, y, z, p.w, lam, ao, s.c0, s.c1, l);
+        } else {
+          pair_row<R, K, X, 2>(x, y, z, p.w, lam, ao, s.c0, s.c1, l);
+        }
+      } else if (s.scalar != 0) {
         scalar_row<R, K, X>(x, y, z, p.w, lam, ao, bo, s.c0, s.c1, l);
       } else {
         vector_row<R, K, X>(x, y, z, p.w, lam, ao, bo, s.c0, s.c1,

@@ -72,6 +72,7 @@ private:
   struct Segment {
     std::int16_t pass;      // index into kPasses
     std::uint8_t scalar;    // 1: run constraint by constraint in column order (passes 2, 4 of Gauss-Seidel)
+    std::uint8_t pair = 0;  // 1: passes 2, 4 of coloured GS, 16 members a 32 columns (see sweep.cpp's pair_row)
     std::int32_t q;         // row of vertex a
     std::int32_t c0, c1;    // columns [c0, c1) of vertex a
     std::int32_t mask = -1; // index into masks_ of the first 16-column chunk's member bits; -1: all members
