@@ -235,20 +235,31 @@ InPlaceSweep::InPlaceSweep(int n, Solver solver, const RestLengths& rest, int th
   };
   std::vector<Keyed> keyed;
   if (solver == Solver::GaussSeidel) {
+    // Blocks of 16 rows, pass pi's block b at step b + 2 pi: two constraints that
+    // share a vertex are at most 3 rows apart, so their blocks at most 1 apart,
+    // and the earlier pass's block comes at a strictly earlier step.
     for (int pi = 0; pi < 6; ++pi) {
       const Pass& ps = kPasses[static_cast<std::size_t>(pi)];
+      if (ps.c_lo > n - 1 - ps.c_hi) {
+        continue;
+      }
       for (int q = ps.r_lo; q <= n - 1 - ps.r_hi; ++q) {
-        if (ps.c_lo > n - 1 - ps.c_hi) {
-          continue;
-        }
         Segment s{};
         s.pass = static_cast<std::int16_t>(pi);
-        s.scalar = ps.dr == 0 ? 1 : 0;
         s.q = q;
         s.c0 = ps.c_lo;
         s.c1 = n - ps.c_hi;
         s.mask = -1;
-        keyed.push_back({q + 3 * pi, pi, s});
+        if (ps.dr == 0) {
+          // Passes 2 and 4 chain along the row, but rows are independent: the
+          // block's rows run as the lanes of one chain (chain_rows).
+          const int last = std::min(n - 1 - ps.r_hi, (q / kLanes + 1) * kLanes - 1);
+          s.chain = static_cast<std::uint8_t>(last - q + 1);
+          keyed.push_back({q / kLanes + 2 * pi, pi, s});
+          q = last;
+          continue;
+        }
+        keyed.push_back({q / kLanes + 2 * pi, pi, s});
       }
     }
   } else {
@@ -527,6 +538,89 @@ void pair_row(float* x, float* y, float* z, const float* w, float* lam, std::ptr
   }
 }
 
+inline V vgather(const float* base, VI idx, Mask m) {
+#if defined(__AVX512F__)
+  return reinterpret_cast<V>(_mm512_mask_i32gather_ps(_mm512_setzero_ps(), static_cast<__mmask16>(m),
+                                                      reinterpret_cast<__m512i>(idx), base, 4));
+#else
+  V v{};
+  for (int i = 0; i < kLanes; ++i) {
+    if ((m >> i) & 1u) {
+      v[i] = base[idx[i]];
+    }
+  }
+  return v;
+#endif
+}
+inline void vscatter(float* base, VI idx, V v, Mask m) {
+#if defined(__AVX512F__)
+  _mm512_mask_i32scatter_ps(base, static_cast<__mmask16>(m), reinterpret_cast<__m512i>(idx),
+                            reinterpret_cast<__m512>(v), 4);
+#else
+  for (int i = 0; i < kLanes; ++i) {
+    if ((m >> i) & 1u) {
+      base[idx[i]] = v[i];
+    }
+  }
+#endif
+}
+
+// Gauss-Seidel's pass 2 (Dc = 1) or 4 (Dc = 2) on `rows` consecutive rows from
+// q0 at once, a lane a row: constraint c of every row, then c + 1, as each row's
+// own order; a vertex's values stay in a register from the constraint that moves
+// it as b to the one that moves it as a (pass 4: two chains, even and odd c).
+template <InPlaceSweep::Rule R, Rsqrt K, bool Xpbd, int Dc>
+void chain_rows(float* x, float* y, float* z, const float* w, float* lam, int n, int q0, int rows, int cols,
+                const Lanes& l) {
+  const Mask m = rows >= kLanes ? kAll : (1u << rows) - 1u;
+  VI idx{}, lidx{};
+  for (int i = 0; i < kLanes; ++i) {
+    idx[i] = i < rows ? i * n : 0;
+    lidx[i] = i < rows ? i * cols : 0;
+  }
+  const std::ptrdiff_t ro = static_cast<std::ptrdiff_t>(q0) * n;
+  float* xr = x + ro;
+  float* yr = y + ro;
+  float* zr = z + ro;
+  const float* wr = w != nullptr ? w + ro : nullptr;
+  struct Vertex {
+    V x, y, z, w;
+  };
+  const auto fetch = [&](int c) {
+    Vertex v{vgather(xr + c, idx, m), vgather(yr + c, idx, m), vgather(zr + c, idx, m), V{}};
+    if constexpr (R == InPlaceSweep::Rule::Pbd) {
+      v.w = vgather(wr + c, idx, m);
+    }
+    return v;
+  };
+  const auto put = [&](int c, const Vertex& v) {
+    vscatter(xr + c, idx, v.x, m);
+    vscatter(yr + c, idx, v.y, m);
+    vscatter(zr + c, idx, v.z, m);
+  };
+  Vertex carry[Dc];
+  for (int k = 0; k < Dc; ++k) {
+    carry[k] = fetch(k);
+  }
+  for (int c = 0; c < cols; ++c) {
+    Vertex& a = carry[c % Dc];
+    Vertex b = fetch(c + Dc);
+    V lm{};
+    if constexpr (Xpbd) {
+      lm = vgather(lam + c, lidx, m);
+    }
+    project<R, K, Xpbd>(a.x, a.y, a.z, b.x, b.y, b.z, a.w, b.w, lm, l);
+    if constexpr (Xpbd) {
+      vscatter(lam + c, lidx, lm, m);
+    }
+    put(c, a); // vertex c is final: no later constraint of this pass touches it
+    a = b;
+  }
+  for (int k = 0; k < Dc; ++k) {
+    put(cols + k, carry[(cols + k) % Dc]);
+  }
+}
+
 } // namespace
 
 template <InPlaceSweep::Rule R, Rsqrt K, bool Xpbd>
@@ -541,7 +635,14 @@ void InPlaceSweep::run_segments(float* x, float* y, float* z, const Params& p, c
     const std::ptrdiff_t bo = static_cast<std::ptrdiff_t>(s.q + ps.dr) * n_ + ps.dc;
     float* lam = Xpbd ? p.lambda + grid_index(s.pass, s.q, ps.c_lo) - ps.c_lo : nullptr;
     const auto go = [&]<bool X>() {
-      if (s.pair != 0) {
+      if (s.chain != 0) {
+        const int cols = s.c1 - s.c0;
+        if (ps.dc == 1) {
+          chain_rows<R, K, X, 1>(x, y, z, p.w, lam, n_, s.q, s.chain, cols, l);
+        } else {
+          chain_rows<R, K, X, 2>(x, y, z, p.w, lam, n_, s.q, s.chain, cols, l);
+        }
+      } else if (s.pair != 0) {
         if (ps.dc == 1) {
           pair_row<R, K, X, 1>(x, y, z, p.w, lam, ao, s.c0, s.c1, l);
         } else {

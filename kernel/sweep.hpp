@@ -13,13 +13,16 @@
 // - Gauss-Seidel's own order is the six passes, rows outer, columns inner. In
 //   passes 1, 3, 5 and 6 (a and b on different rows) the constraints of one row
 //   share no vertex, so they run sixteen at a time too; passes 2 and 4 (a and b
-//   on the same row) chain along the row and stay scalar, in column order: their
-//   order is the definition and cannot be vectorised along the row.
+//   on the same row) chain along the row, in column order: that order is the
+//   definition and cannot be vectorised along the row, but different rows of
+//   these passes share no vertex, so sixteen rows run as the lanes of one chain
+//   (gathers and scatters a column at a time).
 // - A constraint whose vertex a is on row q touches rows q-1..q+2, so two that
-//   share a vertex are at most 3 rows apart. Group g (the colour, or the pass
-//   for Gauss-Seidel) processing row q at step q + 3g, groups in order within a
-//   step, keeps every such pair in order; and the rows in flight, about 3 per
-//   group, stay in cache (one sweep over the cloth instead of one per group).
+//   share a vertex are at most 3 rows apart. Colour g processing row q at step
+//   q + 3g, groups in order within a step, keeps every such pair in order; and
+//   the rows in flight, about 3 per group, stay in cache (one sweep over the
+//   cloth instead of one per group). Gauss-Seidel's passes go by blocks of 16
+//   rows (the chains' lanes): pass p's block b at step b + 2p.
 #pragma once
 
 #include "kernel/rsqrt.hpp"
@@ -73,6 +76,7 @@ private:
     std::int16_t pass;      // index into kPasses
     std::uint8_t scalar;    // 1: run constraint by constraint in column order (passes 2, 4 of Gauss-Seidel)
     std::uint8_t pair = 0;  // 1: passes 2, 4 of coloured GS, 16 members a 32 columns (see sweep.cpp's pair_row)
+    std::uint8_t chain = 0; // > 0: passes 2, 4 of Gauss-Seidel, rows q .. q + chain - 1 at once (chain_rows)
     std::int32_t q;         // row of vertex a
     std::int32_t c0, c1;    // columns [c0, c1) of vertex a
     std::int32_t mask = -1; // index into masks_ of the first 16-column chunk's member bits; -1: all members
