@@ -538,86 +538,121 @@ void pair_row(float* x, float* y, float* z, const float* w, float* lam, std::ptr
   }
 }
 
-inline V vgather(const float* base, VI idx, Mask m) {
-#if defined(__AVX512F__)
-  return reinterpret_cast<V>(_mm512_mask_i32gather_ps(_mm512_setzero_ps(), static_cast<__mmask16>(m),
-                                                      reinterpret_cast<__m512i>(idx), base, 4));
-#else
-  V v{};
+// A 16 x 16 transpose in registers: four rounds of swapping the off-diagonal
+// blocks of 8, 4, 2 and 1 lanes between vectors i and i + b (bit b of the row
+// index trades places with bit b of the column index).
+constexpr VI kSwapA8 = {0, 1, 2, 3, 4, 5, 6, 7, 16, 17, 18, 19, 20, 21, 22, 23};
+constexpr VI kSwapB8 = {8, 9, 10, 11, 12, 13, 14, 15, 24, 25, 26, 27, 28, 29, 30, 31};
+constexpr VI kSwapA4 = {0, 1, 2, 3, 16, 17, 18, 19, 8, 9, 10, 11, 24, 25, 26, 27};
+constexpr VI kSwapB4 = {4, 5, 6, 7, 20, 21, 22, 23, 12, 13, 14, 15, 28, 29, 30, 31};
+constexpr VI kSwapA2 = {0, 1, 16, 17, 4, 5, 20, 21, 8, 9, 24, 25, 12, 13, 28, 29};
+constexpr VI kSwapB2 = {2, 3, 18, 19, 6, 7, 22, 23, 10, 11, 26, 27, 14, 15, 30, 31};
+constexpr VI kSwapA1 = {0, 16, 2, 18, 4, 20, 6, 22, 8, 24, 10, 26, 12, 28, 14, 30};
+constexpr VI kSwapB1 = {1, 17, 3, 19, 5, 21, 7, 23, 9, 25, 11, 27, 13, 29, 15, 31};
+
+template <int B> inline void swap_blocks(V* r, VI ma, VI mb) {
   for (int i = 0; i < kLanes; ++i) {
-    if ((m >> i) & 1u) {
-      v[i] = base[idx[i]];
+    if ((i & B) == 0) {
+      const V a = r[i];
+      const V b = r[i | B];
+      r[i] = __builtin_shuffle(a, b, ma);
+      r[i | B] = __builtin_shuffle(a, b, mb);
     }
   }
-  return v;
-#endif
 }
-inline void vscatter(float* base, VI idx, V v, Mask m) {
-#if defined(__AVX512F__)
-  _mm512_mask_i32scatter_ps(base, static_cast<__mmask16>(m), reinterpret_cast<__m512i>(idx),
-                            reinterpret_cast<__m512>(v), 4);
-#else
+inline void transpose16(V* r) {
+  swap_blocks<8>(r, kSwapA8, kSwapB8);
+  swap_blocks<4>(r, kSwapA4, kSwapB4);
+  swap_blocks<2>(r, kSwapA2, kSwapB2);
+  swap_blocks<1>(r, kSwapA1, kSwapB1);
+}
+
+// Columns c0 .. c0 + 15 (those in cm) of rows 0 .. 15 (those in rm) of an array
+// whose rows are `stride` apart, as 16 vectors a column each (lane = row).
+inline void load_tile(const float* base, std::ptrdiff_t stride, int c0, Mask cm, Mask rm, V* out) {
   for (int i = 0; i < kLanes; ++i) {
-    if ((m >> i) & 1u) {
-      base[idx[i]] = v[i];
+    out[i] = (rm >> i) & 1u ? vload(base + i * stride + c0, cm) : V{};
+  }
+  transpose16(out);
+}
+inline void store_tile(float* base, std::ptrdiff_t stride, int c0, Mask cm, Mask rm, const V* in) {
+  V r[kLanes];
+  for (int i = 0; i < kLanes; ++i) {
+    r[i] = in[i];
+  }
+  transpose16(r);
+  for (int i = 0; i < kLanes; ++i) {
+    if ((rm >> i) & 1u) {
+      vstore(base + i * stride + c0, r[i], cm);
     }
   }
-#endif
 }
 
 // Gauss-Seidel's pass 2 (Dc = 1) or 4 (Dc = 2) on `rows` consecutive rows from
 // q0 at once, a lane a row: constraint c of every row, then c + 1, as each row's
-// own order; a vertex's values stay in a register from the constraint that moves
-// it as b to the one that moves it as a (pass 4: two chains, even and odd c).
+// own order. The rows are read and written 16 columns at a time, transposed in
+// registers, so that each step works on whole columns; vertex c is final once
+// constraint c has run (c - Dc moved it before, as b).
 template <InPlaceSweep::Rule R, Rsqrt K, bool Xpbd, int Dc>
 void chain_rows(float* x, float* y, float* z, const float* w, float* lam, int n, int q0, int rows, int cols,
                 const Lanes& l) {
-  const Mask m = rows >= kLanes ? kAll : (1u << rows) - 1u;
-  VI idx{}, lidx{};
-  for (int i = 0; i < kLanes; ++i) {
-    idx[i] = i < rows ? i * n : 0;
-    lidx[i] = i < rows ? i * cols : 0;
-  }
+  const Mask rm = rows >= kLanes ? kAll : (1u << rows) - 1u;
   const std::ptrdiff_t ro = static_cast<std::ptrdiff_t>(q0) * n;
-  float* xr = x + ro;
-  float* yr = y + ro;
-  float* zr = z + ro;
+  float* pos[3] = {x + ro, y + ro, z + ro};
   const float* wr = w != nullptr ? w + ro : nullptr;
-  struct Vertex {
-    V x, y, z, w;
+  const auto cols_in = [](int c0, int end) {
+    return end - c0 >= kLanes ? kAll : end <= c0 ? 0u : (1u << (end - c0)) - 1u;
   };
-  const auto fetch = [&](int c) {
-    Vertex v{vgather(xr + c, idx, m), vgather(yr + c, idx, m), vgather(zr + c, idx, m), V{}};
+  // Columns [16t, 16t + 32): this tile and the next.
+  V v[3][2 * kLanes] = {}, vw[2 * kLanes] = {}, vl[2 * kLanes] = {};
+  const auto fetch = [&](int t, int half) {
+    const int c0 = t * kLanes;
+    const Mask cm = cols_in(c0, n);
+    for (int d = 0; d < 3; ++d) {
+      load_tile(pos[d], n, c0, cm, rm, v[d] + half * kLanes);
+    }
     if constexpr (R == InPlaceSweep::Rule::Pbd) {
-      v.w = vgather(wr + c, idx, m);
+      load_tile(wr, n, c0, cm, rm, vw + half * kLanes);
     }
-    return v;
-  };
-  const auto put = [&](int c, const Vertex& v) {
-    vscatter(xr + c, idx, v.x, m);
-    vscatter(yr + c, idx, v.y, m);
-    vscatter(zr + c, idx, v.z, m);
-  };
-  Vertex carry[Dc];
-  for (int k = 0; k < Dc; ++k) {
-    carry[k] = fetch(k);
-  }
-  for (int c = 0; c < cols; ++c) {
-    Vertex& a = carry[c % Dc];
-    Vertex b = fetch(c + Dc);
-    V lm{};
     if constexpr (Xpbd) {
-      lm = vgather(lam + c, lidx, m);
+      load_tile(lam, cols, c0, cols_in(c0, cols), rm, vl + half * kLanes);
     }
-    project<R, K, Xpbd>(a.x, a.y, a.z, b.x, b.y, b.z, a.w, b.w, lm, l);
-    if constexpr (Xpbd) {
-      vscatter(lam + c, lidx, lm, m);
-    }
-    put(c, a); // vertex c is final: no later constraint of this pass touches it
-    a = b;
+  };
+  const int tiles = (n + kLanes - 1) / kLanes;
+  fetch(0, 0);
+  if (tiles > 1) {
+    fetch(1, 1);
   }
-  for (int k = 0; k < Dc; ++k) {
-    put(cols + k, carry[(cols + k) % Dc]);
+  for (int t = 0; t < tiles; ++t) {
+    const int c0 = t * kLanes;
+#pragma GCC unroll 16
+    for (int j = 0; j < kLanes; ++j) {
+      if (c0 + j < cols) {
+        V dummy{};
+        V& lm = Xpbd ? vl[j] : dummy;
+        const V wa = R == InPlaceSweep::Rule::Pbd ? vw[j] : V{};
+        const V wb = R == InPlaceSweep::Rule::Pbd ? vw[j + Dc] : V{};
+        project<R, K, Xpbd>(v[0][j], v[1][j], v[2][j], v[0][j + Dc], v[1][j + Dc], v[2][j + Dc], wa, wb, lm, l);
+      }
+    }
+    const Mask cm = cols_in(c0, n);
+    for (int d = 0; d < 3; ++d) {
+      store_tile(pos[d], n, c0, cm, rm, v[d]);
+    }
+    if constexpr (Xpbd) {
+      store_tile(lam, cols, c0, cols_in(c0, cols), rm, vl);
+    }
+    // The next tile moves down; the one after it is read.
+    for (int j = 0; j < kLanes; ++j) {
+      for (int d = 0; d < 3; ++d) {
+        v[d][j] = v[d][j + kLanes];
+      }
+      vw[j] = vw[j + kLanes];
+      vl[j] = vl[j + kLanes];
+    }
+    if (t + 2 < tiles) {
+      fetch(t + 2, 1);
+    }
   }
 }
 
