@@ -178,22 +178,30 @@ void PbdKernel::reference_frame(State& s) {
     starty_ = s.y;
     startz_ = s.z;
   }
-  for (Eigen::Index i = 0; i < s.x.size(); ++i) {
-    if (asleep(static_cast<std::size_t>(i))) {
-      ++stats_.slept; // the update rule skipped: position and velocity stay as they are
-      continue;
+  const bool fast = sweep_.has_value() || jacobi_.has_value();
+  if (fast && !scene_.sleeps()) {
+    reference_update_vertices(s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data(), s.x.size(),
+                              dt);
+  } else {
+    for (Eigen::Index i = 0; i < s.x.size(); ++i) {
+      if (asleep(static_cast<std::size_t>(i))) {
+        ++stats_.slept; // the update rule skipped: position and velocity stay as they are
+        continue;
+      }
+      count_integrated(static_cast<std::size_t>(i));
+      if ((s.x[i] * s.x[i] + s.y[i] * s.y[i]) + s.z[i] * s.z[i] > 1.0f) {
+        s.vz[i] = s.vz[i] - dt;
+      }
+      s.x[i] = s.x[i] + dt * s.vx[i];
+      s.y[i] = s.y[i] + dt * s.vy[i];
+      s.z[i] = s.z[i] + dt * s.vz[i];
     }
-    count_integrated(static_cast<std::size_t>(i));
-    if ((s.x[i] * s.x[i] + s.y[i] * s.y[i]) + s.z[i] * s.z[i] > 1.0f) {
-      s.vz[i] = s.vz[i] - dt;
-    }
-    s.x[i] = s.x[i] + dt * s.vx[i];
-    s.y[i] = s.y[i] + dt * s.vy[i];
-    s.z[i] = s.z[i] + dt * s.vz[i];
   }
   const float bias = scene_.relaxation;
   const bool guard = scene_.zero_length_guard;
   const bool early_exit = scene_.tolerance > 0.0f;
+  // Jacobi's sweep projects each row onto the sphere as it finishes it (not culled).
+  const bool fused_sphere = jacobi_.has_value() && scene_.sphere.has_value() && !scene_.cull_collision;
   int run = 0;
   for (int it = 0; it < scene_.iterations; ++it) {
     ++run;
@@ -211,7 +219,15 @@ void PbdKernel::reference_frame(State& s) {
       sp.rsqrt = scene_.rsqrt;
       sp.guard = guard;
       sp.scale = bias;
-      jacobi_->run(s.x.data(), s.y.data(), s.z.data(), dx_.data(), dy_.data(), dz_.data(), sp, nullptr);
+      std::function<void(int)> after_row;
+      if (fused_sphere) {
+        // The unit sphere of each finished row while it is in cache.
+        after_row = [this](int r) {
+          const std::ptrdiff_t i0 = static_cast<std::ptrdiff_t>(r) * scene_.n;
+          reference_collide_vertices(dx_.data() + i0, dy_.data() + i0, dz_.data() + i0, scene_.n, scene_.rsqrt);
+        };
+      }
+      jacobi_->run(s.x.data(), s.y.data(), s.z.data(), dx_.data(), dy_.data(), dz_.data(), sp, nullptr, after_row);
       s.x.swap(dx_);
       s.y.swap(dy_);
       s.z.swap(dz_);
@@ -261,7 +277,11 @@ void PbdKernel::reference_frame(State& s) {
         needed = !(rsqrt(scene_.rsqrt, (s.x[i] * s.x[i] + s.y[i] * s.y[i]) + s.z[i] * s.z[i]) < 1.0f);
       }
     }
-    if (needed) {
+    if (needed && fast) {
+      if (!fused_sphere) {
+        reference_collide_vertices(s.x.data(), s.y.data(), s.z.data(), s.x.size(), scene_.rsqrt);
+      }
+    } else if (needed) {
       for (Eigen::Index i = 0; i < s.x.size(); ++i) {
         const float sc = rsqrt(scene_.rsqrt, (s.x[i] * s.x[i] + s.y[i] * s.y[i]) + s.z[i] * s.z[i]);
         if (!(sc < 1.0f)) {

@@ -1154,4 +1154,45 @@ void collide_vertices(float* x, float* y, float* z, const float* w, std::ptrdiff
   }
 }
 
+void reference_update_vertices(float* x, float* y, float* z, const float* vx, const float* vy, float* vz,
+                               std::ptrdiff_t count, float dt) {
+  chunks(count, [&](std::ptrdiff_t i, Mask m) {
+    const V px = ld(x + i, m), py = ld(y + i, m), pz = ld(z + i, m);
+    const V v = ld(vz + i, m);
+    const V nvz = sel((px * px + py * py) + pz * pz > 1.0f, v - dt, v);
+    st(vz + i, nvz, m);
+    st(x + i, px + dt * ld(vx + i, m), m);
+    st(y + i, py + dt * ld(vy + i, m), m);
+    st(z + i, pz + dt * nvz, m);
+  });
+}
+
+namespace {
+
+template <Rsqrt K> void unit_sphere(float* x, float* y, float* z, std::ptrdiff_t count) {
+  chunks(count, [&](std::ptrdiff_t i, Mask m) {
+    const V px = ld(x + i, m), py = ld(y + i, m), pz = ld(z + i, m);
+    const V sc = rsq<K>((px * px + py * py) + pz * pz);
+    const VI project = lnot(sc < 1.0f);
+    st(x + i, sel(project, px * sc, px), m);
+    st(y + i, sel(project, py * sc, py), m);
+    st(z + i, sel(project, pz * sc, pz), m);
+  });
+}
+
+} // namespace
+
+void reference_collide_vertices(float* x, float* y, float* z, std::ptrdiff_t count, Rsqrt kind) {
+  switch (kind) {
+  case Rsqrt::Exact:
+    return unit_sphere<Rsqrt::Exact>(x, y, z, count);
+  case Rsqrt::Quake0:
+    return unit_sphere<Rsqrt::Quake0>(x, y, z, count);
+  case Rsqrt::Quake1:
+    return unit_sphere<Rsqrt::Quake1>(x, y, z, count);
+  case Rsqrt::Quake2:
+    return unit_sphere<Rsqrt::Quake2>(x, y, z, count);
+  }
+}
+
 } // namespace clothsoc::kernel

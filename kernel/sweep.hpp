@@ -160,4 +160,11 @@ void finish_vertices(float* x, float* y, float* z, float* vx, float* vy, float* 
 void collide_vertices(float* x, float* y, float* z, const float* w, std::ptrdiff_t count, const SphereCollider* sphere,
                       const PlaneCollider* plane);
 
+// The reference model's frame (PbdKernel::reference_frame) on PbdPath::Fast:
+// update_positions without sleeping, and the unit-sphere projection with the
+// scene's 1/sqrt.
+void reference_update_vertices(float* x, float* y, float* z, const float* vx, const float* vy, float* vz,
+                               std::ptrdiff_t count, float dt);
+void reference_collide_vertices(float* x, float* y, float* z, std::ptrdiff_t count, Rsqrt kind);
+
 } // namespace clothsoc::kernel

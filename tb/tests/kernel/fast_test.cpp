@@ -344,4 +344,32 @@ TEST(KernelFast, InPlaceThreads) {
   EXPECT_EQ(PbdKernel(s, make_grid(s), Solver::Jacobi, PbdPath::Scalar, 2).threads(), 1);
 }
 
+// The reference model's frame on the fast path (vectorised update and sphere;
+// Jacobi projects each row onto the sphere inside its sweep unless culled), with
+// and without the sphere and culling, on one and two threads.
+TEST(KernelFast, ReferenceModelColliders) {
+  for (int n : {2, 5, 17, 33, 64}) {
+    for (bool sphere : {false, true}) {
+      for (bool cull : {false, true}) {
+        for (Rsqrt r : {Rsqrt::Quake1, Rsqrt::Exact}) {
+          SCOPED_TRACE(std::string(sphere ? "sphere" : "no sphere") + (cull ? " culled " : " ") + to_string(r));
+          Scene s = textbook(n);
+          s.model = Model::Reference;
+          s.rsqrt = r;
+          s.relaxation = 0.17f;
+          s.iterations = 6;
+          s.cull_collision = cull;
+          if (sphere) {
+            s.sphere = SphereCollider{};
+          }
+          for (Solver solver : kSolvers) {
+            expect_same(s, solver, 6);
+            expect_same(s, solver, 3, {}, 2);
+          }
+        }
+      }
+    }
+  }
+}
+
 } // namespace
