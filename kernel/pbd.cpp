@@ -306,7 +306,23 @@ void PbdKernel::textbook_step(State& s, float h) {
   const float keep = static_cast<float>(1.0 - step_damping(scene_));
   const auto& g = scene_.gravity;
   const bool fast = sweep_.has_value() || jacobi_.has_value();
-  if (fast && !scene_.sleeps()) {
+  const bool colliders = scene_.sphere.has_value() || scene_.plane.has_value();
+  // The integration and the step's end inside the Jacobi sweeps (see FusedStep).
+  const bool fuse =
+      jacobi_ && jacobi_->threads() == 1 && !scene_.sleeps() && scene_.tolerance == 0.0f && scene_.iterations >= 1;
+  fused_ = FusedStep{};
+  if (fuse) {
+    fused_.s = &s;
+    fused_.h = h;
+    fused_.inv_h = 1.0f / h;
+    fused_.keep = keep;
+    fused_.hg = {h * g[0], h * g[1], h * g[2]};
+    fused_.integrate = true;
+  }
+  const bool fuse_finish = fuse && (!colliders || fused_collide_);
+  if (fuse) {
+    // integrated row by row in the first sweep
+  } else if (fast && !scene_.sleeps()) {
     integrate_vertices(s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data(), px_.data(),
                        py_.data(), pz_.data(), inv_mass_.data(), s.x.size(), {h * g[0], h * g[1], h * g[2]}, h, keep);
   } else {
@@ -331,7 +347,6 @@ void PbdKernel::textbook_step(State& s, float h) {
     }
   }
   const bool early_exit = scene_.tolerance > 0.0f;
-  const bool colliders = scene_.sphere.has_value() || scene_.plane.has_value();
   const bool xpbd = !lambda_.empty();
   if (xpbd) {
     std::fill(lambda_.begin(), lambda_.end(), 0.0f); // a step's multipliers start from 0
@@ -346,7 +361,9 @@ void PbdKernel::textbook_step(State& s, float h) {
       savez_ = pz_;
     }
     if (solver_ == Solver::Jacobi) {
+      fused_.finish = fuse_finish && it == scene_.iterations - 1;
       xpbd ? project_jacobi_xpbd(scene_.relaxation) : project_jacobi(scene_.relaxation);
+      fused_.integrate = false;
     } else {
       xpbd ? project_in_place_xpbd(scene_.relaxation) : project_in_place(scene_.relaxation);
     }
@@ -364,6 +381,11 @@ void PbdKernel::textbook_step(State& s, float h) {
     update_sleep(s.x, s.y, s.z, px_, py_, pz_, h);
   }
   const float inv_h = 1.0f / h;
+  if (fuse_finish) {
+    fused_ = FusedStep{};
+    return; // the last sweep ended the step row by row
+  }
+  fused_ = FusedStep{};
   if (fast) {
     finish_vertices(s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data(), px_.data(), py_.data(),
                     pz_.data(), s.x.size(), inv_h);
@@ -423,12 +445,40 @@ void PbdKernel::jacobi_sweep(float omega, bool xpbd) {
     sp.lambda = lambda_.data();
     lambda_out = lambda_next_.empty() ? lambda_.data() : lambda_next_.data();
   }
-  std::function<void(int)> after_row;
-  if (fused_collide_) {
-    // The collision of each finished row while it is in cache (collide()'s loop, per row).
-    after_row = [this](int r) { collide_rows(dx_.data(), dy_.data(), dz_.data(), r, r + 1); };
+  const std::ptrdiff_t n = scene_.n;
+  std::function<void(int)> after_row, before_row;
+  if (fused_collide_ || fused_.finish) {
+    // Each finished row while it is in cache: the collision (collide()'s loop),
+    // then the step's end (textbook_step's last loop).
+    after_row = [this, n](int r) {
+      if (fused_collide_) {
+        collide_rows(dx_.data(), dy_.data(), dz_.data(), r, r + 1);
+      }
+      if (fused_.finish) {
+        const std::ptrdiff_t i0 = r * n;
+        State& st = *fused_.s;
+        finish_vertices(st.x.data() + i0, st.y.data() + i0, st.z.data() + i0, st.vx.data() + i0, st.vy.data() + i0,
+                        st.vz.data() + i0, dx_.data() + i0, dy_.data() + i0, dz_.data() + i0, n, fused_.inv_h);
+      }
+    };
   }
-  jacobi_->run(px_.data(), py_.data(), pz_.data(), dx_.data(), dy_.data(), dz_.data(), sp, lambda_out, after_row);
+  if (fused_.integrate) {
+    // textbook_step's integration of the rows this sweep is about to read.
+    before_row = [this, n](int r) {
+      const int upto = std::min(scene_.n, r + 3);
+      if (fused_.next_row >= upto) {
+        return;
+      }
+      const std::ptrdiff_t i0 = fused_.next_row * n;
+      State& st = *fused_.s;
+      integrate_vertices(st.x.data() + i0, st.y.data() + i0, st.z.data() + i0, st.vx.data() + i0, st.vy.data() + i0,
+                         st.vz.data() + i0, px_.data() + i0, py_.data() + i0, pz_.data() + i0, inv_mass_.data() + i0,
+                         (upto - fused_.next_row) * n, fused_.hg, fused_.h, fused_.keep);
+      fused_.next_row = upto;
+    };
+  }
+  jacobi_->run(px_.data(), py_.data(), pz_.data(), dx_.data(), dy_.data(), dz_.data(), sp, lambda_out, after_row,
+               before_row);
   px_.swap(dx_);
   py_.swap(dy_);
   pz_.swap(dz_);

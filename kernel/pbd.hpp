@@ -96,10 +96,21 @@ private:
   Solver solver_;
   std::vector<Constraint> order_; // in projection order (coloured order for ColoredGaussSeidel)
   int colors_ = 1;
-  std::optional<InPlaceSweep> sweep_;    // PbdPath::Fast, in-place orders
-  std::optional<JacobiSweep> jacobi_;    // PbdPath::Fast, Jacobi
-  bool unit_masses_ = false;             // every inverse mass is 0 or 1 (InPlaceSweep::Params::unit_masses)
-  bool fused_collide_ = false;           // jacobi_ collides each row as it is finished (colliders, not culled)
+  std::optional<InPlaceSweep> sweep_; // PbdPath::Fast, in-place orders
+  std::optional<JacobiSweep> jacobi_; // PbdPath::Fast, Jacobi
+  bool unit_masses_ = false;          // every inverse mass is 0 or 1 (InPlaceSweep::Params::unit_masses)
+  bool fused_collide_ = false;        // jacobi_ collides each row as it is finished (colliders, not culled)
+  // A textbook step's integration and end fused into the Jacobi sweeps of its
+  // first and last iterations, row by row (one thread, no early exit, no sleeping).
+  struct FusedStep {
+    State* s = nullptr;
+    float h = 0.0f, inv_h = 0.0f, keep = 1.0f;
+    std::array<float, 3> hg{};
+    bool integrate = false; // this sweep integrates the rows it is about to read
+    bool finish = false;    // this sweep ends the step on each row it finishes
+    int next_row = 0;       // the first row not integrated yet
+  };
+  FusedStep fused_;
   std::vector<float> inv_mass_;          // 0 for pinned vertices
   Array px_, py_, pz_;                   // predicted positions p
   Array dx_, dy_, dz_;                   // Jacobi accumulators (with jacobi_: the sweep's output)

@@ -881,7 +881,8 @@ void jacobi_row(JacobiRing& ring, const float* x, const float* y, const float* z
 template <InPlaceSweep::Rule R, Rsqrt K>
 void JacobiSweep::run_rows(const float* x, const float* y, const float* z, float* ox, float* oy, float* oz,
                            const Params& p, float* lambda_out, int r0, int r1, float* ring_base,
-                           const std::function<void(int r)>& after_row) const {
+                           const std::function<void(int r)>& after_row,
+                           const std::function<void(int r)>& before_row) const {
   constexpr bool kPbd = R == Rule::Pbd;
   const int n = n_;
   JacobiRing ring{ring_base, stride_, kPbd ? 4 : 3, {}};
@@ -980,6 +981,9 @@ void JacobiSweep::run_rows(const float* x, const float* y, const float* z, float
     }
   };
   for (int r = r0; r < r1; ++r) {
+    if (before_row) {
+      before_row(r);
+    }
     // The constraint rows vertex row r needs (r - dr for a pass whose b lies
     // below: those were computed for an earlier row and are kept).
     for (int pi = 0; pi < 6; ++pi) {
@@ -1020,9 +1024,13 @@ void JacobiSweep::run_rows(const float* x, const float* y, const float* z, float
 }
 
 void JacobiSweep::run(const float* x, const float* y, const float* z, float* ox, float* oy, float* oz, const Params& p,
-                      float* lambda_out, const std::function<void(int r)>& after_row) {
+                      float* lambda_out, const std::function<void(int r)>& after_row,
+                      const std::function<void(int r)>& before_row) {
   if (threads_ > 1 && lambda_out != nullptr && lambda_out == p.lambda) {
     throw std::invalid_argument("JacobiSweep: with threads the multipliers need a second buffer");
+  }
+  if (threads_ > 1 && before_row) {
+    throw std::invalid_argument("JacobiSweep: before_row needs one thread");
   }
   const std::size_t ring_floats = rings_.size() / static_cast<std::size_t>(threads_);
   const auto band = [&](int w) {
@@ -1033,13 +1041,13 @@ void JacobiSweep::run(const float* x, const float* y, const float* z, float* ox,
     const auto dispatch = [&]<Rule R>() {
       switch (p.rsqrt) {
       case Rsqrt::Exact:
-        return run_rows<R, Rsqrt::Exact>(x, y, z, ox, oy, oz, p, lambda_out, r0, r1, ring, after_row);
+        return run_rows<R, Rsqrt::Exact>(x, y, z, ox, oy, oz, p, lambda_out, r0, r1, ring, after_row, before_row);
       case Rsqrt::Quake0:
-        return run_rows<R, Rsqrt::Quake0>(x, y, z, ox, oy, oz, p, lambda_out, r0, r1, ring, after_row);
+        return run_rows<R, Rsqrt::Quake0>(x, y, z, ox, oy, oz, p, lambda_out, r0, r1, ring, after_row, before_row);
       case Rsqrt::Quake1:
-        return run_rows<R, Rsqrt::Quake1>(x, y, z, ox, oy, oz, p, lambda_out, r0, r1, ring, after_row);
+        return run_rows<R, Rsqrt::Quake1>(x, y, z, ox, oy, oz, p, lambda_out, r0, r1, ring, after_row, before_row);
       case Rsqrt::Quake2:
-        return run_rows<R, Rsqrt::Quake2>(x, y, z, ox, oy, oz, p, lambda_out, r0, r1, ring, after_row);
+        return run_rows<R, Rsqrt::Quake2>(x, y, z, ox, oy, oz, p, lambda_out, r0, r1, ring, after_row, before_row);
       }
     };
     if (p.rule == Rule::Reference) {

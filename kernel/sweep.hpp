@@ -126,16 +126,21 @@ public:
   // which may be p.lambda itself only with one thread (with more, a band's
   // neighbour may still read a multiplier its owner has moved).
   // after_row, if set, is called with each vertex row r once its outputs are
-  // final (on the thread that owns the row; it may change that row's outputs).
+  // final (on the thread that owns the row; it may change that row's outputs);
+  // before_row with r before vertex row r is started, which reads the inputs of
+  // rows up to r + 2 (it may write them: with one thread only, as neighbouring
+  // bands read each other's rows).
   void run(const float* x, const float* y, const float* z, float* ox, float* oy, float* oz, const Params& p,
-           float* lambda_out, const std::function<void(int r)>& after_row = {});
+           float* lambda_out, const std::function<void(int r)>& after_row = {},
+           const std::function<void(int r)>& before_row = {});
 
   int threads() const { return threads_; }
 
 private:
   template <Rule R, Rsqrt K>
   void run_rows(const float* x, const float* y, const float* z, float* ox, float* oy, float* oz, const Params& p,
-                float* lambda_out, int r0, int r1, float* ring, const std::function<void(int r)>& after_row) const;
+                float* lambda_out, int r0, int r1, float* ring, const std::function<void(int r)>& after_row,
+                const std::function<void(int r)>& before_row) const;
 
   int n_;
   int threads_;

@@ -372,4 +372,33 @@ TEST(KernelFast, ReferenceModelColliders) {
   }
 }
 
+// The textbook step's integration and end inside the Jacobi sweeps of its first
+// and last iterations (one iteration: both in the same sweep), with and without
+// colliders and culling (culled, the step ends after the collision instead).
+TEST(KernelFast, JacobiFusedStep) {
+  for (int n : {1, 2, 3, 4, 17, 40}) {
+    for (int iterations : {1, 2, 3}) {
+      for (int colliders : {0, 1, 2}) {
+        for (bool cull : {false, true}) {
+          SCOPED_TRACE("iterations " + std::to_string(iterations) + ", colliders " + std::to_string(colliders) +
+                       (cull ? ", culled" : ""));
+          Scene s = textbook(n);
+          s.iterations = iterations;
+          s.substeps = 3;
+          s.damping = 0.03f;
+          s.pinned = {{0, 0}, {-1, -1}};
+          s.cull_collision = cull;
+          if (colliders >= 1) {
+            s.sphere = SphereCollider{{0.0f, 0.0f, -0.3f}, 0.8f};
+          }
+          if (colliders >= 2) {
+            s.plane = PlaneCollider{{0.0f, 0.0f, 1.0f}, -0.2f};
+          }
+          expect_same(s, Solver::Jacobi, 8);
+        }
+      }
+    }
+  }
+}
+
 } // namespace
