@@ -372,10 +372,10 @@ TEST(KernelFast, ReferenceModelColliders) {
   }
 }
 
-// The textbook step's integration and end inside the Jacobi sweeps of its first
-// and last iterations (one iteration: both in the same sweep), with and without
+// The textbook step's integration and end inside the sweeps of its first and
+// last iterations (one iteration: both in the same sweep), with and without
 // colliders and culling (culled, the step ends after the collision instead).
-TEST(KernelFast, JacobiFusedStep) {
+TEST(KernelFast, FusedStep) {
   for (int n : {1, 2, 3, 4, 17, 40}) {
     for (int iterations : {1, 2, 3}) {
       for (int colliders : {0, 1, 2}) {
@@ -394,7 +394,9 @@ TEST(KernelFast, JacobiFusedStep) {
           if (colliders >= 2) {
             s.plane = PlaneCollider{{0.0f, 0.0f, 1.0f}, -0.2f};
           }
-          expect_same(s, Solver::Jacobi, 8);
+          for (Solver solver : kSolvers) {
+            expect_same(s, solver, 8);
+          }
         }
       }
     }
