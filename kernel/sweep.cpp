@@ -251,11 +251,16 @@ InPlaceSweep::InPlaceSweep(int n, Solver solver, const RestLengths& rest, int th
         s.c1 = n - ps.c_hi;
         s.mask = -1;
         if (ps.dr == 0) {
-          // Passes 2 and 4 chain along the row, but rows are independent: the
-          // block's rows run as the lanes of one chain (chain_rows).
-          const int last = std::min(n - 1 - ps.r_hi, (q / kLanes + 1) * kLanes - 1);
+          // Passes 2 and 4 chain along the row, but rows are independent: two
+          // blocks' rows run as the lanes of two chains (chain_rows), at the first
+          // block's step. The second block is one step early, which the lag of 2
+          // allows: the block of the pass before that shares its vertices, b + 2,
+          // comes at the same step and runs first; those of the passes after come
+          // at least 2 steps later.
+          const int first_block = q / kLanes / 2 * 2;
+          const int last = std::min(n - 1 - ps.r_hi, (first_block + 2) * kLanes - 1);
           s.chain = static_cast<std::uint8_t>(last - q + 1);
-          keyed.push_back({q / kLanes + 2 * pi, pi, s});
+          keyed.push_back({first_block + 2 * pi, pi, s});
           q = last;
           continue;
         }
@@ -596,26 +601,41 @@ inline void store_tile(float* base, std::ptrdiff_t stride, int c0, Mask cm, Mask
 template <InPlaceSweep::Rule R, Rsqrt K, bool Xpbd, int Dc>
 void chain_rows(float* x, float* y, float* z, const float* w, float* lam, int n, int q0, int rows, int cols,
                 const Lanes& l) {
-  const Mask rm = rows >= kLanes ? kAll : (1u << rows) - 1u;
-  const std::ptrdiff_t ro = static_cast<std::ptrdiff_t>(q0) * n;
-  float* pos[3] = {x + ro, y + ro, z + ro};
-  const float* wr = w != nullptr ? w + ro : nullptr;
+  // Two sets of 16 rows, two chains independent of each other in flight.
+  constexpr int kSets = 2;
+  Mask rm[kSets];
+  float* pos[kSets][3];
+  const float* wr[kSets];
+  float* lr[kSets];
+  for (int k = 0; k < kSets; ++k) {
+    const int r = rows - k * kLanes;
+    rm[k] = r >= kLanes ? kAll : r <= 0 ? 0u : (1u << r) - 1u;
+    const std::ptrdiff_t ro = static_cast<std::ptrdiff_t>(q0 + k * kLanes) * n;
+    pos[k][0] = x + ro;
+    pos[k][1] = y + ro;
+    pos[k][2] = z + ro;
+    wr[k] = w != nullptr ? w + ro : nullptr;
+    lr[k] = lam != nullptr ? lam + static_cast<std::ptrdiff_t>(k * kLanes) * cols : nullptr;
+  }
+  const int sets = rm[1] != 0 ? 2 : 1;
   const auto cols_in = [](int c0, int end) {
     return end - c0 >= kLanes ? kAll : end <= c0 ? 0u : (1u << (end - c0)) - 1u;
   };
-  // Columns [16t, 16t + 32): this tile and the next.
-  V v[3][2 * kLanes] = {}, vw[2 * kLanes] = {}, vl[2 * kLanes] = {};
+  // Per set, columns [16t, 16t + 32): this tile and the next.
+  V v[kSets][3][2 * kLanes] = {}, vw[kSets][2 * kLanes] = {}, vl[kSets][2 * kLanes] = {};
   const auto fetch = [&](int t, int half) {
     const int c0 = t * kLanes;
     const Mask cm = cols_in(c0, n);
-    for (int d = 0; d < 3; ++d) {
-      load_tile(pos[d], n, c0, cm, rm, v[d] + half * kLanes);
-    }
-    if constexpr (R == InPlaceSweep::Rule::Pbd) {
-      load_tile(wr, n, c0, cm, rm, vw + half * kLanes);
-    }
-    if constexpr (Xpbd) {
-      load_tile(lam, cols, c0, cols_in(c0, cols), rm, vl + half * kLanes);
+    for (int k = 0; k < sets; ++k) {
+      for (int d = 0; d < 3; ++d) {
+        load_tile(pos[k][d], n, c0, cm, rm[k], v[k][d] + half * kLanes);
+      }
+      if constexpr (R == InPlaceSweep::Rule::Pbd) {
+        load_tile(wr[k], n, c0, cm, rm[k], vw[k] + half * kLanes);
+      }
+      if constexpr (Xpbd) {
+        load_tile(lr[k], cols, c0, cols_in(c0, cols), rm[k], vl[k] + half * kLanes);
+      }
     }
   };
   const int tiles = (n + kLanes - 1) / kLanes;
@@ -628,27 +648,32 @@ void chain_rows(float* x, float* y, float* z, const float* w, float* lam, int n,
 #pragma GCC unroll 16
     for (int j = 0; j < kLanes; ++j) {
       if (c0 + j < cols) {
-        V dummy{};
-        V& lm = Xpbd ? vl[j] : dummy;
-        const V wa = R == InPlaceSweep::Rule::Pbd ? vw[j] : V{};
-        const V wb = R == InPlaceSweep::Rule::Pbd ? vw[j + Dc] : V{};
-        project<R, K, Xpbd>(v[0][j], v[1][j], v[2][j], v[0][j + Dc], v[1][j + Dc], v[2][j + Dc], wa, wb, lm, l);
+        for (int k = 0; k < sets; ++k) {
+          V dummy{};
+          V& lm = Xpbd ? vl[k][j] : dummy;
+          const V wa = R == InPlaceSweep::Rule::Pbd ? vw[k][j] : V{};
+          const V wb = R == InPlaceSweep::Rule::Pbd ? vw[k][j + Dc] : V{};
+          project<R, K, Xpbd>(v[k][0][j], v[k][1][j], v[k][2][j], v[k][0][j + Dc], v[k][1][j + Dc], v[k][2][j + Dc], wa,
+                              wb, lm, l);
+        }
       }
     }
     const Mask cm = cols_in(c0, n);
-    for (int d = 0; d < 3; ++d) {
-      store_tile(pos[d], n, c0, cm, rm, v[d]);
-    }
-    if constexpr (Xpbd) {
-      store_tile(lam, cols, c0, cols_in(c0, cols), rm, vl);
-    }
-    // The next tile moves down; the one after it is read.
-    for (int j = 0; j < kLanes; ++j) {
+    for (int k = 0; k < sets; ++k) {
       for (int d = 0; d < 3; ++d) {
-        v[d][j] = v[d][j + kLanes];
+        store_tile(pos[k][d], n, c0, cm, rm[k], v[k][d]);
       }
-      vw[j] = vw[j + kLanes];
-      vl[j] = vl[j + kLanes];
+      if constexpr (Xpbd) {
+        store_tile(lr[k], cols, c0, cols_in(c0, cols), rm[k], vl[k]);
+      }
+      // The next tile moves down; the one after it is read.
+      for (int j = 0; j < kLanes; ++j) {
+        for (int d = 0; d < 3; ++d) {
+          v[k][d][j] = v[k][d][j + kLanes];
+        }
+        vw[k][j] = vw[k][j + kLanes];
+        vl[k][j] = vl[k][j + kLanes];
+      }
     }
     if (t + 2 < tiles) {
       fetch(t + 2, 1);

@@ -16,7 +16,7 @@
 //   on the same row) chain along the row, in column order: that order is the
 //   definition and cannot be vectorised along the row, but different rows of
 //   these passes share no vertex, so sixteen rows run as the lanes of one chain
-//   (gathers and scatters a column at a time).
+//   (16 x 16 tiles transposed in registers), two such chains side by side.
 // - A constraint whose vertex a is on row q touches rows q-1..q+2, so two that
 //   share a vertex are at most 3 rows apart. Colour g processing row q at step
 //   q + 3g, groups in order within a step, keeps every such pair in order; and
@@ -76,7 +76,7 @@ private:
     std::int16_t pass;      // index into kPasses
     std::uint8_t scalar;    // 1: run constraint by constraint in column order (passes 2, 4 of Gauss-Seidel)
     std::uint8_t pair = 0;  // 1: passes 2, 4 of coloured GS, 16 members a 32 columns (see sweep.cpp's pair_row)
-    std::uint8_t chain = 0; // > 0: passes 2, 4 of Gauss-Seidel, rows q .. q + chain - 1 at once (chain_rows)
+    std::uint8_t chain = 0; // > 0: passes 2, 4 of Gauss-Seidel, rows q .. q + chain - 1 (<= 32) at once (chain_rows)
     std::int32_t q;         // row of vertex a
     std::int32_t c0, c1;    // columns [c0, c1) of vertex a
     std::int32_t mask = -1; // index into masks_ of the first 16-column chunk's member bits; -1: all members

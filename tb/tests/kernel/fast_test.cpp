@@ -403,4 +403,23 @@ TEST(KernelFast, FusedStep) {
   }
 }
 
+// Larger meshes: several pairs of 16-row blocks of Gauss-Seidel's chains (and
+// their schedule), tiles cut at the row's end, the coloured order's pair segments.
+TEST(KernelFast, LargerMeshes) {
+  for (int n : {95, 130}) {
+    Scene s = textbook(n);
+    s.pinned.push_back({0, 0}); // (push_back: GCC 12 misreads the list assignment here as a null memmove)
+    s.pinned.push_back({0, -1});
+    s.sphere = SphereCollider{};
+    s.iterations = 4;
+    for (Solver solver : kSolvers) {
+      expect_same(s, solver, 3);
+    }
+    s.compliance = Compliance{1e-4f, 1e-5f, 1e-3f};
+    for (Solver solver : kSolvers) {
+      expect_same(s, solver, 3);
+    }
+  }
+}
+
 } // namespace
