@@ -1112,19 +1112,17 @@ inline void st(float* p, V v, Mask m) {
 
 } // namespace
 
-void integrate_vertices(const float* x, const float* y, const float* z, float* vx, float* vy, float* vz, float* px,
-                        float* py, float* pz, const float* w, std::ptrdiff_t count, const std::array<float, 3>& hg,
-                        float h, float keep) {
+void integrate_vertices(const float* x, const float* y, const float* z, const float* vx, const float* vy,
+                        const float* vz, float* px, float* py, float* pz, const float* w, std::ptrdiff_t count,
+                        const std::array<float, 3>& hg, float h, float keep) {
   const float* in[3] = {x, y, z};
-  float* vel[3] = {vx, vy, vz};
+  const float* vel[3] = {vx, vy, vz};
   float* out[3] = {px, py, pz};
   chunks(count, [&](std::ptrdiff_t i, Mask m) {
     const VI pinned = ld(w + i, m) == 0.0f;
     for (int d = 0; d < 3; ++d) {
-      const V v = ld(vel[d] + i, m);
       const V p = ld(in[d] + i, m);
-      const V nv = (v + hg[static_cast<std::size_t>(d)]) * keep;
-      st(vel[d] + i, sel(pinned, v, nv), m);
+      const V nv = (ld(vel[d] + i, m) + hg[static_cast<std::size_t>(d)]) * keep;
       st(out[d] + i, sel(pinned, p, p + h * nv), m);
     }
   });

@@ -153,11 +153,13 @@ private:
 // PbdKernel's per-vertex loops on PbdPath::Fast, sixteen vertices at a time:
 // the scalar loops' operations per vertex, both sides of each choice computed
 // and one selected, so the same bits.
-// The integration without sleeping: a pinned vertex (w = 0) keeps its velocity
-// and predicts its own position; hg is h times gravity.
-void integrate_vertices(const float* x, const float* y, const float* z, float* vx, float* vy, float* vz, float* px,
-                        float* py, float* pz, const float* w, std::ptrdiff_t count, const std::array<float, 3>& hg,
-                        float h, float keep);
+// The integration without sleeping: p = x + h v' with v' = (v + hg) keep, hg
+// being h times gravity; a pinned vertex (w = 0) predicts its own position. v'
+// itself is not stored: the step's end (finish_vertices, over every vertex)
+// overwrites every velocity before anything reads it.
+void integrate_vertices(const float* x, const float* y, const float* z, const float* vx, const float* vy,
+                        const float* vz, float* px, float* py, float* pz, const float* w, std::ptrdiff_t count,
+                        const std::array<float, 3>& hg, float h, float keep);
 // The step's end: v = (p - x) / h (times inv_h), then x = p.
 void finish_vertices(float* x, float* y, float* z, float* vx, float* vy, float* vz, const float* px, const float* py,
                      const float* pz, std::ptrdiff_t count, float inv_h);
