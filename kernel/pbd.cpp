@@ -353,6 +353,7 @@ void PbdKernel::textbook_step(State& s, float h) {
     std::fill(lambda_next_.begin(), lambda_next_.end(), 0.0f);
   }
   int run = 0;
+  bool collide_at_end = false;
   for (int it = 0; it < scene_.iterations; ++it) {
     ++run;
     if (early_exit) {
@@ -368,11 +369,16 @@ void PbdKernel::textbook_step(State& s, float h) {
       xpbd ? project_in_place_xpbd(scene_.relaxation) : project_in_place(scene_.relaxation);
     }
     const bool needed = colliders && collision_needed();
-    if (needed && !fused_collide_) {
+    // The last iteration's collision and the step's end in one pass (fast path,
+    // no sleeping: its count reads the collided positions before the end).
+    // An early exit after the last iteration changes nothing.
+    if (needed && !fused_collide_ && fast && !scene_.sleeps() && !fuse_finish && it == scene_.iterations - 1) {
+      collide_at_end = true;
+    } else if (needed && !fused_collide_) {
       collide();
     }
     stats_.collided.push_back(needed ? 1 : 0);
-    if (early_exit && largest_change(px_, py_, pz_) < scene_.tolerance) {
+    if (early_exit && !collide_at_end && largest_change(px_, py_, pz_) < scene_.tolerance) {
       break;
     }
   }
@@ -386,6 +392,12 @@ void PbdKernel::textbook_step(State& s, float h) {
     return; // the last sweep ended the step row by row
   }
   fused_ = FusedStep{};
+  if (collide_at_end) {
+    const StepEnd end{s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data(), inv_h};
+    collide_vertices(px_.data(), py_.data(), pz_.data(), inv_mass_.data(), px_.size(),
+                     scene_.sphere ? &*scene_.sphere : nullptr, scene_.plane ? &*scene_.plane : nullptr, &end);
+    return;
+  }
   if (fast) {
     finish_vertices(s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data(), px_.data(), py_.data(),
                     pz_.data(), s.x.size(), inv_h);

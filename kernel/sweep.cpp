@@ -1143,7 +1143,7 @@ void finish_vertices(float* x, float* y, float* z, float* vx, float* vy, float* 
 }
 
 void collide_vertices(float* x, float* y, float* z, const float* w, std::ptrdiff_t count, const SphereCollider* sphere,
-                      const PlaneCollider* plane) {
+                      const PlaneCollider* plane, const StepEnd* end) {
   const auto run = [&]<bool Sphere, bool Plane>() {
     const SphereCollider sp = sphere != nullptr ? *sphere : SphereCollider{};
     const PlaneCollider pl = plane != nullptr ? *plane : PlaneCollider{};
@@ -1170,6 +1170,17 @@ void collide_vertices(float* x, float* y, float* z, const float* w, std::ptrdiff
         px = sel(push, px + depth * pl.normal[0], px);
         py = sel(push, py + depth * pl.normal[1], py);
         pz = sel(push, pz + depth * pl.normal[2], pz);
+      }
+      if (end != nullptr) {
+        // finish_vertices on the collided positions (p itself is not needed after).
+        const V p[3] = {px, py, pz};
+        float* pos[3] = {end->x, end->y, end->z};
+        float* vel[3] = {end->vx, end->vy, end->vz};
+        for (int d = 0; d < 3; ++d) {
+          st(vel[d] + i, (p[d] - ld(pos[d] + i, m)) * end->inv_h, m);
+          st(pos[d] + i, p[d], m);
+        }
+        return;
       }
       st(x + i, px, m);
       st(y + i, py, m);

@@ -164,8 +164,14 @@ void integrate_vertices(const float* x, const float* y, const float* z, const fl
 void finish_vertices(float* x, float* y, float* z, float* vx, float* vy, float* vz, const float* px, const float* py,
                      const float* pz, std::ptrdiff_t count, float inv_h);
 // The sphere (if given), then the plane (if given), for vertices with w != 0.
+// With `end`, the step's end too, in the same pass: finish_vertices on the
+// collided positions into end's state, (x, y, z) left as they were.
+struct StepEnd {
+  float *x, *y, *z, *vx, *vy, *vz;
+  float inv_h;
+};
 void collide_vertices(float* x, float* y, float* z, const float* w, std::ptrdiff_t count, const SphereCollider* sphere,
-                      const PlaneCollider* plane);
+                      const PlaneCollider* plane, const StepEnd* end = nullptr);
 
 // The reference model's frame (PbdKernel::reference_frame) on PbdPath::Fast:
 // update_positions without sleeping, and the unit-sphere projection with the
