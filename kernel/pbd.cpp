@@ -8,7 +8,9 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <functional>
 #include <numeric>
+#include <span>
 #include <stdexcept>
 
 namespace clothsoc::kernel {
@@ -58,11 +60,21 @@ std::array<float, kFamilies> compliance_per_step(const Compliance& c, float h) {
   return a;
 }
 
-PbdKernel::PbdKernel(const Scene& scene, const State& initial, Solver solver)
-    : PbdKernel(scene, rest_lengths(initial), solver) {}
+PbdKernel::PbdKernel(const Scene& scene, const State& initial, Solver solver, PbdPath path, int threads)
+    : PbdKernel(scene, rest_lengths(initial), solver, path, threads) {}
 
-PbdKernel::PbdKernel(const Scene& scene, const RestLengths& rest, Solver solver) : scene_(scene), solver_(solver) {
+PbdKernel::PbdKernel(const Scene& scene, const RestLengths& rest, Solver solver, PbdPath path, int threads)
+    : scene_(scene), solver_(solver) {
+  if (threads < 1) {
+    throw std::invalid_argument("PbdKernel: threads must be >= 1, got " + std::to_string(threads));
+  }
   order_ = grid_constraints(scene.n, rest);
+  if (path == PbdPath::Fast && solver != Solver::Jacobi) {
+    sweep_.emplace(scene.n, solver, rest, threads);
+  }
+  if (path == PbdPath::Fast && solver == Solver::Jacobi) {
+    jacobi_.emplace(scene.n, rest, threads);
+  }
   if (solver == Solver::ColoredGaussSeidel) {
     const std::vector<int> color = color_constraints(order_, scene.n * scene.n, &colors_);
     std::vector<std::size_t> idx(order_.size());
@@ -85,12 +97,22 @@ PbdKernel::PbdKernel(const Scene& scene, const RestLengths& rest, Solver solver)
     a->setZero(count);
   }
   count_.assign(vertices, 0);
+  unit_masses_ = std::all_of(inv_mass_.begin(), inv_mass_.end(), [](float w) { return w == 0.0f || w == 1.0f; });
+  fused_collide_ = jacobi_.has_value() && scene.model == Model::Textbook && !scene.cull_collision &&
+                   (scene.sphere.has_value() || scene.plane.has_value());
   if (scene.model == Model::Textbook && scene.compliance.any()) {
     lambda_.assign(order_.size(), 0.0f);
+    if (jacobi_ && jacobi_->threads() > 1) {
+      lambda_next_.assign(order_.size(), 0.0f);
+    }
   }
   if (scene.sleeps()) {
     still_.assign(vertices, 0);
   }
+}
+
+int PbdKernel::threads() const {
+  return jacobi_ ? jacobi_->threads() : sweep_ ? sweep_->threads() : 1;
 }
 
 void PbdKernel::count_integrated(std::size_t i) {
@@ -156,22 +178,30 @@ void PbdKernel::reference_frame(State& s) {
     starty_ = s.y;
     startz_ = s.z;
   }
-  for (Eigen::Index i = 0; i < s.x.size(); ++i) {
-    if (asleep(static_cast<std::size_t>(i))) {
-      ++stats_.slept; // the update rule skipped: position and velocity stay as they are
-      continue;
+  const bool fast = sweep_.has_value() || jacobi_.has_value();
+  if (fast && !scene_.sleeps()) {
+    reference_update_vertices(s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data(), s.x.size(),
+                              dt);
+  } else {
+    for (Eigen::Index i = 0; i < s.x.size(); ++i) {
+      if (asleep(static_cast<std::size_t>(i))) {
+        ++stats_.slept; // the update rule skipped: position and velocity stay as they are
+        continue;
+      }
+      count_integrated(static_cast<std::size_t>(i));
+      if ((s.x[i] * s.x[i] + s.y[i] * s.y[i]) + s.z[i] * s.z[i] > 1.0f) {
+        s.vz[i] = s.vz[i] - dt;
+      }
+      s.x[i] = s.x[i] + dt * s.vx[i];
+      s.y[i] = s.y[i] + dt * s.vy[i];
+      s.z[i] = s.z[i] + dt * s.vz[i];
     }
-    count_integrated(static_cast<std::size_t>(i));
-    if ((s.x[i] * s.x[i] + s.y[i] * s.y[i]) + s.z[i] * s.z[i] > 1.0f) {
-      s.vz[i] = s.vz[i] - dt;
-    }
-    s.x[i] = s.x[i] + dt * s.vx[i];
-    s.y[i] = s.y[i] + dt * s.vy[i];
-    s.z[i] = s.z[i] + dt * s.vz[i];
   }
   const float bias = scene_.relaxation;
   const bool guard = scene_.zero_length_guard;
   const bool early_exit = scene_.tolerance > 0.0f;
+  // Jacobi's sweep projects each row onto the sphere as it finishes it (not culled).
+  const bool fused_sphere = jacobi_.has_value() && scene_.sphere.has_value() && !scene_.cull_collision;
   int run = 0;
   for (int it = 0; it < scene_.iterations; ++it) {
     ++run;
@@ -183,8 +213,27 @@ void PbdKernel::reference_frame(State& s) {
     // Jacobi sums every correction against the iteration-start state, as the
     // reference does; the in-place orders read the positions as they change.
     const bool jacobi = solver_ == Solver::Jacobi;
+    if (jacobi && jacobi_) {
+      JacobiSweep::Params sp;
+      sp.rule = JacobiSweep::Rule::Reference;
+      sp.rsqrt = scene_.rsqrt;
+      sp.guard = guard;
+      sp.scale = bias;
+      std::function<void(int)> after_row;
+      if (fused_sphere) {
+        // The unit sphere of each finished row while it is in cache.
+        after_row = [this](int r) {
+          const std::ptrdiff_t i0 = static_cast<std::ptrdiff_t>(r) * scene_.n;
+          reference_collide_vertices(dx_.data() + i0, dy_.data() + i0, dz_.data() + i0, scene_.n, scene_.rsqrt);
+        };
+      }
+      jacobi_->run(s.x.data(), s.y.data(), s.z.data(), dx_.data(), dy_.data(), dz_.data(), sp, nullptr, after_row);
+      s.x.swap(dx_);
+      s.y.swap(dy_);
+      s.z.swap(dz_);
+    }
     Array x0, y0, z0;
-    if (jacobi) {
+    if (jacobi && !jacobi_) {
       x0 = s.x;
       y0 = s.y;
       z0 = s.z;
@@ -192,7 +241,16 @@ void PbdKernel::reference_frame(State& s) {
     const Array& rx = jacobi ? x0 : s.x;
     const Array& ry = jacobi ? y0 : s.y;
     const Array& rz = jacobi ? z0 : s.z;
-    for (const Constraint& c : order_) {
+    if (!jacobi && sweep_) {
+      InPlaceSweep::Params sp;
+      sp.rule = InPlaceSweep::Rule::Reference;
+      sp.rsqrt = scene_.rsqrt;
+      sp.guard = guard;
+      sp.scale = bias;
+      sweep_->run(s.x.data(), s.y.data(), s.z.data(), sp);
+    }
+    const bool fused = jacobi ? jacobi_.has_value() : sweep_.has_value();
+    for (const Constraint& c : fused ? std::span<const Constraint>{} : std::span{order_}) {
       const float ddx = rx[c.a] - rx[c.b];
       const float ddy = ry[c.a] - ry[c.b];
       const float ddz = rz[c.a] - rz[c.b];
@@ -219,7 +277,11 @@ void PbdKernel::reference_frame(State& s) {
         needed = !(rsqrt(scene_.rsqrt, (s.x[i] * s.x[i] + s.y[i] * s.y[i]) + s.z[i] * s.z[i]) < 1.0f);
       }
     }
-    if (needed) {
+    if (needed && fast) {
+      if (!fused_sphere) {
+        reference_collide_vertices(s.x.data(), s.y.data(), s.z.data(), s.x.size(), scene_.rsqrt);
+      }
+    } else if (needed) {
       for (Eigen::Index i = 0; i < s.x.size(); ++i) {
         const float sc = rsqrt(scene_.rsqrt, (s.x[i] * s.x[i] + s.y[i] * s.y[i]) + s.z[i] * s.z[i]);
         if (!(sc < 1.0f)) {
@@ -243,32 +305,55 @@ void PbdKernel::reference_frame(State& s) {
 void PbdKernel::textbook_step(State& s, float h) {
   const float keep = static_cast<float>(1.0 - step_damping(scene_));
   const auto& g = scene_.gravity;
-  for (Eigen::Index i = 0; i < s.x.size(); ++i) {
-    const bool pinned = inv_mass_[static_cast<std::size_t>(i)] == 0.0f;
-    if (pinned || asleep(static_cast<std::size_t>(i))) {
-      // Not integrated: the predicted position is the current one (the
-      // velocity is recomputed from the positions at the step's end).
-      stats_.slept += pinned ? 0 : 1;
-      px_[i] = s.x[i];
-      py_[i] = s.y[i];
-      pz_[i] = s.z[i];
-      continue;
+  const bool fast = sweep_.has_value() || jacobi_.has_value();
+  const bool colliders = scene_.sphere.has_value() || scene_.plane.has_value();
+  // The integration and the step's end inside the Jacobi sweeps (see FusedStep).
+  const bool fuse =
+      jacobi_ && jacobi_->threads() == 1 && !scene_.sleeps() && scene_.tolerance == 0.0f && scene_.iterations >= 1;
+  fused_ = FusedStep{};
+  if (fuse) {
+    fused_.s = &s;
+    fused_.h = h;
+    fused_.inv_h = 1.0f / h;
+    fused_.keep = keep;
+    fused_.hg = {h * g[0], h * g[1], h * g[2]};
+    fused_.integrate = true;
+  }
+  const bool fuse_finish = fuse && (!colliders || fused_collide_);
+  if (fuse) {
+    // integrated row by row in the first sweep
+  } else if (fast && !scene_.sleeps()) {
+    integrate_vertices(s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data(), px_.data(),
+                       py_.data(), pz_.data(), inv_mass_.data(), s.x.size(), {h * g[0], h * g[1], h * g[2]}, h, keep);
+  } else {
+    for (Eigen::Index i = 0; i < s.x.size(); ++i) {
+      const bool pinned = inv_mass_[static_cast<std::size_t>(i)] == 0.0f;
+      if (pinned || asleep(static_cast<std::size_t>(i))) {
+        // Not integrated: the predicted position is the current one (the
+        // velocity is recomputed from the positions at the step's end).
+        stats_.slept += pinned ? 0 : 1;
+        px_[i] = s.x[i];
+        py_[i] = s.y[i];
+        pz_[i] = s.z[i];
+        continue;
+      }
+      count_integrated(static_cast<std::size_t>(i));
+      s.vx[i] = (s.vx[i] + h * g[0]) * keep;
+      s.vy[i] = (s.vy[i] + h * g[1]) * keep;
+      s.vz[i] = (s.vz[i] + h * g[2]) * keep;
+      px_[i] = s.x[i] + h * s.vx[i];
+      py_[i] = s.y[i] + h * s.vy[i];
+      pz_[i] = s.z[i] + h * s.vz[i];
     }
-    count_integrated(static_cast<std::size_t>(i));
-    s.vx[i] = (s.vx[i] + h * g[0]) * keep;
-    s.vy[i] = (s.vy[i] + h * g[1]) * keep;
-    s.vz[i] = (s.vz[i] + h * g[2]) * keep;
-    px_[i] = s.x[i] + h * s.vx[i];
-    py_[i] = s.y[i] + h * s.vy[i];
-    pz_[i] = s.z[i] + h * s.vz[i];
   }
   const bool early_exit = scene_.tolerance > 0.0f;
-  const bool colliders = scene_.sphere.has_value() || scene_.plane.has_value();
   const bool xpbd = !lambda_.empty();
   if (xpbd) {
     std::fill(lambda_.begin(), lambda_.end(), 0.0f); // a step's multipliers start from 0
+    std::fill(lambda_next_.begin(), lambda_next_.end(), 0.0f);
   }
   int run = 0;
+  bool collide_at_end = false;
   for (int it = 0; it < scene_.iterations; ++it) {
     ++run;
     if (early_exit) {
@@ -277,16 +362,23 @@ void PbdKernel::textbook_step(State& s, float h) {
       savez_ = pz_;
     }
     if (solver_ == Solver::Jacobi) {
+      fused_.finish = fuse_finish && it == scene_.iterations - 1;
       xpbd ? project_jacobi_xpbd(scene_.relaxation) : project_jacobi(scene_.relaxation);
+      fused_.integrate = false;
     } else {
       xpbd ? project_in_place_xpbd(scene_.relaxation) : project_in_place(scene_.relaxation);
     }
     const bool needed = colliders && collision_needed();
-    if (needed) {
+    // The last iteration's collision and the step's end in one pass (fast path,
+    // no sleeping: its count reads the collided positions before the end).
+    // An early exit after the last iteration changes nothing.
+    if (needed && !fused_collide_ && fast && !scene_.sleeps() && !fuse_finish && it == scene_.iterations - 1) {
+      collide_at_end = true;
+    } else if (needed && !fused_collide_) {
       collide();
     }
     stats_.collided.push_back(needed ? 1 : 0);
-    if (early_exit && largest_change(px_, py_, pz_) < scene_.tolerance) {
+    if (early_exit && !collide_at_end && largest_change(px_, py_, pz_) < scene_.tolerance) {
       break;
     }
   }
@@ -295,6 +387,22 @@ void PbdKernel::textbook_step(State& s, float h) {
     update_sleep(s.x, s.y, s.z, px_, py_, pz_, h);
   }
   const float inv_h = 1.0f / h;
+  if (fuse_finish) {
+    fused_ = FusedStep{};
+    return; // the last sweep ended the step row by row
+  }
+  fused_ = FusedStep{};
+  if (collide_at_end) {
+    const StepEnd end{s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data(), inv_h};
+    collide_vertices(px_.data(), py_.data(), pz_.data(), inv_mass_.data(), px_.size(),
+                     scene_.sphere ? &*scene_.sphere : nullptr, scene_.plane ? &*scene_.plane : nullptr, &end);
+    return;
+  }
+  if (fast) {
+    finish_vertices(s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data(), px_.data(), py_.data(),
+                    pz_.data(), s.x.size(), inv_h);
+    return;
+  }
   for (Eigen::Index i = 0; i < s.x.size(); ++i) {
     s.vx[i] = (px_[i] - s.x[i]) * inv_h;
     s.vy[i] = (py_[i] - s.y[i]) * inv_h;
@@ -335,7 +443,67 @@ inline float correction_xpbd(Rsqrt kind, bool guard, float n2, float rest, float
 
 } // namespace
 
+void PbdKernel::jacobi_sweep(float omega, bool xpbd) {
+  JacobiSweep::Params sp;
+  sp.rule = JacobiSweep::Rule::Pbd;
+  sp.rsqrt = scene_.rsqrt;
+  sp.guard = scene_.zero_length_guard;
+  sp.scale = omega;
+  sp.w = inv_mass_.data();
+  sp.unit_masses = unit_masses_;
+  float* lambda_out = nullptr;
+  if (xpbd) {
+    sp.alpha = alpha_.data();
+    sp.lambda = lambda_.data();
+    lambda_out = lambda_next_.empty() ? lambda_.data() : lambda_next_.data();
+  }
+  const std::ptrdiff_t n = scene_.n;
+  std::function<void(int)> after_row, before_row;
+  if (fused_collide_ || fused_.finish) {
+    // Each finished row while it is in cache: the collision (collide()'s loop),
+    // then the step's end (textbook_step's last loop).
+    after_row = [this, n](int r) {
+      if (fused_collide_) {
+        collide_rows(dx_.data(), dy_.data(), dz_.data(), r, r + 1);
+      }
+      if (fused_.finish) {
+        const std::ptrdiff_t i0 = r * n;
+        State& st = *fused_.s;
+        finish_vertices(st.x.data() + i0, st.y.data() + i0, st.z.data() + i0, st.vx.data() + i0, st.vy.data() + i0,
+                        st.vz.data() + i0, dx_.data() + i0, dy_.data() + i0, dz_.data() + i0, n, fused_.inv_h);
+      }
+    };
+  }
+  if (fused_.integrate) {
+    // textbook_step's integration of the rows this sweep is about to read.
+    before_row = [this, n](int r) {
+      const int upto = std::min(scene_.n, r + 3);
+      if (fused_.next_row >= upto) {
+        return;
+      }
+      const std::ptrdiff_t i0 = fused_.next_row * n;
+      State& st = *fused_.s;
+      integrate_vertices(st.x.data() + i0, st.y.data() + i0, st.z.data() + i0, st.vx.data() + i0, st.vy.data() + i0,
+                         st.vz.data() + i0, px_.data() + i0, py_.data() + i0, pz_.data() + i0, inv_mass_.data() + i0,
+                         (upto - fused_.next_row) * n, fused_.hg, fused_.h, fused_.keep);
+      fused_.next_row = upto;
+    };
+  }
+  jacobi_->run(px_.data(), py_.data(), pz_.data(), dx_.data(), dy_.data(), dz_.data(), sp, lambda_out, after_row,
+               before_row);
+  px_.swap(dx_);
+  py_.swap(dy_);
+  pz_.swap(dz_);
+  if (xpbd && !lambda_next_.empty()) {
+    lambda_.swap(lambda_next_);
+  }
+}
+
 void PbdKernel::project_jacobi(float omega) {
+  if (jacobi_) {
+    jacobi_sweep(omega, false);
+    return;
+  }
   dx_.setZero();
   dy_.setZero();
   dz_.setZero();
@@ -370,6 +538,17 @@ void PbdKernel::project_jacobi(float omega) {
 }
 
 void PbdKernel::project_in_place(float stiffness) {
+  if (sweep_) {
+    InPlaceSweep::Params sp;
+    sp.rule = InPlaceSweep::Rule::Pbd;
+    sp.rsqrt = scene_.rsqrt;
+    sp.guard = scene_.zero_length_guard;
+    sp.scale = stiffness;
+    sp.w = inv_mass_.data();
+    sp.unit_masses = unit_masses_;
+    sweep_->run(px_.data(), py_.data(), pz_.data(), sp);
+    return;
+  }
   for (const Constraint& c : order_) {
     const float wa = inv_mass_[static_cast<std::size_t>(c.a)];
     const float wb = inv_mass_[static_cast<std::size_t>(c.b)];
@@ -390,6 +569,10 @@ void PbdKernel::project_in_place(float stiffness) {
 // Jacobi with averaging, as project_jacobi: each constraint's multiplier takes
 // its whole dlambda; its ends move by the averaged, relaxed corrections.
 void PbdKernel::project_jacobi_xpbd(float omega) {
+  if (jacobi_) {
+    jacobi_sweep(omega, true);
+    return;
+  }
   dx_.setZero();
   dy_.setZero();
   dz_.setZero();
@@ -434,6 +617,19 @@ void PbdKernel::project_jacobi_xpbd(float omega) {
 // In place, as project_in_place: the relaxation factor scales dlambda (and so
 // the move and the multiplier alike).
 void PbdKernel::project_in_place_xpbd(float stiffness) {
+  if (sweep_) {
+    InPlaceSweep::Params sp;
+    sp.rule = InPlaceSweep::Rule::Pbd;
+    sp.rsqrt = scene_.rsqrt;
+    sp.guard = scene_.zero_length_guard;
+    sp.scale = stiffness;
+    sp.w = inv_mass_.data();
+    sp.unit_masses = unit_masses_;
+    sp.alpha = alpha_.data();
+    sp.lambda = lambda_.data();
+    sweep_->run(px_.data(), py_.data(), pz_.data(), sp);
+    return;
+  }
   for (std::size_t k = 0; k < order_.size(); ++k) {
     const Constraint& c = order_[k];
     const float wa = inv_mass_[static_cast<std::size_t>(c.a)];
@@ -461,7 +657,17 @@ void PbdKernel::project_in_place_xpbd(float stiffness) {
   }
 }
 
+void PbdKernel::collide_rows(float* x, float* y, float* z, int r0, int r1) const {
+  const std::ptrdiff_t i0 = static_cast<std::ptrdiff_t>(r0) * scene_.n;
+  collide_vertices(x + i0, y + i0, z + i0, inv_mass_.data() + i0, static_cast<std::ptrdiff_t>(r1 - r0) * scene_.n,
+                   scene_.sphere ? &*scene_.sphere : nullptr, scene_.plane ? &*scene_.plane : nullptr);
+}
+
 void PbdKernel::collide() {
+  if (sweep_ || jacobi_) {
+    collide_rows(px_.data(), py_.data(), pz_.data(), 0, scene_.n);
+    return;
+  }
   for (Eigen::Index i = 0; i < px_.size(); ++i) {
     if (inv_mass_[static_cast<std::size_t>(i)] == 0.0f) {
       continue;
