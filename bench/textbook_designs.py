@@ -139,16 +139,27 @@ def main():
         lines.append(f"| {o} | {e['mean_stretch_pct']:.4f} % | {e['mean_max_stretch_pct']:.4f} % | "
                      f"{'yes' if o in accurate else 'no'} |")
     lines += ["", "| design | order | mesh | frame ms (with transfers) | kernel ms | DSP | BRAM_18K | URAM | fits | "
-              "CPU ms (1 thread) | CPU / design |", "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+              "CPU ms (its order, 1 thread) | CPU / design | fastest accurate CPU / design |",
+              "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+
+    def ratio(x):
+        if x is None:
+            return ""
+        text = f"{x:.2f}x" if x >= 0.1 else f"{x:.2g}x"
+        return f"**{text}** (beats it)" if x > 1 else f"{text} (slower)"
+
     for mesh in a.meshes:
+        best = min((native[o][mesh][1]["ms_per_frame"], o) for o in accurate) if accurate else None
         for r in (r for r in rows if r["mesh"] == mesh):
-            x = r["x_cpu_1t"]
-            verdict = "" if x is None else (f"**{x:.2f}x** (beats it)" if x > 1 else f"{x:.2f}x (slower)")
+            r["best_cpu_order"] = best[1] if best else None
+            r["x_best_cpu_1t"] = best[0] / r["frame_ms"] if best and r["frame_ms"] > 0 else None
+            verdict = ratio(r["x_cpu_1t"])
+            best_verdict = f"{ratio(r['x_best_cpu_1t'])} ({best[1]}, {best[0]:.3f} ms)" if best else "-"
             short = r["shortfall"]
             fits = "yes" if r["fits"] else "no: " + (short[short.index("needs"):] if "needs" in short else short)
             lines.append(f"| `{r['variant']}` | {r['order']} | {mesh}x{mesh} | {r['frame_ms']:.3f} | "
                          f"{r['kernel_ms']:.3f} | {r['dsp']:,} | {r['bram18k']:,} | {r['uram']:,} | {fits} | "
-                         f"{r['cpu_1t_ms']:.3f} | {verdict} |")
+                         f"{r['cpu_1t_ms']:.3f} | {verdict} | {best_verdict} |")
     table = "\n".join(lines)
     if a.markdown:
         head, rest = doc.split(BEGIN)
