@@ -385,6 +385,45 @@ LoopSpec textbook_velocity_loop(std::uint32_t n, std::vector<ArrayUse> arrays) {
   return l;
 }
 
+Dataflow textbook_classifying_velocity_body(const Datapath& dp) {
+  Dataflow d;
+  const auto pred = d.lanes("load", 3);
+  const auto p = d.lanes("load", 3);
+  const int count = d.add("load"); // the vertex's slow steps so far
+  const int pin = dp.pins ? d.add("load") : -1;
+  std::vector<int> slow;
+  for (int k = 0; k < 3; ++k) {
+    const auto K = static_cast<std::size_t>(k);
+    const int moved = d.add("fsub", {pred[K], p[K]}); // p* - p, the velocity's own
+    d.add("store", {d.add("fmul", {moved})});         // v = (p* - p) inv_h
+    d.add("store", {pred[K]});                        // p = p*
+    slow.push_back(d.add("fcmp", {moved}));           // |p* - p| < SLEEP_SPEED x h
+  }
+  const int still = d.add("select", {d.add("select", {slow[0], slow[1]}), slow[2]});
+  const int next = d.add("iadd", {count, still}); // min(count + 1, 255), or 0
+  d.add("store", {next});
+  int awake = d.add("fcmp", {next}); // below SLEEP_STEPS: integrated next step
+  if (pin >= 0) {
+    awake = d.add("select", {awake, pin}); // a pinned vertex is never integrated
+  }
+  d.add("store", {awake}); // its index at the list's write pointer
+  return d;
+}
+
+LoopSpec textbook_classifying_velocity_loop(std::uint32_t n, const Datapath& dp, std::vector<ArrayUse> arrays) {
+  LoopSpec l = textbook_velocity_loop(n, std::move(arrays));
+  l.body = textbook_classifying_velocity_body(dp);
+  Dataflow pointer;
+  pointer.add("iadd");
+  l.recurrences.push_back({"the awake list's write pointer", pointer, 1});
+  l.arrays.push_back({"sleep.count (read and written)", 2, 2, {"sleep.count"}});
+  l.arrays.push_back({"sleep.awake (written)", 1, 2, {"sleep.awake"}});
+  if (dp.pins) {
+    l.arrays.push_back({"pins (read)", 1, 2, {"pins"}});
+  }
+  return l;
+}
+
 namespace {
 
 // The colliders applied to positions `p` (ids in `d`); returns the new lanes.

@@ -124,6 +124,10 @@ LoopSpec textbook_predict_loop(std::uint32_t n, const Datapath& dp, std::vector<
 
 // The velocity loop closing a step: v = (p* - p) inv_h (3 fsub, 3 fmul), p = p*.
 LoopSpec textbook_velocity_loop(std::uint32_t n, std::vector<ArrayUse> arrays);
+// The same loop classifying each vertex (textbook_classifying_velocity_body):
+// `arrays` and the counts (read and written), the awake list (written) and with
+// pins the pin bitmap (read); the list's write pointer carried (an iadd a trip).
+LoopSpec textbook_classifying_velocity_loop(std::uint32_t n, const Datapath& dp, std::vector<ArrayUse> arrays);
 
 // The colliders of one vertex after an iteration, as collide(): the sphere (e =
 // p - c, |e|^2 against r^2 and 0, k = r / sqrt(|e|^2): fsqrt and fdiv, p = c + e k),
@@ -148,6 +152,16 @@ Dataflow textbook_jacobi_stage(const Datapath& dp);
 // The predict and velocity units of one vertex (the loops' bodies).
 Dataflow textbook_predict_body(const Datapath& dp);
 Dataflow textbook_velocity_body();
+// The velocity unit of a design built with sleeping hardware: it also
+// classifies the vertex. Each coordinate's move p* - p (the velocity's own
+// fsub) against SLEEP_SPEED x h (an fcmp on its magnitude: the sign bit
+// dropped, no operator), the three slow bits ANDed (2 select), the vertex's
+// 8-bit count of slow steps read, incremented (saturating) or cleared (iadd)
+// and written back, compared with SLEEP_STEPS (fcmp's compare unit), with pins
+// ANDed with the free bit (select), and the index of an awake vertex written
+// to the awake list (store). The list's write pointer is the loop's
+// recurrence (textbook_classifying_velocity_loop).
+Dataflow textbook_classifying_velocity_body(const Datapath& dp);
 
 // The buffers the textbook datapath adds to a design's: the pin bitmap (one bit
 // a vertex, in `banks` banks) with pins, and with multipliers one 32-bit

@@ -32,8 +32,9 @@ std::string build_refusal(const Schedule& s, bool sleep, bool approximately_time
   if (sleep && !s.can_sleep()) {
     if (s.datapath().textbook) {
       return "variant " + s.name() +
-             " has no sleeping hardware for the textbook frame (its predict loop runs every vertex every step): run "
-             "the scene without sleep_speed, or with --native";
+             " has no sleeping hardware for the textbook frame: its predict and velocity are stages of the streamed "
+             "pass, so skipping a vertex would save nothing: run the scene on a design that keeps the mesh on chip, "
+             "without sleep_speed, or with --native";
     }
     return "variant " + s.name() +
            " has no sleeping hardware: its update is a stage of the streamed pass, so skipping it would save nothing";

@@ -63,9 +63,13 @@ struct FrameWork {
   // Sleeping (a design built with it: Schedule::sleep_buffers): the copy-in loop
   // classifies each vertex and lists the awake ones; the update loop walks the
   // list. integrated_rows: per grid row, the vertices the update integrates
-  // (kernel::FrameStats); empty: every vertex.
+  // (kernel::FrameStats); empty: every vertex. The textbook frame: each step's
+  // velocity loop classifies and lists, the next step's predict loop walks the
+  // list; step_rows: per step then per grid row (steps x n), the vertices each
+  // step's predict integrates (kernel::FrameStats::step_rows); missing: every vertex.
   bool sleep = false;
   std::vector<std::uint32_t> integrated_rows = {};
+  std::vector<std::uint32_t> step_rows = {};
   // The iterations the frame was started with (the argument; 0: `iterations`).
   // A design that fuses iterations into passes runs a started pass to its end,
   // so an early exit saves only the passes after it (streaming).
@@ -76,6 +80,15 @@ struct FrameWork {
     std::uint64_t k = 0;
     for (std::uint32_t r = r0; r < r1; ++r) {
       k += sleep && r < integrated_rows.size() ? integrated_rows[r] : n;
+    }
+    return k;
+  }
+  // The vertices step `step`'s predict integrates, in rows [r0, r1) of an n x n mesh.
+  std::uint64_t integrated_in_step(std::uint32_t step, std::uint32_t n, std::uint32_t r0, std::uint32_t r1) const {
+    std::uint64_t k = 0;
+    for (std::uint32_t r = r0; r < r1; ++r) {
+      const std::uint64_t at = std::uint64_t{step} * n + r;
+      k += sleep && at < step_rows.size() ? step_rows[at] : n;
     }
     return k;
   }

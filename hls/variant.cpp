@@ -41,17 +41,21 @@ std::uint64_t TimedVariant::copy_out_cycles(std::uint32_t n) const {
 std::vector<PhaseStep> TimedVariant::compute_steps(std::uint32_t n, const FrameWork& work) const {
   // The timed form of plan(): each loop's cycles from time_loop (computed once
   // per distinct loop: the iterations repeat the same loops).
-  std::map<std::string, std::pair<std::uint64_t, std::vector<std::pair<std::string, double>>>> timed;
+  // A loop is known by its name and trips (a sleeping textbook frame's predict
+  // loops walk lists of different lengths).
+  std::map<std::pair<std::string, std::uint64_t>, std::pair<std::uint64_t, std::vector<std::pair<std::string, double>>>>
+      timed;
   std::vector<PhaseStep> steps;
   for (const PlannedStep& p : plan(n, work)) {
     if (!p.is_loop) {
       steps.push_back({p.phase, p.name, p.fixed_cycles, p.iteration});
       continue;
     }
-    auto it = timed.find(p.name);
+    const auto key = std::make_pair(p.name, p.loop.trips);
+    auto it = timed.find(key);
     if (it == timed.end()) {
       const LoopTiming t = time_loop(p.loop, ops_);
-      it = timed.emplace(p.name, std::make_pair(t.cycles, buffer_ports_busy(p.loop, t.ii))).first;
+      it = timed.emplace(key, std::make_pair(t.cycles, buffer_ports_busy(p.loop, t.ii))).first;
     }
     steps.push_back({p.phase, p.name, it->second.first, p.iteration, it->second.second});
   }
@@ -90,6 +94,27 @@ LoopSpec OnChipVariant::copy_in_loop(std::uint32_t n, bool sleep) const {
   if (!sleep || l.trips == 0) {
     return l;
   }
+  if (datapath().textbook) {
+    // The velocity loops classify. Each vertex as it arrives is also written
+    // where a vertex the first step's predict skips keeps its position
+    // (textbook_resting_positions); on the first frame after the arguments
+    // change (a register's flag: write enables, no operator) its count is
+    // cleared and a free vertex's index appended to the awake list (with pins
+    // its bit decides: a select), the list's write pointer carried.
+    const int in = 0; // the vertex from the interface (the copy loop's first node)
+    l.body.add("store", {in});
+    l.body.add("store", {in});
+    l.body.add("store", {datapath().pins ? l.body.add("select", {in}) : in});
+    Dataflow pointer;
+    pointer.add("iadd");
+    l.recurrences.push_back({"the awake list's write pointer", pointer, 1});
+    for (const ArrayUse& a : textbook_resting_positions()) {
+      l.arrays.push_back(a);
+    }
+    l.arrays.push_back({"sleep.count (written)", 1, 2, {"sleep.count"}});
+    l.arrays.push_back({"sleep.awake (written)", 1, 2, {"sleep.awake"}});
+    return l;
+  }
   // Each vertex as it arrives: how far it moved since the previous frame's
   // input (|new - old| < SLEEP_SPEED * time_step for x, y and z), its count of
   // slow frames read, incremented or cleared, written back; the new input
@@ -125,6 +150,7 @@ LoopSpec OnChipVariant::culling_test(std::uint32_t n) const {
 std::vector<BufferSpec> OnChipVariant::sleep_buffers(std::uint32_t max_n) const {
   const std::uint64_t v = std::uint64_t{max_n} * max_n;
   const auto index_bits = static_cast<unsigned>(std::max<std::uint64_t>(1, std::bit_width(v - 1)));
+  const bool textbook = datapath().textbook;
   std::vector<BufferSpec> b;
   const auto add = [&](const char* name, unsigned bits) {
     BufferSpec s;
@@ -132,10 +158,14 @@ std::vector<BufferSpec> OnChipVariant::sleep_buffers(std::uint32_t max_n) const 
     s.depth = v;
     s.width_bits = bits;
     s.kind = MemoryKind::Auto;
+    // The textbook frame's list and counts: one bank a processing element, each its strip's.
+    s.partitions = textbook ? static_cast<unsigned>(std::min<std::uint64_t>(textbook_banks(), v)) : 1;
     b.push_back(s);
   };
   for (const char* f : {"sleep.px", "sleep.py", "sleep.pz"}) {
-    add(f, 32);
+    if (!textbook) { // the textbook frame's velocity loop compares p* with p, both held already
+      add(f, 32);
+    }
   }
   add("sleep.count", 8);
   add("sleep.awake", index_bits);
@@ -154,8 +184,13 @@ std::vector<BufferSpec> OnChipVariant::datapath_buffers(std::uint32_t max_n) con
 
 std::vector<PlannedStep> OnChipVariant::textbook_plan(std::uint32_t n, const FrameWork& work) const {
   std::vector<PlannedStep> steps;
-  const LoopSpec predict = textbook_predict(n);
-  const LoopSpec velocity = textbook_velocity(n);
+  LoopSpec predict = textbook_predict(n);
+  if (work.sleep) {
+    // The predict loop walks the awake list: a list read in front of the vertex's loads.
+    predict.extra_latency += ops_.at("load").latency;
+    predict.arrays.push_back({"sleep.awake (read)", 1, 2, {"sleep.awake"}});
+  }
+  const LoopSpec velocity = textbook_velocity(n, work.sleep);
   const std::vector<LoopSpec> loops = textbook_iteration(n);
   const bool collide = has_collider() && !work.no_collider;
   const LoopSpec collision = collide ? textbook_collision(n) : LoopSpec{};
@@ -163,6 +198,9 @@ std::vector<PlannedStep> OnChipVariant::textbook_plan(std::uint32_t n, const Fra
   // `collided` and the steps' iteration numbers run over the iterations of all steps.
   std::uint32_t it = 0;
   for (std::uint32_t step = 0; step < datapath().substeps; ++step) {
+    if (work.sleep) {
+      predict.trips = textbook_awake_trips(n, work, step);
+    }
     steps.push_back({Phase::Predict, predict.name, -1, true, predict, 0});
     const std::uint32_t run = work.iterations_of_step(step);
     for (std::uint32_t k = 0; k < run; ++k, ++it) {
@@ -238,7 +276,7 @@ std::vector<LoopTiming> OnChipVariant::loop_timings(std::uint32_t n) const {
     if (has_collider()) {
       out.push_back(time_loop(textbook_collision(n), ops_));
     }
-    out.push_back(time_loop(textbook_velocity(n), ops_));
+    out.push_back(time_loop(textbook_velocity(n, false), ops_));
     out.push_back(time_loop(copy_out_loop(n), ops_));
     return out;
   }

@@ -76,12 +76,19 @@ public:
   LoopSpec copy_in_loop(std::uint32_t n, bool sleep = false) const override;
   LoopSpec copy_out_loop(std::uint32_t n) const override { return copy_out(n); }
   std::vector<LoopTiming> loop_timings(std::uint32_t n) const override;
-  // Sleeping: the copy-in loop classifies, the update walks the awake list.
-  // The paper's frame only: the textbook frame's predict loop runs every vertex
-  // every step (its sleeping hardware is not modelled).
-  bool can_sleep() const override { return !datapath().textbook; }
-  // The previous frame's input positions (to see how far each vertex moved),
-  // each vertex's count of slow frames (8 bits), and the list of awake vertices.
+  // Sleeping. The paper's frame: the copy-in loop classifies, the update walks
+  // the awake list. The textbook frame: each step's velocity loop classifies
+  // (it reads p and p* already) and lists the awake vertices, the next step's
+  // predict loop walks the list; the first step of a frame walks the list the
+  // previous frame's last step left (the counts and the list stay on chip); on
+  // the first frame after the arguments change the copy-in loop clears the
+  // counts and lists every free vertex.
+  bool can_sleep() const override { return true; }
+  // The paper's frame: the previous frame's input positions (to see how far
+  // each vertex moved), each vertex's count of slow frames (8 bits), and the
+  // list of awake vertices. The textbook frame: the counts (of slow steps) and
+  // the list, in the design's banks (one a processing element); the step's p
+  // and p* are held already.
   std::vector<BufferSpec> sleep_buffers(std::uint32_t max_n) const override;
   // The textbook datapath's buffers: the design's textbook_buffers() and the
   // library's pin bitmap and multipliers (library::textbook_buffers).
@@ -116,7 +123,19 @@ protected:
   virtual std::vector<LoopSpec> textbook_iteration(std::uint32_t /*n*/) const { return {}; }
   virtual LoopSpec textbook_collision(std::uint32_t /*n*/) const { return {}; }
   virtual LoopSpec textbook_culling_test(std::uint32_t /*n*/) const { return {}; }
-  virtual LoopSpec textbook_velocity(std::uint32_t /*n*/) const { return {}; }
+  // With sleep the velocity loop also classifies each vertex
+  // (library::textbook_classifying_velocity_loop), with the design's arrays
+  // for what it then writes for the next step's skipped vertices.
+  virtual LoopSpec textbook_velocity(std::uint32_t /*n*/, bool /*sleep*/) const { return {}; }
+  // With sleep: where a vertex the predict loop skips must hold its step-start
+  // position as its predicted one; the copy-in loop writes it there (the later
+  // steps' velocity loops leave it so).
+  virtual std::vector<ArrayUse> textbook_resting_positions() const { return {}; }
+  // With sleep: step `step`'s predict loop trips over the awake list (a design
+  // that splits the loop over PEs waits for its fullest strip's list).
+  virtual std::uint64_t textbook_awake_trips(std::uint32_t n, const FrameWork& work, std::uint32_t step) const {
+    return work.integrated_in_step(step, n, 0, n);
+  }
   // Its buffers before the library's pin bitmap and multipliers, and the banks
   // those are split into (one a processing element).
   virtual std::vector<BufferSpec> textbook_buffers(std::uint32_t max_n) const { return buffers(max_n); }

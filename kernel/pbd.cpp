@@ -96,6 +96,10 @@ PbdKernel::PbdKernel(const Scene& scene, const RestLengths& rest, Solver solver)
 void PbdKernel::count_integrated(std::size_t i) {
   if (scene_.sleeps()) {
     ++stats_.integrated_rows[i / static_cast<std::size_t>(scene_.n)];
+    if (!stats_.step_rows.empty()) { // the textbook frame: the step under way is the next to report its iterations
+      ++stats_.step_rows[stats_.iterations.size() * static_cast<std::size_t>(scene_.n) +
+                         i / static_cast<std::size_t>(scene_.n)];
+    }
   }
 }
 
@@ -119,6 +123,8 @@ void PbdKernel::frame(State& s) {
   stats_.collided.clear();
   stats_.slept = 0;
   stats_.integrated_rows.assign(scene_.sleeps() ? static_cast<std::size_t>(scene_.n) : 0, 0);
+  stats_.step_rows.assign(
+      scene_.sleeps() && scene_.model == Model::Textbook ? static_cast<std::size_t>(scene_.n * scene_.substeps) : 0, 0);
   if (scene_.model == Model::Reference) {
     reference_frame(s);
     return;

@@ -23,6 +23,7 @@ struct FrameStats {
   // With a sleeping scene (Scene::sleep_speed > 0), otherwise 0 and empty:
   std::uint64_t slept = 0;                    // integrations skipped by sleeping vertices, all steps
   std::vector<std::uint32_t> integrated_rows; // per grid row: its vertices' integrations, all steps
+  std::vector<std::uint32_t> step_rows;       // the textbook frame's, per step then per row (steps x n)
   std::uint64_t collisions_skipped() const;
 };
 

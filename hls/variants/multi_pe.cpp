@@ -37,12 +37,10 @@ protected:
     return l;
   }
   std::uint64_t awake_trips(std::uint32_t n, const FrameWork& work) const override {
-    // Each PE walks its own strip's list; the loop lasts as long as the fullest.
-    std::vector<std::uint64_t> per(pes_, 0);
-    for (std::uint32_t r = 0; r < n; ++r) {
-      per[std::uint64_t{r} * pes_ / n] += work.integrated(n, r, r + 1); // the strips of counts()
-    }
-    return *std::max_element(per.begin(), per.end());
+    return fullest(n, [&](std::uint32_t r) { return work.integrated(n, r, r + 1); });
+  }
+  std::uint64_t textbook_awake_trips(std::uint32_t n, const FrameWork& work, std::uint32_t step) const override {
+    return fullest(n, [&](std::uint32_t r) { return work.integrated_in_step(step, n, r, r + 1); });
   }
   std::vector<LoopSpec> iteration(std::uint32_t n) const override {
     const auto& [strips, seams] = counts(n);
@@ -65,6 +63,16 @@ protected:
   }
 
 private:
+  // Each PE walks its own strip's list; the loop lasts as long as the fullest
+  // (`awake`: a row's awake vertices; the strips of counts()).
+  template <typename Awake> std::uint64_t fullest(std::uint32_t n, Awake awake) const {
+    std::vector<std::uint64_t> per(pes_, 0);
+    for (std::uint32_t r = 0; r < n; ++r) {
+      per[std::uint64_t{r} * pes_ / n] += awake(r);
+    }
+    return *std::max_element(per.begin(), per.end());
+  }
+
   using Counts = std::pair<std::vector<std::uint64_t>, std::vector<std::uint64_t>>;
   // Per colour: the most constraints inside one strip, and the constraints across strips.
   const Counts& counts(std::uint32_t n) const {

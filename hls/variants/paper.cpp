@@ -128,10 +128,17 @@ LoopSpec PaperVariant::textbook_culling_test(std::uint32_t n) const {
   return library::textbook_bounds_loop(n, datapath(), fields_of("vertices", true));
 }
 
-LoopSpec PaperVariant::textbook_velocity(std::uint32_t n) const {
-  return library::textbook_velocity_loop(
-      n, {{"vertices.<field> (p* read)", 1, 2, fields_of("vertices", true)},
-          {"vertices_local.<field> (p read and written; v written)", 2, 2, fields_of("vertices_local")}});
+LoopSpec PaperVariant::textbook_velocity(std::uint32_t n, bool sleep) const {
+  std::vector<ArrayUse> arrays = {
+      {"vertices.<field> (p* read)", 1, 2, fields_of("vertices", true)},
+      {"vertices_local.<field> (p read and written; v written)", 2, 2, fields_of("vertices_local")}};
+  // With sleep P keeps p*, the next step's p: what a skipped vertex's predict needs.
+  return sleep ? library::textbook_classifying_velocity_loop(n, datapath(), std::move(arrays))
+               : library::textbook_velocity_loop(n, std::move(arrays));
+}
+
+std::vector<ArrayUse> PaperVariant::textbook_resting_positions() const {
+  return {{"vertices.<field> (p written, p* of a skipped vertex)", 1, 2, fields_of("vertices", true)}};
 }
 
 std::vector<BufferSpec> PaperVariant::textbook_buffers(std::uint32_t max_n) const {

@@ -45,7 +45,10 @@ protected:
   std::vector<LoopSpec> textbook_iteration(std::uint32_t n) const override;
   LoopSpec textbook_collision(std::uint32_t n) const override { return collision_loop(n); }
   LoopSpec textbook_culling_test(std::uint32_t n) const override;
-  LoopSpec textbook_velocity(std::uint32_t n) const override;
+  LoopSpec textbook_velocity(std::uint32_t n, bool sleep) const override;
+  // validate_positions' P: the predict loop writes p* there, so a vertex it
+  // skips needs its p there (the velocity loop leaves p* = p in it).
+  std::vector<ArrayUse> textbook_resting_positions() const override;
   std::vector<BufferSpec> textbook_buffers(std::uint32_t max_n) const override;
 
   // The parts of an iteration: relax loop `family` (0..5, library::relax_trips'

@@ -106,11 +106,23 @@ LoopSpec PipelinedVariant::textbook_culling_test(std::uint32_t n) const {
   return split(l, elements());
 }
 
-LoopSpec PipelinedVariant::textbook_velocity(std::uint32_t n) const {
+LoopSpec PipelinedVariant::textbook_velocity(std::uint32_t n, bool sleep) const {
+  if (sleep) {
+    return split(
+        library::textbook_classifying_velocity_loop(n, datapath(),
+                                                    {{"x/y/z bank (read port: p*, which stays as p)", 1, 1, kXyz},
+                                                     {"prev.x/y/z (read; written: p*, the next step's p)", 2, 2, kPrev},
+                                                     {"vx/vy/vz (written)", 1, 2, kVel}}),
+        elements());
+  }
   return split(library::textbook_velocity_loop(n, {{"x/y/z bank (read port: p*, which stays as p)", 1, 1, kXyz},
                                                    {"prev.x/y/z (read)", 1, 2, kPrev},
                                                    {"vx/vy/vz (written)", 1, 2, kVel}}),
                elements());
+}
+
+std::vector<ArrayUse> PipelinedVariant::textbook_resting_positions() const {
+  return {{"prev.x/y/z (written: p)", 1, 2, kPrev}};
 }
 
 std::vector<BufferSpec> PipelinedVariant::textbook_buffers(std::uint32_t max_n) const {

@@ -42,7 +42,11 @@ protected:
   std::vector<LoopSpec> textbook_iteration(std::uint32_t n) const override { return iteration(n); }
   LoopSpec textbook_collision(std::uint32_t n) const override;
   LoopSpec textbook_culling_test(std::uint32_t n) const override;
-  LoopSpec textbook_velocity(std::uint32_t n) const override;
+  // With sleep it also writes p* into prev.x/y/z: the next step's p for a
+  // vertex the predict loop skips (the predict writes it for the others).
+  LoopSpec textbook_velocity(std::uint32_t n, bool sleep) const override;
+  // prev.x/y/z: x/y/z keep p as p* for a skipped vertex, prev must hold p.
+  std::vector<ArrayUse> textbook_resting_positions() const override;
   std::vector<BufferSpec> textbook_buffers(std::uint32_t max_n) const override;
   unsigned textbook_banks() const override { return elements(); }
   // The processing elements a loop over the vertices is split between (each its strip).

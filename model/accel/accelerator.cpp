@@ -552,6 +552,7 @@ void Accelerator::run() {
           }
           work.collided = st.collided;
           work.integrated_rows = st.integrated_rows;
+          work.step_rows = st.step_rows; // the textbook frame's: each step's predict walks its own list
         }
       };
       // The cycles each skip saved against the design that skips nothing (the
@@ -571,8 +572,9 @@ void Accelerator::run() {
           return static_cast<std::int64_t>(c);
         };
         // Each skip against the frame with the ones before it: nothing skipped,
-        // then the early exit, then sleeping (its update against a full one, less
-        // what the classifying copy-in loop adds), then culling (the rest).
+        // then the early exit, then sleeping (its update, or the textbook frame's
+        // predict loops, against full ones, less what the classifying copy-in loop
+        // or velocity loops add), then culling (the rest).
         const std::int64_t all = total(hls::FrameWork{args.iterations, {}, false, false});
         hls::FrameWork ran{work.iterations, {}, false, false};
         ran.step_iterations = work.step_iterations;
@@ -584,7 +586,8 @@ void Accelerator::run() {
           hls::FrameWork w = ran;
           w.sleep = true;
           w.integrated_rows = work.integrated_rows;
-          slept = total(w);
+          w.step_rows = work.step_rows;
+          slept = total(w); // the textbook frame: the classifying velocity loops included
           const auto classify = static_cast<std::int64_t>(schedule_->copy_in_cycles(args.resolution, true)) -
                                 static_cast<std::int64_t>(schedule_->copy_in_cycles(args.resolution, false));
           last_savings_.push_back({"sleep", run - slept - classify});

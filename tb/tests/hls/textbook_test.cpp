@@ -379,6 +379,136 @@ TEST(HlsTextbook, WhatDoesNotFitIsRefused) {
   EXPECT_NE(r.shortfall(vu9p()).find("short by"), std::string::npos) << r.shortfall(vu9p());
 }
 
+// Sleeping on the textbook frame: each step's velocity loop classifies every
+// vertex (its move p* - p, already computed for the velocity, against
+// SLEEP_SPEED x h; the 8-bit count; the awake list written), and the next
+// step's predict loop walks the list: its trips are the awake vertices the
+// kernel reports for that step (multi-pe: the fullest strip's), the list read
+// in front of its loads. The cycles change by exactly that; the designs gain
+// the counts and the list (p and p* are held already); streaming refuses.
+TEST(HlsTextbook, SleepingPredictWalksEachStepsAwakeList) {
+  const OperatorTable ops = OperatorTable::vitis_ultrascale_plus();
+  const std::uint32_t n = 32, steps = 3;
+  // Per step and row, the vertices the kernel integrated: all, a ramp, none.
+  std::vector<std::uint32_t> rows;
+  for (std::uint32_t step = 0; step < steps; ++step) {
+    for (std::uint32_t r = 0; r < n; ++r) {
+      rows.push_back(step == 0 ? n : step == 1 ? r : 0);
+    }
+  }
+  for (const bool pins : {false, true}) {
+    for (const std::string& name : designs()) {
+      Datapath d = textbook(order_of(name), steps);
+      d.pins = pins;
+      const auto v = built(name, d);
+      if (v->streams()) {
+        EXPECT_FALSE(v->can_sleep()) << name;
+        const std::string why = build_refusal(*v, true, false);
+        EXPECT_NE(why.find("variant " + name +
+                           " has no sleeping hardware for the textbook frame: its predict and "
+                           "velocity are stages of the streamed pass"),
+                  std::string::npos)
+            << why;
+        continue;
+      }
+      ASSERT_TRUE(v->can_sleep()) << name;
+      EXPECT_EQ(build_refusal(*v, true, false), "") << name;
+      FrameWork plain = work(2);
+      FrameWork sleeping = plain;
+      sleeping.sleep = true;
+      sleeping.step_rows = rows;
+      // The loops of a step as planned, plain and sleeping.
+      std::vector<LoopSpec> predict, velocity;
+      LoopSpec plain_predict, plain_velocity;
+      for (const PlannedStep& p : v->plan(n, plain)) {
+        if (p.phase == Phase::Predict) {
+          plain_predict = p.loop;
+        } else if (p.phase == Phase::Velocity) {
+          plain_velocity = p.loop;
+        }
+      }
+      for (const PlannedStep& p : v->plan(n, sleeping)) {
+        if (p.phase == Phase::Predict) {
+          predict.push_back(p.loop);
+        } else if (p.phase == Phase::Velocity) {
+          velocity.push_back(p.loop);
+        }
+      }
+      ASSERT_EQ(predict.size(), steps) << name;
+      ASSERT_EQ(velocity.size(), steps) << name;
+      // The trips: each step's awake vertices; multi-pe:4 each PE its strip of
+      // 8 rows, the loop as long as the fullest (the ramp's last: rows 24..31).
+      const bool pes = name.rfind("multi-pe", 0) == 0;
+      const std::uint64_t ramp = pes ? (24 + 31) * 8 / 2 : (n - 1) * n / 2;
+      EXPECT_EQ(predict[0].trips, pes ? n * n / 4 : n * n) << name;
+      EXPECT_EQ(predict[1].trips, ramp) << name;
+      EXPECT_EQ(predict[2].trips, 0u) << name;
+      EXPECT_EQ(time_loop(predict[2], ops).cycles, 0u) << name; // nothing awake: the loop does not run
+      // The list read: a BRAM load in front, the II kept.
+      const LoopTiming p0 = time_loop(plain_predict, ops), s0 = time_loop(predict[0], ops);
+      EXPECT_EQ(s0.ii, p0.ii) << name;
+      EXPECT_EQ(s0.il, p0.il + ops.at("load").latency) << name;
+      EXPECT_EQ(s0.cycles, p0.cycles + ops.at("load").latency) << name;
+      // The classification: after the velocity's fsub, fcmp, two selects, the
+      // count's iadd, its compare (fcmp), (with pins the free bit's select) and
+      // the list's store, where the velocity had its fmul and store; the II kept.
+      const LoopTiming pv = time_loop(plain_velocity, ops), sv = time_loop(velocity[0], ops);
+      const unsigned classify = 2 * ops.at("fcmp").latency + 2 * ops.at("select").latency + ops.at("iadd").latency +
+                                (pins ? ops.at("select").latency : 0) - ops.at("fmul").latency;
+      EXPECT_EQ(sv.ii, pv.ii) << name;
+      EXPECT_EQ(sv.il, pv.il + classify) << name;
+      EXPECT_EQ(sv.cycles, pv.cycles + classify) << name;
+      EXPECT_EQ(sv.dsp, pv.dsp) << name; // the move is the velocity's own fsub; compares take no DSP
+      // The frame: the plain one, less the predict trips that slept (plus the
+      // list read), plus the deeper velocity loops.
+      std::uint64_t want = compute(*v, n, plain);
+      for (std::uint32_t step = 0; step < steps; ++step) {
+        want = want - p0.cycles + time_loop(predict[step], ops).cycles + (sv.cycles - pv.cycles);
+      }
+      EXPECT_EQ(compute(*v, n, sleeping), want) << name;
+      EXPECT_EQ(compute(*v, n, plain) - compute(*v, n, sleeping), std::uint64_t{steps} * p0.cycles -
+                                                                      (s0.cycles + time_loop(predict[1], ops).cycles) -
+                                                                      steps * std::uint64_t{classify})
+          << name;
+      // Every step awake: only the list read and the classification cost.
+      FrameWork awake = sleeping;
+      awake.step_rows.assign(std::size_t{steps} * n, n);
+      EXPECT_EQ(compute(*v, n, awake), compute(*v, n, plain) + steps * (ops.at("load").latency + classify)) << name;
+      // The copy-in: each vertex also written where a skipped vertex keeps its
+      // position, the counts cleared and the list filled after new arguments
+      // (with pins the bit decides, a select deeper); the same II.
+      const LoopTiming ci = time_loop(v->copy_in_loop(n), ops), cs = time_loop(v->copy_in_loop(n, true), ops);
+      EXPECT_EQ(cs.ii, ci.ii) << name;
+      EXPECT_EQ(cs.cycles, ci.cycles + (pins ? ops.at("select").latency : 0)) << name;
+      EXPECT_EQ(v->copy_in_cycles(n, true), cs.cycles) << name;
+      // The buffers: the counts (8 bits) and the list (10-bit indices at
+      // 32x32), a bank a PE; no previous positions.
+      const std::vector<BufferSpec> before = v->built_buffers(n, false), after = v->built_buffers(n, true);
+      ASSERT_EQ(after.size(), before.size() + 2) << name;
+      EXPECT_EQ(after[before.size()].name, "sleep.count");
+      EXPECT_EQ(after[before.size()].width_bits, 8u);
+      EXPECT_EQ(after[before.size() + 1].name, "sleep.awake");
+      EXPECT_EQ(after[before.size() + 1].width_bits, 10u);
+      EXPECT_EQ(after[before.size() + 1].partitions, pes ? 4u : 1u) << name;
+      const Resources r0 = v->resources(n), r1 = v->resources(n, vu9p(), true);
+      EXPECT_GT(r1.memory.bram18k + r1.memory.uram, r0.memory.bram18k + r0.memory.uram) << name;
+      EXPECT_TRUE(r1.fits(vu9p())) << name;
+      // Every buffer a sleeping loop names is one the design declares, within its ports.
+      std::map<std::string, double> ports;
+      for (const BufferSpec& b : after) {
+        ports[b.name] = 2.0 * b.partitions;
+      }
+      std::vector<LoopSpec> loops = {v->copy_in_loop(n, true), predict[0], velocity[0]};
+      for (const LoopSpec& l : loops) {
+        for (const auto& [buffer, busy] : buffer_ports_busy(l, time_loop(l, ops).ii)) {
+          ASSERT_EQ(ports.count(buffer), 1u) << name << ": " << l.name << " names " << buffer;
+          EXPECT_LE(busy, ports[buffer] * l.copies) << name << " " << l.name << " " << buffer;
+        }
+      }
+    }
+  }
+}
+
 // ---- docs/textbook-hw.md
 
 std::string ms(std::uint64_t cycles) {

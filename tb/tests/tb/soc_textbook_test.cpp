@@ -139,7 +139,7 @@ INSTANTIATE_TEST_SUITE_P(ScenesByVariant, SocEqualsNative, ::testing::ValuesIn(c
 // The skips of a textbook scene through the SoC (culling, early exit) and a
 // plane for the sphere: drape at 32x32 over 45 frames, in every order, on
 // every design that carries it, bit for bit against the native kernel, the
-// cycles following the data. Sleeping is refused (SleepingTextbookScenesAreRefused).
+// cycles following the data. Sleeping: SleepingTextbookThroughTheSoc.
 std::vector<Case> skip_cases() {
   const kernel::Scene drape = scene_named("drape");
   std::vector<Case> cases;
@@ -215,20 +215,187 @@ INSTANTIATE_TEST_SUITE_P(Skips, SkipsThroughTheSoc, ::testing::ValuesIn(skip_cas
                            return identifier(i.param.scene.name + "_" + i.param.variant);
                          });
 
-// No design models sleeping hardware for the textbook frame: a sleeping
-// textbook scene is refused when the design is built, saying so.
-TEST(SocTextbook, SleepingTextbookScenesAreRefused) {
+// A sleeping textbook scene: ground at 32x32 over 150 frames, K = 4 steps,
+// a sleep speed below the scene's limit (nothing sleeps in mid-air), in the
+// order `order`: the cloth lands on the plane at about frame 47 and comes to
+// rest on it.
+kernel::Scene resting_ground(kernel::Solver order) {
   kernel::Scene s = scene_named("ground");
-  s.n = 16;
-  s.sleep_speed = 0.01f;
+  s.n = 32;
+  s.frames = 150;
+  s.solver = order;
   s.sleep_steps = 4;
-  kernel::validate_scene(s, "ground, sleeping");
-  for (const std::string& v : hls::variants_carrying(hls::Datapath::of(s))) {
-    const std::string why = hls::build_refusal(*tb::make_design(v, s), true, false);
-    EXPECT_NE(why.find("no sleeping hardware for the textbook frame"), std::string::npos) << v << ": " << why;
+  s.sleep_speed = 0.02f;
+  s.name = "ground-sleeping-" + kernel::to_string(order);
+  kernel::validate_scene(s, s.name);
+  return s;
+}
+
+// Every design that keeps the mesh on chip and carries the scene's order.
+std::vector<Case> sleeping_cases() {
+  std::vector<Case> cases;
+  for (const kernel::Solver order :
+       {kernel::Solver::Jacobi, kernel::Solver::GaussSeidel, kernel::Solver::ColoredGaussSeidel}) {
+    const kernel::Scene s = resting_ground(order);
+    for (const hls::VariantInfo& v : hls::variant_list()) {
+      if (tb::design_refusal(v.name, s).empty() && !tb::make_design(v.name, s)->streams()) {
+        cases.push_back({s, v.name});
+      }
+    }
   }
-  // The paper's frame keeps its sleeping hardware.
+  return cases;
+}
+
+// The work a native frame's stats say the hardware does (as the accelerator
+// reads them: the iterations of each step, each step's awake vertices).
+hls::FrameWork work_of(const kernel::FrameStats& st, std::uint32_t iterations) {
+  hls::FrameWork w;
+  w.iterations = 0;
+  for (int i : st.iterations) {
+    w.iterations += static_cast<std::uint32_t>(i);
+  }
+  w.step_iterations.assign(st.iterations.begin(), st.iterations.end());
+  w.collided = st.collided;
+  w.started = iterations;
+  w.sleep = true;
+  w.integrated_rows = st.integrated_rows;
+  w.step_rows = st.step_rows;
+  return w;
+}
+
+std::uint64_t compute_cycles(const hls::TimedVariant& v, std::uint32_t n, const hls::FrameWork& w) {
+  std::uint64_t c = 0;
+  for (const hls::PhaseStep& s : v.compute_steps(n, w)) {
+    c += s.cycles;
+  }
+  return c;
+}
+
+class SleepingTextbookThroughTheSoc : public ::testing::TestWithParam<Case> {};
+
+// The design built with its sleeping hardware reads back the native kernel's
+// result bit for bit; every frame's kernel cycles are its copies plus the
+// compute the native frame's awake lists give the design (each step's predict
+// over that step's list); the "sleep" saving is the plain frame's compute
+// less the sleeping one's, less the copy-in's extra; and the resting frames
+// cost less than the falling ones.
+TEST_P(SleepingTextbookThroughTheSoc, BitForBitAndTheRestingFramesCostLess) {
+  const Case& c = GetParam();
+  const kernel::Scene& s = c.scene;
+  ASSERT_LT(s.sleep_speed, kernel::sleep_speed_limit(s));
+  const auto n = static_cast<std::uint32_t>(s.n);
+  // Natively: the frames' stats, and many integrations asleep.
+  kernel::State native = kernel::make_grid(s);
+  auto k = kernel::make_kernel(kernel::default_kernel(s), s, native);
+  std::vector<kernel::FrameStats> stats;
+  std::uint64_t slept = 0, integrated = 0;
+  for (int f = 0; f < s.frames; ++f) {
+    k->frame(native);
+    stats.push_back(k->last_stats());
+    slept += stats.back().slept;
+    for (std::uint32_t r : stats.back().integrated_rows) {
+      integrated += r;
+    }
+    ASSERT_EQ(stats.back().step_rows.size(), std::size_t{n} * static_cast<std::size_t>(s.substeps));
+  }
+  EXPECT_EQ(slept + integrated, std::uint64_t{n} * n * static_cast<std::uint64_t>(s.substeps * s.frames));
+  EXPECT_GT(slept, integrated / 4) << slept << " of " << slept + integrated << " integrations slept";
+  EXPECT_EQ(stats.front().slept, 0u); // nothing sleeps in mid-air
+
+  tb::SocRunOptions opt;
+  opt.scene = s;
+  opt.variant = c.variant;
+  opt.frames = s.frames;
+  opt.per_frame = true;
+  opt.soc.accelerator.kernel = kernel::default_kernel(s);
+  opt.soc.accelerator.max_resolution = n;
+  const tb::SocRunResult soc = tb::run_soc(opt);
+  ASSERT_EQ(soc.per_frame.size(), static_cast<std::size_t>(s.frames));
+  const kernel::State& h = soc.last_state;
+  EXPECT_TRUE(same_bits(h.x, native.x) && same_bits(h.y, native.y) && same_bits(h.z, native.z)) << "positions differ";
+  EXPECT_TRUE(same_bits(h.vx, native.vx) && same_bits(h.vy, native.vy) && same_bits(h.vz, native.vz))
+      << "velocities differ";
+
+  const auto design = tb::make_design(c.variant, s);
+  const auto it = static_cast<std::uint32_t>(s.iterations);
+  const std::int64_t classify_copy_in =
+      static_cast<std::int64_t>(design->copy_in_cycles(n, true) - design->copy_in_cycles(n, false));
+  std::int64_t copies = -1;
+  for (std::size_t f = 0; f < stats.size(); ++f) {
+    const hls::FrameWork w = work_of(stats[f], it);
+    hls::FrameWork plain = w;
+    plain.sleep = false;
+    plain.integrated_rows.clear();
+    plain.step_rows.clear();
+    const std::uint64_t sleeping = compute_cycles(*design, n, w);
+    // The frame's cycles beyond its compute: the copies, the same every frame.
+    const std::int64_t rest = static_cast<std::int64_t>(soc.per_frame[f].kernel_cycles - sleeping);
+    if (copies < 0) {
+      copies = rest;
+    }
+    EXPECT_EQ(rest, copies) << "frame " << f + 1;
+    std::int64_t saved = 0;
+    bool found = false;
+    for (const auto& [what, cycles] : soc.per_frame[f].savings) {
+      if (what == "sleep") {
+        saved = cycles;
+        found = true;
+      }
+    }
+    ASSERT_TRUE(found) << "frame " << f + 1 << ": no sleep saving recorded";
+    EXPECT_EQ(saved, static_cast<std::int64_t>(compute_cycles(*design, n, plain)) -
+                         static_cast<std::int64_t>(sleeping) - classify_copy_in)
+        << "frame " << f + 1;
+  }
+  // The resting frames (the last ten) take fewer cycles than the falling ones (the first ten).
+  std::uint64_t early = UINT64_MAX, late = 0;
+  for (int f = 0; f < 10; ++f) {
+    early = std::min(early, soc.per_frame[static_cast<std::size_t>(f)].kernel_cycles);
+    late = std::max(late, soc.per_frame[static_cast<std::size_t>(s.frames - 1 - f)].kernel_cycles);
+  }
+  EXPECT_LT(late, early);
+}
+
+INSTANTIATE_TEST_SUITE_P(Designs, SleepingTextbookThroughTheSoc, ::testing::ValuesIn(sleeping_cases()),
+                         [](const ::testing::TestParamInfo<Case>& i) {
+                           return identifier(i.param.scene.name + "_" + i.param.variant);
+                         });
+
+// Every design that keeps the mesh on chip carries the sleeping scene in its
+// order; the streaming designs refuse it (their predict and velocity are
+// stages of the streamed pass), before anything is built and at elaboration.
+TEST(SocTextbook, StreamingRefusesASleepingTextbookScene) {
+  EXPECT_EQ(sleeping_cases().size(), 5u); // paper, paper-fixed, paper-banked, pipelined, multi-pe
+  const kernel::Scene s = resting_ground(kernel::Solver::Jacobi);
+  const std::vector<std::string> carrying = hls::variants_carrying(hls::Datapath::of(s));
+  ASSERT_FALSE(carrying.empty());
+  for (const std::string& v : carrying) {
+    const auto design = tb::make_design(v, s);
+    ASSERT_TRUE(design->streams()) << v;
+    const std::string why = hls::build_refusal(*design, true, false);
+    EXPECT_NE(why.find("variant " + v +
+                       " has no sleeping hardware for the textbook frame: its predict and velocity are stages of "
+                       "the streamed pass"),
+              std::string::npos)
+        << why;
+  }
+  tb::SocConfig cfg;
+  cfg.accelerator.kernel = kernel::default_kernel(s);
+  cfg.accelerator.max_resolution = static_cast<std::uint32_t>(s.n);
+  cfg.accelerator.sleep = true;
+  EXPECT_NONFATAL_FAILURE(
+      {
+        try {
+          tb::Soc soc("soc", cfg, tb::make_design(carrying.front(), s), host::HostJob{});
+        } catch (const sc_core::sc_report&) {
+        }
+      },
+      "has no sleeping hardware for the textbook frame");
+  // The paper's frame keeps its sleeping hardware, and so do the on-chip designs.
   EXPECT_EQ(hls::build_refusal(*hls::make_variant("paper"), true, false), "");
+  EXPECT_EQ(hls::build_refusal(*tb::make_design("pipelined", resting_ground(kernel::Solver::ColoredGaussSeidel)), true,
+                               false),
+            "");
 }
 
 // Every textbook scene is carried by some design, and a design that cannot run
@@ -503,6 +670,50 @@ TEST_P(TextbookTiming, EveryStyleGivesTheSameCycles) {
   }
 }
 
+// A sleeping textbook frame: the cloth starts lying on the plane (2 steps a
+// frame, K = 2), so frame 1's steps run every vertex and frame 2's none: the
+// three styles agree on both, and the resting frame is the shorter.
+class SleepingTextbookTiming : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(SleepingTextbookTiming, ASleepingFrameGivesTheSameCyclesInEveryStyle) {
+  kernel::Scene s = small("ground");
+  s.substeps = 2;
+  s.plane->offset = s.height; // the plane under the cloth as it starts
+  s.sleep_steps = 2;
+  s.sleep_speed = 0.01f;
+  for (const kernel::Solver order :
+       {kernel::Solver::Jacobi, kernel::Solver::GaussSeidel, kernel::Solver::ColoredGaussSeidel}) {
+    kernel::Scene o = s;
+    o.solver = order;
+    if (tb::design_refusal(GetParam(), o).empty()) {
+      s = o; // the order the design carries
+    }
+  }
+  kernel::validate_scene(s, "ground, resting");
+  if (!hls::build_refusal(*tb::make_design(GetParam(), s), true, false).empty()) {
+    EXPECT_TRUE(hls::make_variant(GetParam())->streams()) << GetParam() << " refuses to sleep";
+    return;
+  }
+  host::HostJob job = textbook_job(s, 2);
+  job.sleep_speed = s.sleep_speed;
+  job.sleep_steps = static_cast<std::uint32_t>(s.sleep_steps);
+  tb::SocConfig lt = config_for(s), at = config_for(s), stepped = config_for(s);
+  lt.accelerator.sleep = at.accelerator.sleep = stepped.accelerator.sleep = true;
+  at.accelerator.style = at.host.style = model::TimingStyle::ApproximatelyTimed;
+  stepped.accelerator.cycle_accurate = true;
+  tb::Soc a("lt", lt, tb::make_design(GetParam(), s), job);
+  tb::Soc b("at", at, tb::make_design(GetParam(), s), job);
+  tb::Soc c("stepped", stepped, tb::make_design(GetParam(), s), job);
+  sc_core::sc_start();
+  ASSERT_TRUE(a.host.finished() && b.host.finished() && c.host.finished())
+      << a.host.failure() << b.host.failure() << c.host.failure();
+  for (std::size_t f = 0; f < 2; ++f) {
+    EXPECT_EQ(a.host.frames().at(f).kernel_cycles, c.host.frames().at(f).kernel_cycles) << "frame " << f + 1;
+    EXPECT_EQ(a.host.frames().at(f).kernel_cycles, b.host.frames().at(f).kernel_cycles) << "frame " << f + 1;
+  }
+  EXPECT_LT(a.host.frames().at(1).kernel_cycles, a.host.frames().at(0).kernel_cycles);
+}
+
 std::vector<std::string> textbook_designs() {
   std::vector<std::string> names;
   kernel::Scene s = small("drape");
@@ -517,6 +728,17 @@ std::vector<std::string> textbook_designs() {
 }
 
 INSTANTIATE_TEST_SUITE_P(Designs, TextbookTiming, ::testing::ValuesIn(textbook_designs()),
+                         [](const ::testing::TestParamInfo<std::string>& i) { return identifier(i.param); });
+
+std::vector<std::string> every_design() {
+  std::vector<std::string> names;
+  for (const hls::VariantInfo& v : hls::variant_list()) {
+    names.push_back(v.name);
+  }
+  return names;
+}
+
+INSTANTIATE_TEST_SUITE_P(Designs, SleepingTextbookTiming, ::testing::ValuesIn(every_design()),
                          [](const ::testing::TestParamInfo<std::string>& i) { return identifier(i.param); });
 
 } // namespace
