@@ -574,6 +574,41 @@ std::string sizes_table() {
   return s;
 }
 
+// Per design that sleeps on the textbook frame (sphere, Quake rsqrt, 8
+// substeps): the loops sleeping changes and the memory it adds, at 32x32 and 256x256.
+std::string sleep_table() {
+  std::string s = "| design | mesh | copy_in cycles | predict IL (walking the list) | velocity IL (classifying) | "
+                  "BRAM_18K | URAM |\n| --- | --- | --- | --- | --- | --- | --- |\n";
+  for (const std::string& name : designs()) {
+    const auto v = built(name, textbook(order_of(name), 8));
+    if (!v->can_sleep()) {
+      continue;
+    }
+    FrameWork w = work(4);
+    w.sleep = true;
+    LoopTiming predict[2], velocity[2];
+    for (int k = 0; k < 2; ++k) {
+      for (const PlannedStep& p : v->plan(32, k == 0 ? work(4) : w)) {
+        if (p.phase == Phase::Predict) {
+          predict[k] = time_loop(p.loop, v->operators());
+        } else if (p.phase == Phase::Velocity) {
+          velocity[k] = time_loop(p.loop, v->operators());
+        }
+      }
+    }
+    for (std::uint32_t n : {32u, 256u}) {
+      const Resources r0 = v->resources(n), r1 = v->resources(n, vu9p(), true);
+      s += "| `" + name + "` | " + std::to_string(n) + "x" + std::to_string(n) + " | " +
+           with_thousands(v->copy_in_cycles(n)) + " -> " + with_thousands(v->copy_in_cycles(n, true)) + " | " +
+           std::to_string(predict[0].il) + " -> " + std::to_string(predict[1].il) + " | " +
+           std::to_string(velocity[0].il) + " -> " + std::to_string(velocity[1].il) + " | " +
+           with_thousands(r0.memory.bram18k) + " -> " + with_thousands(r1.memory.bram18k) + " | " +
+           with_thousands(r0.memory.uram) + " -> " + with_thousands(r1.memory.uram) + " |\n";
+    }
+  }
+  return s;
+}
+
 // Per design: the refusal of each order it does not run.
 std::string refusals_table() {
   std::string s = "| design | jacobi | gauss-seidel | colored-gs |\n| --- | --- | --- | --- |\n";
@@ -597,7 +632,8 @@ TEST(HlsTextbook, TheDocsTablesAreTheModels) {
        std::vector<std::pair<std::string, std::string>>{{"textbook-loops", loops_table()},
                                                         {"textbook-features", features_table()},
                                                         {"textbook-sizes", sizes_table()},
-                                                        {"textbook-orders", refusals_table()}}) {
+                                                        {"textbook-orders", refusals_table()},
+                                                        {"textbook-sleep", sleep_table()}}) {
     const std::string why = clothsoc::testing::check_marked_block(kDoc, block, table);
     EXPECT_TRUE(why.empty()) << why;
   }
