@@ -1,6 +1,8 @@
 #include "kernel/grid.hpp"
 
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace clothsoc::kernel {
 
@@ -33,6 +35,11 @@ State make_grid(const Scene& scene) {
 }
 
 RestLengths rest_lengths(const State& initial) {
+  if (initial.n < 2) {
+    // x[n] is the second row's first vertex: a 1x1 grid has none (take the scene's).
+    throw std::invalid_argument("rest_lengths: a " + std::to_string(initial.n) + "x" + std::to_string(initial.n) +
+                                " grid has no edge to measure; use rest_lengths(scene)");
+  }
   const float c2 = initial.x[initial.n] - initial.x[0];
   return RestLengths{c2, 2.0f * c2, std::sqrt(2.0f * c2 * c2)};
 }

@@ -34,7 +34,7 @@ void expect_same(const Scene& scene, Solver solver, int frames, const std::funct
     perturb(fast);
   }
   State scalar = fast;
-  const RestLengths rest = rest_lengths(make_grid(scene));
+  const RestLengths rest = rest_lengths(scene); // x[n] - x[0] of the grid, defined for n = 1 too
   PbdKernel kf(scene, rest, solver, PbdPath::Fast, threads);
   PbdKernel ks(scene, rest, solver, PbdPath::Scalar);
   for (int f = 0; f < frames; ++f) {
