@@ -97,6 +97,12 @@ PbdKernel::PbdKernel(const Scene& scene, const RestLengths& rest, Solver solver,
     a->setZero(count);
   }
   count_.assign(vertices, 0);
+  ones_rows_.assign(static_cast<std::size_t>(std::max(scene.n, 0)), 1);
+  for (std::size_t i = 0; i < vertices; ++i) {
+    if (inv_mass_[i] != 1.0f) {
+      ones_rows_[i / static_cast<std::size_t>(scene.n)] = 0;
+    }
+  }
   unit_masses_ = std::all_of(inv_mass_.begin(), inv_mass_.end(), [](float w) { return w == 0.0f || w == 1.0f; });
   fused_collide_ = jacobi_.has_value() && scene.model == Model::Textbook && !scene.cull_collision &&
                    (scene.sphere.has_value() || scene.plane.has_value());
@@ -552,6 +558,7 @@ void PbdKernel::project_in_place(float stiffness) {
     sp.scale = stiffness;
     sp.w = inv_mass_.data();
     sp.unit_masses = unit_masses_;
+    sp.ones = ones_rows_.data();
     sweep_->run(px_.data(), py_.data(), pz_.data(), sp);
     return;
   }
@@ -631,6 +638,7 @@ void PbdKernel::project_in_place_xpbd(float stiffness) {
     sp.scale = stiffness;
     sp.w = inv_mass_.data();
     sp.unit_masses = unit_masses_;
+    sp.ones = ones_rows_.data();
     sp.alpha = alpha_.data();
     sp.lambda = lambda_.data();
     sweep_->run(px_.data(), py_.data(), pz_.data(), sp);

@@ -112,6 +112,7 @@ private:
   };
   FusedStep fused_;
   std::vector<float> inv_mass_;          // 0 for pinned vertices
+  std::vector<std::uint8_t> ones_rows_;  // per vertex row: 1 where every inverse mass is 1 (InPlaceSweep::Params::ones)
   Array px_, py_, pz_;                   // predicted positions p
   Array dx_, dy_, dz_;                   // Jacobi accumulators (with jacobi_: the sweep's output)
   std::vector<int> count_;               // Jacobi: constraints that touched each vertex

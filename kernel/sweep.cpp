@@ -181,13 +181,26 @@ template <Rsqrt K, bool Xpbd, class T> inline T pbd_factor(T n2, T wsum, T lam, 
 }
 
 // One constraint (T = float) or sixteen (T = V), as PbdKernel's scalar loops do it.
-template <InPlaceSweep::Rule R, Rsqrt K, bool Xpbd, class T>
+// Ones (PBD only): both ends' inverse masses are 1 and the scale is 1, so wa and
+// wb are not read: w_a + w_b = 2 (never 0), / 2 is * 0.5, and the products by
+// the scale and by w_a, w_b are products by 1, which change no bits.
+template <InPlaceSweep::Rule R, Rsqrt K, bool Xpbd, class T, bool Ones = false>
 inline void project(T& xa, T& ya, T& za, T& xb, T& yb, T& zb, T wa, T wb, T& lam, const Lanes& l) {
   const T ddx = xa - xb;
   const T ddy = ya - yb;
   const T ddz = za - zb;
   const T n2 = (ddx * ddx + ddy * ddy) + ddz * ddz;
-  if constexpr (R == InPlaceSweep::Rule::Reference) {
+  if constexpr (Ones) {
+    static_assert(R == InPlaceSweep::Rule::Pbd && !Xpbd);
+    const T num = (1.0f - l.rest * rsq<K>(n2)) * 0.5f;
+    const T f = l.guard ? sel(lnot(n2 > 0.0f), T{} + 0.0f, num) : num;
+    xa = xa - f * ddx;
+    ya = ya - f * ddy;
+    za = za - f * ddz;
+    xb = xb + f * ddx;
+    yb = yb + f * ddy;
+    zb = zb + f * ddz;
+  } else if constexpr (R == InPlaceSweep::Rule::Reference) {
     const T f = reference_factor<K>(n2, l);
     xa = xa - ddx * f;
     ya = ya - ddy * f;
@@ -414,7 +427,7 @@ void scalar_row(float* x, float* y, float* z, const float* w, float* lam, std::p
   }
 }
 
-template <InPlaceSweep::Rule R, Rsqrt K, bool Xpbd>
+template <InPlaceSweep::Rule R, Rsqrt K, bool Xpbd, bool Ones = false>
 void vector_row(float* x, float* y, float* z, const float* w, float* lam, std::ptrdiff_t ao, std::ptrdiff_t bo, int c0,
                 int c1, const std::uint16_t* masks, bool full_stores, const Lanes& l) {
   for (int c = c0, chunk = 0; c < c1; c += kLanes, ++chunk) {
@@ -434,7 +447,7 @@ void vector_row(float* x, float* y, float* z, const float* w, float* lam, std::p
     if (m == kAll) {
       xa = vload(x + a), ya = vload(y + a), za = vload(z + a);
       xb = vload(x + b), yb = vload(y + b), zb = vload(z + b);
-      if constexpr (R == InPlaceSweep::Rule::Pbd) {
+      if constexpr (R == InPlaceSweep::Rule::Pbd && !Ones) {
         wa = vload(w + a), wb = vload(w + b);
       }
       if constexpr (Xpbd) {
@@ -443,14 +456,14 @@ void vector_row(float* x, float* y, float* z, const float* w, float* lam, std::p
     } else {
       xa = vload(x + a, m), ya = vload(y + a, m), za = vload(z + a, m);
       xb = vload(x + b, m), yb = vload(y + b, m), zb = vload(z + b, m);
-      if constexpr (R == InPlaceSweep::Rule::Pbd) {
+      if constexpr (R == InPlaceSweep::Rule::Pbd && !Ones) {
         wa = vload(w + a, m), wb = vload(w + b, m);
       }
       if constexpr (Xpbd) {
         lm = vload(lam + c, m);
       }
     }
-    project<R, K, Xpbd>(xa, ya, za, xb, yb, zb, wa, wb, lm, l);
+    project<R, K, Xpbd, V, Ones>(xa, ya, za, xb, yb, zb, wa, wb, lm, l);
     // Vertex a's lanes first, then b's: in passes 2 and 4 they share the row (the
     // masks keep them apart: a colour never holds both ends of a pair's neighbour).
     if (full_stores && m == kAll) {
@@ -507,7 +520,7 @@ inline V perm2(V lo, V hi, VI idx) {
   return __builtin_shuffle(lo, hi, idx);
 }
 
-template <InPlaceSweep::Rule R, Rsqrt K, bool Xpbd, int Dc>
+template <InPlaceSweep::Rule R, Rsqrt K, bool Xpbd, int Dc, bool Ones = false>
 void pair_row(float* x, float* y, float* z, const float* w, float* lam, std::ptrdiff_t ao, int c0, int c1,
               const Lanes& l) {
   static const PairLanes<Dc> pl;
@@ -522,7 +535,7 @@ void pair_row(float* x, float* y, float* z, const float* w, float* lam, std::ptr
       vb[d] = perm2(lo, hi, pl.b);
     }
     V wa{}, wb{}, lm{};
-    if constexpr (R == InPlaceSweep::Rule::Pbd) {
+    if constexpr (R == InPlaceSweep::Rule::Pbd && !Ones) {
       const V lo = vload(w + ao + c);
       const V hi = vload(w + ao + c + kLanes);
       wa = perm2(lo, hi, pl.a);
@@ -531,7 +544,7 @@ void pair_row(float* x, float* y, float* z, const float* w, float* lam, std::ptr
     if constexpr (Xpbd) {
       lm = perm2(vload(lam + c, pl.a_lo), vload(lam + c + kLanes, pl.a_hi), pl.a);
     }
-    project<R, K, Xpbd>(va[0], va[1], va[2], vb[0], vb[1], vb[2], wa, wb, lm, l);
+    project<R, K, Xpbd, V, Ones>(va[0], va[1], va[2], vb[0], vb[1], vb[2], wa, wb, lm, l);
     for (int d = 0; d < 3; ++d) {
       vstore(base[d], perm2(va[d], vb[d], pl.back_lo));
       vstore(base[d] + kLanes, perm2(va[d], vb[d], pl.back_hi));
@@ -598,7 +611,7 @@ inline void store_tile(float* base, std::ptrdiff_t stride, int c0, Mask cm, Mask
 // own order. The rows are read and written 16 columns at a time, transposed in
 // registers, so that each step works on whole columns; vertex c is final once
 // constraint c has run (c - Dc moved it before, as b).
-template <InPlaceSweep::Rule R, Rsqrt K, bool Xpbd, int Dc>
+template <InPlaceSweep::Rule R, Rsqrt K, bool Xpbd, int Dc, bool Ones = false>
 void chain_rows(float* x, float* y, float* z, const float* w, float* lam, int n, int q0, int rows, int cols,
                 const Lanes& l) {
   // Two sets of 16 rows, two chains independent of each other in flight.
@@ -630,7 +643,7 @@ void chain_rows(float* x, float* y, float* z, const float* w, float* lam, int n,
       for (int d = 0; d < 3; ++d) {
         load_tile(pos[k][d], n, c0, cm, rm[k], v[k][d] + half * kLanes);
       }
-      if constexpr (R == InPlaceSweep::Rule::Pbd) {
+      if constexpr (R == InPlaceSweep::Rule::Pbd && !Ones) {
         load_tile(wr[k], n, c0, cm, rm[k], vw[k] + half * kLanes);
       }
       if constexpr (Xpbd) {
@@ -653,8 +666,8 @@ void chain_rows(float* x, float* y, float* z, const float* w, float* lam, int n,
           V& lm = Xpbd ? vl[k][j] : dummy;
           const V wa = R == InPlaceSweep::Rule::Pbd ? vw[k][j] : V{};
           const V wb = R == InPlaceSweep::Rule::Pbd ? vw[k][j + Dc] : V{};
-          project<R, K, Xpbd>(v[k][0][j], v[k][1][j], v[k][2][j], v[k][0][j + Dc], v[k][1][j + Dc], v[k][2][j + Dc], wa,
-                              wb, lm, l);
+          project<R, K, Xpbd, V, Ones>(v[k][0][j], v[k][1][j], v[k][2][j], v[k][0][j + Dc], v[k][1][j + Dc],
+                                       v[k][2][j + Dc], wa, wb, lm, l);
         }
       }
     }
@@ -671,8 +684,12 @@ void chain_rows(float* x, float* y, float* z, const float* w, float* lam, int n,
         for (int d = 0; d < 3; ++d) {
           v[k][d][j] = v[k][d][j + kLanes];
         }
-        vw[k][j] = vw[k][j + kLanes];
-        vl[k][j] = vl[k][j + kLanes];
+        if constexpr (!Ones) {
+          vw[k][j] = vw[k][j + kLanes];
+        }
+        if constexpr (Xpbd) {
+          vl[k][j] = vl[k][j + kLanes];
+        }
       }
     }
     if (t + 2 < tiles) {
@@ -694,32 +711,49 @@ void InPlaceSweep::run_segments(float* x, float* y, float* z, const Params& p, c
     const std::ptrdiff_t ao = static_cast<std::ptrdiff_t>(s.q) * n_;
     const std::ptrdiff_t bo = static_cast<std::ptrdiff_t>(s.q + ps.dr) * n_ + ps.dc;
     float* lam = Xpbd ? p.lambda + grid_index(s.pass, s.q, ps.c_lo) - ps.c_lo : nullptr;
-    const auto go = [&]<bool X>() {
+    // Whether every vertex the segment touches has inverse mass 1 (Params::ones).
+    const auto ones_rows = [this](const Params& pp, const Segment& sg) {
+      if (pp.ones == nullptr) {
+        return false;
+      }
+      const int dr = kPasses[static_cast<std::size_t>(sg.pass)].dr;
+      const int r0 = std::min(sg.q, sg.q + dr);
+      const int r1 = std::max(sg.chain != 0 ? sg.q + sg.chain - 1 : sg.q, sg.q + dr);
+      for (int r = std::max(r0, 0); r <= std::min(r1, n_ - 1); ++r) {
+        if (pp.ones[r] == 0) {
+          return false;
+        }
+      }
+      return true;
+    };
+    const auto go = [&]<bool X, bool O>() {
       if (s.chain != 0) {
         const int cols = s.c1 - s.c0;
         if (ps.dc == 1) {
-          chain_rows<R, K, X, 1>(x, y, z, p.w, lam, n_, s.q, s.chain, cols, l);
+          chain_rows<R, K, X, 1, O>(x, y, z, p.w, lam, n_, s.q, s.chain, cols, l);
         } else {
-          chain_rows<R, K, X, 2>(x, y, z, p.w, lam, n_, s.q, s.chain, cols, l);
+          chain_rows<R, K, X, 2, O>(x, y, z, p.w, lam, n_, s.q, s.chain, cols, l);
         }
       } else if (s.pair != 0) {
         if (ps.dc == 1) {
-          pair_row<R, K, X, 1>(x, y, z, p.w, lam, ao, s.c0, s.c1, l);
+          pair_row<R, K, X, 1, O>(x, y, z, p.w, lam, ao, s.c0, s.c1, l);
         } else {
-          pair_row<R, K, X, 2>(x, y, z, p.w, lam, ao, s.c0, s.c1, l);
+          pair_row<R, K, X, 2, O>(x, y, z, p.w, lam, ao, s.c0, s.c1, l);
         }
       } else if (s.scalar != 0) {
         scalar_row<R, K, X>(x, y, z, p.w, lam, ao, bo, s.c0, s.c1, l);
       } else {
-        vector_row<R, K, X>(x, y, z, p.w, lam, ao, bo, s.c0, s.c1,
-                            s.mask < 0 ? nullptr : &masks_[static_cast<std::size_t>(s.mask)], ps.dr != 0, l);
+        vector_row<R, K, X, O>(x, y, z, p.w, lam, ao, bo, s.c0, s.c1,
+                               s.mask < 0 ? nullptr : &masks_[static_cast<std::size_t>(s.mask)], ps.dr != 0, l);
       }
     };
     // A family whose alpha~ is 0 takes the PBD arithmetic, as in project_in_place_xpbd.
     if (Xpbd && at != 0.0f) {
-      go.template operator()<Xpbd>();
+      go.template operator()<Xpbd, false>();
+    } else if (R == Rule::Pbd && p.scale == 1.0f && ones_rows(p, s)) {
+      go.template operator()<false, R == Rule::Pbd>();
     } else {
-      go.template operator()<false>();
+      go.template operator()<false, false>();
     }
   }
 }

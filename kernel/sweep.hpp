@@ -52,6 +52,9 @@ public:
     const float* alpha = nullptr; // XPBD (Pbd only): alpha~ per Family, nullptr for PBD
     float* lambda = nullptr;      // XPBD: the multipliers, one per constraint in grid order
     bool unit_masses = false;     // every w is 0 or 1 (PbdKernel's are): PBD's / (w_a + w_b) becomes a product
+    // Optional (Pbd, in-place orders): per vertex row, 1 where every w of the row
+    // is exactly 1. With scale 1, the segments on such rows skip w (the same bits).
+    const std::uint8_t* ones = nullptr;
   };
 
   // solver: GaussSeidel or ColoredGaussSeidel. threads >= 1 is used by

@@ -133,6 +133,37 @@ TEST(KernelFast, PinsCollidersDampingSubsteps) {
   }
 }
 
+// The in-place sweeps skip the inverse masses on rows whose masses are all 1
+// (with relaxation 1): rows with a pin among rows without, in both chain blocks
+// of Gauss-Seidel's passes 2 and 4 (32 rows each) and at their edges, coincident
+// pairs (the guard) on both kinds of rows, and the same with relaxation 0.8.
+TEST(KernelFast, UnitMassRows) {
+  for (int n : {33, 70}) {
+    for (float relaxation : {1.0f, 0.8f}) {
+      for (bool guard : {true, false}) {
+        SCOPED_TRACE("relaxation " + std::to_string(relaxation) + (guard ? " guard" : " no guard"));
+        Scene s = textbook(n);
+        s.relaxation = relaxation;
+        s.zero_length_guard = guard;
+        for (const std::array<int, 2>& pin : {std::array<int, 2>{5, 3}, {31, -1}, {32, 0}, {-3, 7}}) {
+          s.pinned.push_back(pin);
+        }
+        s.sphere = SphereCollider{{0.0f, 0.0f, 1.0f}, 1.0f};
+        const auto coincide = [n](State& st) {
+          for (int i : {2 * n + 4, 40 * n / 2 + 9, 5 * n + 3}) {
+            st.x[i + 1] = st.x[i];
+            st.y[i + 1] = st.y[i];
+            st.z[i + 1] = st.z[i];
+          }
+        };
+        for (Solver solver : {Solver::GaussSeidel, Solver::ColoredGaussSeidel}) {
+          expect_same(s, solver, 4, guard ? coincide : std::function<void(State&)>{});
+        }
+      }
+    }
+  }
+}
+
 // All pinned but one row: constraints whose ends both have inverse mass 0.
 TEST(KernelFast, BothEndsPinned) {
   Scene s = textbook(9);
