@@ -336,7 +336,8 @@ void PbdKernel::textbook_step(State& s, float h) {
     // integrated row by row in the first sweep
   } else if (fast && !scene_.sleeps()) {
     integrate_vertices(s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data(), px_.data(),
-                       py_.data(), pz_.data(), inv_mass_.data(), s.x.size(), {h * g[0], h * g[1], h * g[2]}, h, keep);
+                       py_.data(), pz_.data(), masses(0, scene_.n), s.x.size(), {h * g[0], h * g[1], h * g[2]}, h,
+                       keep);
   } else {
     for (Eigen::Index i = 0; i < s.x.size(); ++i) {
       const bool pinned = inv_mass_[static_cast<std::size_t>(i)] == 0.0f;
@@ -405,9 +406,13 @@ void PbdKernel::textbook_step(State& s, float h) {
   }
   fused_ = FusedStep{};
   if (collide_at_end) {
-    const StepEnd end{s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data(), inv_h};
-    collide_vertices(px_.data(), py_.data(), pz_.data(), inv_mass_.data(), px_.size(),
+    // The velocities from the collided positions, which stay in p_ and become the state's.
+    const StepEnd end{s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data(), inv_h, true};
+    collide_vertices(px_.data(), py_.data(), pz_.data(), masses(0, scene_.n), px_.size(),
                      scene_.sphere ? &*scene_.sphere : nullptr, scene_.plane ? &*scene_.plane : nullptr, &end);
+    s.x.swap(px_);
+    s.y.swap(py_);
+    s.z.swap(pz_);
     return;
   }
   if (fast) {
@@ -671,9 +676,18 @@ void PbdKernel::project_in_place_xpbd(float stiffness) {
   }
 }
 
+const float* PbdKernel::masses(int r0, int r1) const {
+  for (int r = r0; r < r1; ++r) {
+    if (ones_rows_[static_cast<std::size_t>(r)] == 0) {
+      return inv_mass_.data() + static_cast<std::ptrdiff_t>(r0) * scene_.n;
+    }
+  }
+  return nullptr;
+}
+
 void PbdKernel::collide_rows(float* x, float* y, float* z, int r0, int r1) const {
   const std::ptrdiff_t i0 = static_cast<std::ptrdiff_t>(r0) * scene_.n;
-  collide_vertices(x + i0, y + i0, z + i0, inv_mass_.data() + i0, static_cast<std::ptrdiff_t>(r1 - r0) * scene_.n,
+  collide_vertices(x + i0, y + i0, z + i0, masses(r0, r1), static_cast<std::ptrdiff_t>(r1 - r0) * scene_.n,
                    scene_.sphere ? &*scene_.sphere : nullptr, scene_.plane ? &*scene_.plane : nullptr);
 }
 

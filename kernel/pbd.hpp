@@ -79,6 +79,9 @@ private:
   // buffers, which then become p.
   void jacobi_sweep(float omega, bool xpbd);
   void collide();
+  // The inverse masses of vertex rows [r0, r1) for the per-vertex loops, or
+  // nullptr where every one of them is 1 (those loops then read none).
+  const float* masses(int r0, int r1) const;
   // PbdPath::Fast's collide() of vertex rows [r0, r1) of (x, y, z).
   void collide_rows(float* x, float* y, float* z, int r0, int r1) const;
   // With scene.cull_collision: whether a collision stage would move any vertex.

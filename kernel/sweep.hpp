@@ -159,19 +159,24 @@ private:
 // The integration without sleeping: p = x + h v' with v' = (v + hg) keep, hg
 // being h times gravity; a pinned vertex (w = 0) predicts its own position. v'
 // itself is not stored: the step's end (finish_vertices, over every vertex)
-// overwrites every velocity before anything reads it.
+// overwrites every velocity before anything reads it. w = nullptr: none pinned.
 void integrate_vertices(const float* x, const float* y, const float* z, const float* vx, const float* vy,
                         const float* vz, float* px, float* py, float* pz, const float* w, std::ptrdiff_t count,
                         const std::array<float, 3>& hg, float h, float keep);
 // The step's end: v = (p - x) / h (times inv_h), then x = p.
 void finish_vertices(float* x, float* y, float* z, float* vx, float* vy, float* vz, const float* px, const float* py,
                      const float* pz, std::ptrdiff_t count, float inv_h);
-// The sphere (if given), then the plane (if given), for vertices with w != 0.
+// The sphere (if given), then the plane (if given), for vertices with w != 0
+// (w = nullptr: every vertex).
 // With `end`, the step's end too, in the same pass: finish_vertices on the
-// collided positions into end's state, (x, y, z) left as they were.
+// collided positions into end's state, (x, y, z) left as they were; or, with
+// keep_positions, only end's velocities, the collided positions left in (x, y,
+// z) (written only where a collider moved them): the caller then swaps (x, y, z)
+// with end's positions, which saves storing every position.
 struct StepEnd {
   float *x, *y, *z, *vx, *vy, *vz;
   float inv_h;
+  bool keep_positions = false;
 };
 void collide_vertices(float* x, float* y, float* z, const float* w, std::ptrdiff_t count, const SphereCollider* sphere,
                       const PlaneCollider* plane, const StepEnd* end = nullptr);
