@@ -93,14 +93,32 @@ PbdKernel::PbdKernel(const Scene& scene, const RestLengths& rest, Solver solver,
     inv_mass_[static_cast<std::size_t>(i)] = 0.0f;
   }
   const auto count = static_cast<Eigen::Index>(vertices);
-  for (Array* a : {&px_, &py_, &pz_, &dx_, &dy_, &dz_}) {
+  for (Array* a : {&dx_, &dy_, &dz_}) {
     a->setZero(count);
+  }
+  // The in-place sweeps' predicted positions in rows padded to an odd number of
+  // 64-byte lines (at n = 1024 rows 4 KiB apart would share cache sets; see
+  // InPlaceSweep::Params::stride), where the step's loops go row by row anyway.
+  stride_ = scene.n;
+  if (sweep_ && scene.model == Model::Textbook && !scene.sleeps() && !scene.cull_collision && scene.tolerance == 0.0f) {
+    stride_ = (scene.n + 15) / 16 * 16;
+    stride_ += stride_ / 16 % 2 == 0 ? 16 : 0;
+  }
+  for (Array* a : {&px_, &py_, &pz_}) {
+    a->setZero(static_cast<Eigen::Index>(stride_ * scene.n));
   }
   count_.assign(vertices, 0);
   ones_rows_.assign(static_cast<std::size_t>(std::max(scene.n, 0)), 1);
   for (std::size_t i = 0; i < vertices; ++i) {
     if (inv_mass_[i] != 1.0f) {
       ones_rows_[i / static_cast<std::size_t>(scene.n)] = 0;
+    }
+  }
+  if (stride_ != scene.n) {
+    inv_mass_rows_.assign(static_cast<std::size_t>(stride_ * scene.n), 0.0f);
+    for (int r = 0; r < scene.n; ++r) {
+      std::copy_n(inv_mass_.begin() + static_cast<std::ptrdiff_t>(r) * scene.n, scene.n,
+                  inv_mass_rows_.begin() + r * stride_);
     }
   }
   unit_masses_ = std::all_of(inv_mass_.begin(), inv_mass_.end(), [](float w) { return w == 0.0f || w == 1.0f; });
@@ -334,6 +352,14 @@ void PbdKernel::textbook_step(State& s, float h) {
   const bool fuse_finish = fuse && (!colliders || fused_collide_);
   if (fuse) {
     // integrated row by row in the first sweep
+  } else if (padded()) {
+    const std::ptrdiff_t n = scene_.n;
+    for (std::ptrdiff_t r = 0; r < n; ++r) {
+      integrate_vertices(s.x.data() + r * n, s.y.data() + r * n, s.z.data() + r * n, s.vx.data() + r * n,
+                         s.vy.data() + r * n, s.vz.data() + r * n, px_.data() + r * stride_, py_.data() + r * stride_,
+                         pz_.data() + r * stride_, masses(static_cast<int>(r), static_cast<int>(r) + 1), n,
+                         {h * g[0], h * g[1], h * g[2]}, h, keep);
+    }
   } else if (fast && !scene_.sleeps()) {
     integrate_vertices(s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data(), px_.data(),
                        py_.data(), pz_.data(), masses(0, scene_.n), s.x.size(), {h * g[0], h * g[1], h * g[2]}, h,
@@ -405,6 +431,23 @@ void PbdKernel::textbook_step(State& s, float h) {
     return; // the last sweep ended the step row by row
   }
   fused_ = FusedStep{};
+  if (padded()) {
+    // Row by row from the padded rows of p into the state.
+    const std::ptrdiff_t n = scene_.n;
+    for (std::ptrdiff_t r = 0; r < n; ++r) {
+      float* p[3] = {px_.data() + r * stride_, py_.data() + r * stride_, pz_.data() + r * stride_};
+      float* x[3] = {s.x.data() + r * n, s.y.data() + r * n, s.z.data() + r * n};
+      float* v[3] = {s.vx.data() + r * n, s.vy.data() + r * n, s.vz.data() + r * n};
+      if (collide_at_end) {
+        const StepEnd end{x[0], x[1], x[2], v[0], v[1], v[2], inv_h};
+        collide_vertices(p[0], p[1], p[2], masses(static_cast<int>(r), static_cast<int>(r) + 1), n,
+                         scene_.sphere ? &*scene_.sphere : nullptr, scene_.plane ? &*scene_.plane : nullptr, &end);
+      } else {
+        finish_vertices(x[0], x[1], x[2], v[0], v[1], v[2], p[0], p[1], p[2], n, inv_h);
+      }
+    }
+    return;
+  }
   if (collide_at_end) {
     // The velocities from the collided positions, which stay in p_ and become the state's.
     const StepEnd end{s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data(), inv_h, true};
@@ -564,6 +607,10 @@ void PbdKernel::project_in_place(float stiffness) {
     sp.w = inv_mass_.data();
     sp.unit_masses = unit_masses_;
     sp.ones = ones_rows_.data();
+    if (padded()) {
+      sp.stride = stride_;
+      sp.w = inv_mass_rows_.data();
+    }
     sweep_->run(px_.data(), py_.data(), pz_.data(), sp);
     return;
   }
@@ -644,6 +691,10 @@ void PbdKernel::project_in_place_xpbd(float stiffness) {
     sp.w = inv_mass_.data();
     sp.unit_masses = unit_masses_;
     sp.ones = ones_rows_.data();
+    if (padded()) {
+      sp.stride = stride_;
+      sp.w = inv_mass_rows_.data();
+    }
     sp.alpha = alpha_.data();
     sp.lambda = lambda_.data();
     sweep_->run(px_.data(), py_.data(), pz_.data(), sp);
@@ -692,6 +743,14 @@ void PbdKernel::collide_rows(float* x, float* y, float* z, int r0, int r1) const
 }
 
 void PbdKernel::collide() {
+  if (padded()) {
+    for (int r = 0; r < scene_.n; ++r) {
+      const std::ptrdiff_t i0 = static_cast<std::ptrdiff_t>(r) * stride_;
+      collide_vertices(px_.data() + i0, py_.data() + i0, pz_.data() + i0, masses(r, r + 1), scene_.n,
+                       scene_.sphere ? &*scene_.sphere : nullptr, scene_.plane ? &*scene_.plane : nullptr);
+    }
+    return;
+  }
   if (sweep_ || jacobi_) {
     collide_rows(px_.data(), py_.data(), pz_.data(), 0, scene_.n);
     return;

@@ -114,9 +114,12 @@ private:
     int next_row = 0;       // the first row not integrated yet
   };
   FusedStep fused_;
-  std::vector<float> inv_mass_;          // 0 for pinned vertices
+  std::vector<float> inv_mass_;      // 0 for pinned vertices
+  std::ptrdiff_t stride_ = 0;        // floats a row of px_, py_, pz_ (n, or padded: padded())
+  std::vector<float> inv_mass_rows_; // padded(): inv_mass_ in rows of stride_
+  bool padded() const { return stride_ != scene_.n; }
   std::vector<std::uint8_t> ones_rows_;  // per vertex row: 1 where every inverse mass is 1 (InPlaceSweep::Params::ones)
-  Array px_, py_, pz_;                   // predicted positions p
+  Array px_, py_, pz_;                   // predicted positions p (rows stride_ apart)
   Array dx_, dy_, dz_;                   // Jacobi accumulators (with jacobi_: the sweep's output)
   std::vector<int> count_;               // Jacobi: constraints that touched each vertex
   std::array<float, kFamilies> alpha_{}; // XPBD: this step's alpha~ per family (all 0: PBD)

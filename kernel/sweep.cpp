@@ -612,8 +612,8 @@ inline void store_tile(float* base, std::ptrdiff_t stride, int c0, Mask cm, Mask
 // registers, so that each step works on whole columns; vertex c is final once
 // constraint c has run (c - Dc moved it before, as b).
 template <InPlaceSweep::Rule R, Rsqrt K, bool Xpbd, int Dc, bool Ones = false>
-void chain_rows(float* x, float* y, float* z, const float* w, float* lam, int n, int q0, int rows, int cols,
-                const Lanes& l) {
+void chain_rows(float* x, float* y, float* z, const float* w, float* lam, int n, std::ptrdiff_t stride, int q0,
+                int rows, int cols, const Lanes& l) {
   // Two sets of 16 rows, two chains independent of each other in flight.
   constexpr int kSets = 2;
   Mask rm[kSets];
@@ -623,7 +623,7 @@ void chain_rows(float* x, float* y, float* z, const float* w, float* lam, int n,
   for (int k = 0; k < kSets; ++k) {
     const int r = rows - k * kLanes;
     rm[k] = r >= kLanes ? kAll : r <= 0 ? 0u : (1u << r) - 1u;
-    const std::ptrdiff_t ro = static_cast<std::ptrdiff_t>(q0 + k * kLanes) * n;
+    const std::ptrdiff_t ro = static_cast<std::ptrdiff_t>(q0 + k * kLanes) * stride;
     pos[k][0] = x + ro;
     pos[k][1] = y + ro;
     pos[k][2] = z + ro;
@@ -641,10 +641,10 @@ void chain_rows(float* x, float* y, float* z, const float* w, float* lam, int n,
     const Mask cm = cols_in(c0, n);
     for (int k = 0; k < sets; ++k) {
       for (int d = 0; d < 3; ++d) {
-        load_tile(pos[k][d], n, c0, cm, rm[k], v[k][d] + half * kLanes);
+        load_tile(pos[k][d], stride, c0, cm, rm[k], v[k][d] + half * kLanes);
       }
       if constexpr (R == InPlaceSweep::Rule::Pbd && !Ones) {
-        load_tile(wr[k], n, c0, cm, rm[k], vw[k] + half * kLanes);
+        load_tile(wr[k], stride, c0, cm, rm[k], vw[k] + half * kLanes);
       }
       if constexpr (Xpbd) {
         load_tile(lr[k], cols, c0, cols_in(c0, cols), rm[k], vl[k] + half * kLanes);
@@ -674,7 +674,7 @@ void chain_rows(float* x, float* y, float* z, const float* w, float* lam, int n,
     const Mask cm = cols_in(c0, n);
     for (int k = 0; k < sets; ++k) {
       for (int d = 0; d < 3; ++d) {
-        store_tile(pos[k][d], n, c0, cm, rm[k], v[k][d]);
+        store_tile(pos[k][d], stride, c0, cm, rm[k], v[k][d]);
       }
       if constexpr (Xpbd) {
         store_tile(lr[k], cols, c0, cols_in(c0, cols), rm[k], vl[k]);
@@ -708,8 +708,9 @@ void InPlaceSweep::run_segments(float* x, float* y, float* z, const Params& p, c
     const Pass& ps = kPasses[static_cast<std::size_t>(s.pass)];
     const float at = Xpbd ? p.alpha[static_cast<std::size_t>(ps.family)] : 0.0f;
     const Lanes l{rest_[static_cast<std::size_t>(s.pass)], at, p.scale, p.guard, p.unit_masses};
-    const std::ptrdiff_t ao = static_cast<std::ptrdiff_t>(s.q) * n_;
-    const std::ptrdiff_t bo = static_cast<std::ptrdiff_t>(s.q + ps.dr) * n_ + ps.dc;
+    const std::ptrdiff_t stride = p.stride > 0 ? p.stride : n_;
+    const std::ptrdiff_t ao = static_cast<std::ptrdiff_t>(s.q) * stride;
+    const std::ptrdiff_t bo = static_cast<std::ptrdiff_t>(s.q + ps.dr) * stride + ps.dc;
     float* lam = Xpbd ? p.lambda + grid_index(s.pass, s.q, ps.c_lo) - ps.c_lo : nullptr;
     // Whether every vertex the segment touches has inverse mass 1 (Params::ones).
     const auto ones_rows = [this](const Params& pp, const Segment& sg) {
@@ -730,9 +731,9 @@ void InPlaceSweep::run_segments(float* x, float* y, float* z, const Params& p, c
       if (s.chain != 0) {
         const int cols = s.c1 - s.c0;
         if (ps.dc == 1) {
-          chain_rows<R, K, X, 1, O>(x, y, z, p.w, lam, n_, s.q, s.chain, cols, l);
+          chain_rows<R, K, X, 1, O>(x, y, z, p.w, lam, n_, stride, s.q, s.chain, cols, l);
         } else {
-          chain_rows<R, K, X, 2, O>(x, y, z, p.w, lam, n_, s.q, s.chain, cols, l);
+          chain_rows<R, K, X, 2, O>(x, y, z, p.w, lam, n_, stride, s.q, s.chain, cols, l);
         }
       } else if (s.pair != 0) {
         if (ps.dc == 1) {

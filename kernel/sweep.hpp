@@ -55,6 +55,10 @@ public:
     // Optional (Pbd, in-place orders): per vertex row, 1 where every w of the row
     // is exactly 1. With scale 1, the segments on such rows skip w (the same bits).
     const std::uint8_t* ones = nullptr;
+    // Floats from one vertex row to the next in x, y, z and w (0: n). A stride
+    // that is not a multiple of 4 KiB keeps Gauss-Seidel's chains (32 rows read
+    // at once) out of each other's cache sets.
+    std::ptrdiff_t stride = 0;
   };
 
   // solver: GaussSeidel or ColoredGaussSeidel. threads >= 1 is used by
@@ -62,7 +66,8 @@ public:
   // sequence (each constraint may depend on the one before), so it runs on one.
   InPlaceSweep(int n, Solver solver, const RestLengths& rest, int threads = 1);
 
-  // One iteration over all constraints of the n x n grid (x, y, z: n*n each).
+  // One iteration over all constraints of the n x n grid (x, y, z: n rows of
+  // Params::stride floats, n of them the row's vertices).
   // With threads, colour by colour: each thread takes the colour's constraints
   // whose vertex a lies in its band of rows, and all meet before the next colour
   // (a colour's constraints share no vertex: the same bits in any order).

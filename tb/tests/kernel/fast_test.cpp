@@ -134,7 +134,7 @@ TEST(KernelFast, PinsCollidersDampingSubsteps) {
 }
 
 // The in-place sweeps skip the inverse masses on rows whose masses are all 1
-// (with relaxation 1): rows with a pin among rows without, in both chain blocks
+// (with relaxation 1), and run on padded rows: rows with a pin among rows without, in both chain blocks
 // of Gauss-Seidel's passes 2 and 4 (32 rows each) and at their edges, coincident
 // pairs (the guard) on both kinds of rows, and the same with relaxation 0.8.
 TEST(KernelFast, UnitMassRows) {
@@ -156,8 +156,14 @@ TEST(KernelFast, UnitMassRows) {
             st.z[i + 1] = st.z[i];
           }
         };
-        for (Solver solver : {Solver::GaussSeidel, Solver::ColoredGaussSeidel}) {
-          expect_same(s, solver, 4, guard ? coincide : std::function<void(State&)>{});
+        // Culled collision: p in rows of n (the step's end stores only the
+        // velocities and the collided positions, then swaps p into the state);
+        // else rows padded (PbdKernel's stride).
+        for (bool cull : {false, true}) {
+          s.cull_collision = cull;
+          for (Solver solver : {Solver::GaussSeidel, Solver::ColoredGaussSeidel}) {
+            expect_same(s, solver, 4, guard ? coincide : std::function<void(State&)>{});
+          }
         }
       }
     }
