@@ -449,13 +449,9 @@ void PbdKernel::textbook_step(State& s, float h) {
     return;
   }
   if (collide_at_end) {
-    // The velocities from the collided positions, which stay in p_ and become the state's.
-    const StepEnd end{s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data(), inv_h, true};
+    const StepEnd end{s.x.data(), s.y.data(), s.z.data(), s.vx.data(), s.vy.data(), s.vz.data(), inv_h};
     collide_vertices(px_.data(), py_.data(), pz_.data(), masses(0, scene_.n), px_.size(),
                      scene_.sphere ? &*scene_.sphere : nullptr, scene_.plane ? &*scene_.plane : nullptr, &end);
-    s.x.swap(px_);
-    s.y.swap(py_);
-    s.z.swap(pz_);
     return;
   }
   if (fast) {

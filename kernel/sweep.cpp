@@ -1138,18 +1138,6 @@ template <class F> inline void chunks(std::ptrdiff_t count, F&& f) {
     f(i, count - i >= kLanes ? kAll : (1u << (count - i)) - 1u);
   }
 }
-inline Mask mask_of(VI v) {
-  Mask m = 0;
-#if defined(__AVX512F__)
-  const __m512i b = reinterpret_cast<__m512i>(v);
-  m = static_cast<Mask>(_mm512_test_epi32_mask(b, b));
-#else
-  for (int i = 0; i < kLanes; ++i) {
-    m |= v[i] != 0 ? 1u << i : 0u;
-  }
-#endif
-  return m;
-}
 inline V ld(const float* p, Mask m) {
   return m == kAll ? vload(p) : vload(p, m);
 }
@@ -1207,7 +1195,6 @@ void collide_vertices(float* x, float* y, float* z, const float* w, std::ptrdiff
     const float r2 = sp.radius * sp.radius;
     chunks(count, [&](std::ptrdiff_t i, Mask m) {
       const VI movable = w != nullptr ? ld(w + i, m) != 0.0f : VI{} - 1;
-      VI moved{};
       V px = ld(x + i, m), py = ld(y + i, m), pz = ld(z + i, m);
       if constexpr (Sphere) {
         const V ex = px - sp.center[0];
@@ -1217,7 +1204,6 @@ void collide_vertices(float* x, float* y, float* z, const float* w, std::ptrdiff
         const VI near = d2 < r2;
         const VI away = d2 > 0.0f;
         const VI inside = land(movable, land(near, away));
-        moved = lor(moved, inside);
         const V k = sp.radius / vsqrt(d2);
         px = sel(inside, sp.center[0] + ex * k, px);
         py = sel(inside, sp.center[1] + ey * k, py);
@@ -1226,7 +1212,6 @@ void collide_vertices(float* x, float* y, float* z, const float* w, std::ptrdiff
       if constexpr (Plane) {
         const V depth = pl.offset - ((pl.normal[0] * px + pl.normal[1] * py) + pl.normal[2] * pz);
         const VI push = land(movable, depth > 0.0f);
-        moved = lor(moved, push);
         px = sel(push, px + depth * pl.normal[0], px);
         py = sel(push, py + depth * pl.normal[1], py);
         pz = sel(push, pz + depth * pl.normal[2], pz);
@@ -1238,21 +1223,8 @@ void collide_vertices(float* x, float* y, float* z, const float* w, std::ptrdiff
         float* vel[3] = {end->vx, end->vy, end->vz};
         for (int d = 0; d < 3; ++d) {
           st(vel[d] + i, (p[d] - ld(pos[d] + i, m)) * end->inv_h, m);
-          if (!end->keep_positions) {
-            st(pos[d] + i, p[d], m);
-          }
+          st(pos[d] + i, p[d], m);
         }
-        if (!end->keep_positions) {
-          return;
-        }
-        // The positions stay in (x, y, z): only the lanes the colliders moved are written.
-        m &= mask_of(moved);
-        if (m == 0) {
-          return;
-        }
-        vstore(x + i, px, m);
-        vstore(y + i, py, m);
-        vstore(z + i, pz, m);
         return;
       }
       st(x + i, px, m);

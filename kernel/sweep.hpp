@@ -174,14 +174,10 @@ void finish_vertices(float* x, float* y, float* z, float* vx, float* vy, float* 
 // The sphere (if given), then the plane (if given), for vertices with w != 0
 // (w = nullptr: every vertex).
 // With `end`, the step's end too, in the same pass: finish_vertices on the
-// collided positions into end's state, (x, y, z) left as they were; or, with
-// keep_positions, only end's velocities, the collided positions left in (x, y,
-// z) (written only where a collider moved them): the caller then swaps (x, y, z)
-// with end's positions, which saves storing every position.
+// collided positions into end's state, (x, y, z) left as they were.
 struct StepEnd {
   float *x, *y, *z, *vx, *vy, *vz;
   float inv_h;
-  bool keep_positions = false;
 };
 void collide_vertices(float* x, float* y, float* z, const float* w, std::ptrdiff_t count, const SphereCollider* sphere,
                       const PlaneCollider* plane, const StepEnd* end = nullptr);

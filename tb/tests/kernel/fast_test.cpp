@@ -156,9 +156,7 @@ TEST(KernelFast, UnitMassRows) {
             st.z[i + 1] = st.z[i];
           }
         };
-        // Culled collision: p in rows of n (the step's end stores only the
-        // velocities and the collided positions, then swaps p into the state);
-        // else rows padded (PbdKernel's stride).
+        // Culled collision: p in rows of n; else in padded rows (PbdKernel's stride).
         for (bool cull : {false, true}) {
           s.cull_collision = cull;
           for (Solver solver : {Solver::GaussSeidel, Solver::ColoredGaussSeidel}) {
