@@ -52,6 +52,13 @@ public:
     const float* alpha = nullptr; // XPBD (Pbd only): alpha~ per Family, nullptr for PBD
     float* lambda = nullptr;      // XPBD: the multipliers, one per constraint in grid order
     bool unit_masses = false;     // every w is 0 or 1 (PbdKernel's are): PBD's / (w_a + w_b) becomes a product
+    // Optional (Pbd, in-place orders): per vertex row, 1 where every w of the row
+    // is exactly 1. With scale 1, the segments on such rows skip w (the same bits).
+    const std::uint8_t* ones = nullptr;
+    // Floats from one vertex row to the next in x, y, z and w (0: n). A stride
+    // that is not a multiple of 4 KiB keeps Gauss-Seidel's chains (32 rows read
+    // at once) out of each other's cache sets.
+    std::ptrdiff_t stride = 0;
   };
 
   // solver: GaussSeidel or ColoredGaussSeidel. threads >= 1 is used by
@@ -59,7 +66,8 @@ public:
   // sequence (each constraint may depend on the one before), so it runs on one.
   InPlaceSweep(int n, Solver solver, const RestLengths& rest, int threads = 1);
 
-  // One iteration over all constraints of the n x n grid (x, y, z: n*n each).
+  // One iteration over all constraints of the n x n grid (x, y, z: n rows of
+  // Params::stride floats, n of them the row's vertices).
   // With threads, colour by colour: each thread takes the colour's constraints
   // whose vertex a lies in its band of rows, and all meet before the next colour
   // (a colour's constraints share no vertex: the same bits in any order).
@@ -156,14 +164,15 @@ private:
 // The integration without sleeping: p = x + h v' with v' = (v + hg) keep, hg
 // being h times gravity; a pinned vertex (w = 0) predicts its own position. v'
 // itself is not stored: the step's end (finish_vertices, over every vertex)
-// overwrites every velocity before anything reads it.
+// overwrites every velocity before anything reads it. w = nullptr: none pinned.
 void integrate_vertices(const float* x, const float* y, const float* z, const float* vx, const float* vy,
                         const float* vz, float* px, float* py, float* pz, const float* w, std::ptrdiff_t count,
                         const std::array<float, 3>& hg, float h, float keep);
 // The step's end: v = (p - x) / h (times inv_h), then x = p.
 void finish_vertices(float* x, float* y, float* z, float* vx, float* vy, float* vz, const float* px, const float* py,
                      const float* pz, std::ptrdiff_t count, float inv_h);
-// The sphere (if given), then the plane (if given), for vertices with w != 0.
+// The sphere (if given), then the plane (if given), for vertices with w != 0
+// (w = nullptr: every vertex).
 // With `end`, the step's end too, in the same pass: finish_vertices on the
 // collided positions into end's state, (x, y, z) left as they were.
 struct StepEnd {
