@@ -402,10 +402,10 @@ void PbdKernel::textbook_step(State& s, float h) {
     }
     if (solver_ == Solver::Jacobi) {
       fused_.finish = fuse_finish && it == scene_.iterations - 1;
-      xpbd ? project_jacobi_xpbd(scene_.relaxation) : project_jacobi(scene_.relaxation);
+      project_jacobi(scene_.relaxation, xpbd);
       fused_.integrate = false;
     } else {
-      xpbd ? project_in_place_xpbd(scene_.relaxation) : project_in_place(scene_.relaxation);
+      project_in_place(scene_.relaxation, xpbd);
     }
     const bool needed = colliders && collision_needed();
     // The last iteration's collision and the step's end in one pass (fast path,
@@ -555,89 +555,29 @@ void PbdKernel::jacobi_sweep(float omega, bool xpbd) {
   }
 }
 
-void PbdKernel::project_jacobi(float omega) {
+float PbdKernel::factor(std::size_t k, const Constraint& c, float n2, float wsum, bool xpbd, float scale) {
+  const float at = xpbd ? alpha_[static_cast<std::size_t>(c.family)] : 0.0f;
+  if (at == 0.0f) {
+    return scale * correction(scene_.rsqrt, scene_.zero_length_guard, n2, c.rest, wsum);
+  }
+  float length = 0.0f;
+  const float f =
+      scale * correction_xpbd(scene_.rsqrt, scene_.zero_length_guard, n2, c.rest, wsum, at, lambda_[k], length);
+  lambda_[k] -= f * length;
+  return f;
+}
+
+void PbdKernel::project_jacobi(float omega, bool xpbd) {
   if (jacobi_) {
-    jacobi_sweep(omega, false);
+    jacobi_sweep(omega, xpbd);
     return;
   }
   dx_.setZero();
   dy_.setZero();
   dz_.setZero();
   std::fill(count_.begin(), count_.end(), 0);
-  for (const Constraint& c : order_) {
-    const float wa = inv_mass_[static_cast<std::size_t>(c.a)];
-    const float wb = inv_mass_[static_cast<std::size_t>(c.b)];
-    const float ddx = px_[c.a] - px_[c.b];
-    const float ddy = py_[c.a] - py_[c.b];
-    const float ddz = pz_[c.a] - pz_[c.b];
-    const float f =
-        correction(scene_.rsqrt, scene_.zero_length_guard, (ddx * ddx + ddy * ddy) + ddz * ddz, c.rest, wa + wb);
-    dx_[c.a] -= wa * f * ddx;
-    dy_[c.a] -= wa * f * ddy;
-    dz_[c.a] -= wa * f * ddz;
-    dx_[c.b] += wb * f * ddx;
-    dy_[c.b] += wb * f * ddy;
-    dz_[c.b] += wb * f * ddz;
-    ++count_[static_cast<std::size_t>(c.a)];
-    ++count_[static_cast<std::size_t>(c.b)];
-  }
-  // Averaged corrections scaled by the relaxation factor (Jacobi with averaging).
-  for (Eigen::Index i = 0; i < px_.size(); ++i) {
-    const int k = count_[static_cast<std::size_t>(i)];
-    if (k > 0) {
-      const float scale = omega / static_cast<float>(k);
-      px_[i] += scale * dx_[i];
-      py_[i] += scale * dy_[i];
-      pz_[i] += scale * dz_[i];
-    }
-  }
-}
-
-void PbdKernel::project_in_place(float stiffness) {
-  if (sweep_) {
-    InPlaceSweep::Params sp;
-    sp.rule = InPlaceSweep::Rule::Pbd;
-    sp.rsqrt = scene_.rsqrt;
-    sp.guard = scene_.zero_length_guard;
-    sp.scale = stiffness;
-    sp.w = inv_mass_.data();
-    sp.unit_masses = unit_masses_;
-    sp.ones = ones_rows_.data();
-    if (padded()) {
-      sp.stride = stride_;
-      sp.w = inv_mass_rows_.data();
-    }
-    sweep_->run(px_.data(), py_.data(), pz_.data(), sp);
-    return;
-  }
-  for (const Constraint& c : order_) {
-    const float wa = inv_mass_[static_cast<std::size_t>(c.a)];
-    const float wb = inv_mass_[static_cast<std::size_t>(c.b)];
-    const float ddx = px_[c.a] - px_[c.b];
-    const float ddy = py_[c.a] - py_[c.b];
-    const float ddz = pz_[c.a] - pz_[c.b];
-    const float f = stiffness * correction(scene_.rsqrt, scene_.zero_length_guard, (ddx * ddx + ddy * ddy) + ddz * ddz,
-                                           c.rest, wa + wb);
-    px_[c.a] -= wa * f * ddx;
-    py_[c.a] -= wa * f * ddy;
-    pz_[c.a] -= wa * f * ddz;
-    px_[c.b] += wb * f * ddx;
-    py_[c.b] += wb * f * ddy;
-    pz_[c.b] += wb * f * ddz;
-  }
-}
-
-// Jacobi with averaging, as project_jacobi: each constraint's multiplier takes
-// its whole dlambda; its ends move by the averaged, relaxed corrections.
-void PbdKernel::project_jacobi_xpbd(float omega) {
-  if (jacobi_) {
-    jacobi_sweep(omega, true);
-    return;
-  }
-  dx_.setZero();
-  dy_.setZero();
-  dz_.setZero();
-  std::fill(count_.begin(), count_.end(), 0);
+  // Each constraint's multiplier takes its whole dlambda; its ends move by the
+  // averaged, relaxed corrections (Jacobi with averaging).
   for (std::size_t k = 0; k < order_.size(); ++k) {
     const Constraint& c = order_[k];
     const float wa = inv_mass_[static_cast<std::size_t>(c.a)];
@@ -645,16 +585,7 @@ void PbdKernel::project_jacobi_xpbd(float omega) {
     const float ddx = px_[c.a] - px_[c.b];
     const float ddy = py_[c.a] - py_[c.b];
     const float ddz = pz_[c.a] - pz_[c.b];
-    const float n2 = (ddx * ddx + ddy * ddy) + ddz * ddz;
-    const float at = alpha_[static_cast<std::size_t>(c.family)];
-    float f = 0.0f;
-    if (at == 0.0f) {
-      f = correction(scene_.rsqrt, scene_.zero_length_guard, n2, c.rest, wa + wb);
-    } else {
-      float length = 0.0f;
-      f = correction_xpbd(scene_.rsqrt, scene_.zero_length_guard, n2, c.rest, wa + wb, at, lambda_[k], length);
-      lambda_[k] -= f * length;
-    }
+    const float f = factor(k, c, (ddx * ddx + ddy * ddy) + ddz * ddz, wa + wb, xpbd, 1.0f);
     dx_[c.a] -= wa * f * ddx;
     dy_[c.a] -= wa * f * ddy;
     dz_[c.a] -= wa * f * ddz;
@@ -675,9 +606,7 @@ void PbdKernel::project_jacobi_xpbd(float omega) {
   }
 }
 
-// In place, as project_in_place: the relaxation factor scales dlambda (and so
-// the move and the multiplier alike).
-void PbdKernel::project_in_place_xpbd(float stiffness) {
+void PbdKernel::project_in_place(float stiffness, bool xpbd) {
   if (sweep_) {
     InPlaceSweep::Params sp;
     sp.rule = InPlaceSweep::Rule::Pbd;
@@ -691,8 +620,10 @@ void PbdKernel::project_in_place_xpbd(float stiffness) {
       sp.stride = stride_;
       sp.w = inv_mass_rows_.data();
     }
-    sp.alpha = alpha_.data();
-    sp.lambda = lambda_.data();
+    if (xpbd) {
+      sp.alpha = alpha_.data();
+      sp.lambda = lambda_.data();
+    }
     sweep_->run(px_.data(), py_.data(), pz_.data(), sp);
     return;
   }
@@ -703,17 +634,7 @@ void PbdKernel::project_in_place_xpbd(float stiffness) {
     const float ddx = px_[c.a] - px_[c.b];
     const float ddy = py_[c.a] - py_[c.b];
     const float ddz = pz_[c.a] - pz_[c.b];
-    const float n2 = (ddx * ddx + ddy * ddy) + ddz * ddz;
-    const float at = alpha_[static_cast<std::size_t>(c.family)];
-    float f = 0.0f;
-    if (at == 0.0f) {
-      f = stiffness * correction(scene_.rsqrt, scene_.zero_length_guard, n2, c.rest, wa + wb);
-    } else {
-      float length = 0.0f;
-      f = stiffness *
-          correction_xpbd(scene_.rsqrt, scene_.zero_length_guard, n2, c.rest, wa + wb, at, lambda_[k], length);
-      lambda_[k] -= f * length;
-    }
+    const float f = factor(k, c, (ddx * ddx + ddy * ddy) + ddz * ddz, wa + wb, xpbd, stiffness);
     px_[c.a] -= wa * f * ddx;
     py_[c.a] -= wa * f * ddy;
     pz_[c.a] -= wa * f * ddz;

@@ -68,13 +68,16 @@ public:
 private:
   void reference_frame(State& s);
   void textbook_step(State& s, float h);
-  void project_jacobi(float omega);
-  void project_in_place(float stiffness);
-  // The XPBD projections (a non-zero compliance): the same orders with each
-  // constraint's multiplier in lambda_; a family whose alpha~ is 0 takes the
-  // PBD arithmetic above exactly.
-  void project_jacobi_xpbd(float omega);
-  void project_in_place_xpbd(float stiffness);
+  // One iteration in the Jacobi order (averaged, relaxed by omega) or in place
+  // (f scaled by the stiffness). With xpbd (a non-zero compliance) each
+  // constraint's multiplier is in lambda_; a family whose alpha~ is 0 takes
+  // the PBD arithmetic exactly.
+  void project_jacobi(float omega, bool xpbd);
+  void project_in_place(float stiffness, bool xpbd);
+  // Constraint k's f (its ends move by -w_a f d and +w_b f d): `scale` times
+  // PBD's correction, or XPBD's for a compliant family, whose multiplier then
+  // moves by -f |d| (in place the relaxation scales dlambda as it scales f).
+  float factor(std::size_t k, const Constraint& c, float n2, float wsum, bool xpbd, float scale);
   // PbdPath::Fast's Jacobi: one JacobiSweep iteration from p into the d*_
   // buffers, which then become p.
   void jacobi_sweep(float omega, bool xpbd);

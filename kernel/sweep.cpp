@@ -748,7 +748,7 @@ void InPlaceSweep::run_segments(float* x, float* y, float* z, const Params& p, c
                                s.mask < 0 ? nullptr : &masks_[static_cast<std::size_t>(s.mask)], ps.dr != 0, l);
       }
     };
-    // A family whose alpha~ is 0 takes the PBD arithmetic, as in project_in_place_xpbd.
+    // A family whose alpha~ is 0 takes the PBD arithmetic, as in project_in_place with xpbd.
     if (Xpbd && at != 0.0f) {
       go.template operator()<Xpbd, false>();
     } else if (R == Rule::Pbd && p.scale == 1.0f && ones_rows(p, s)) {
@@ -918,7 +918,7 @@ void jacobi_row(JacobiRing& ring, const float* x, const float* y, const float* z
       const V wsum = ld(p.w + ao) + ld(p.w + bo);
       V length{};
       V f;
-      // A family whose alpha~ is 0 takes the PBD arithmetic, as project_jacobi_xpbd does.
+      // A family whose alpha~ is 0 takes the PBD arithmetic, as project_jacobi with xpbd does.
       if (at != 0.0f) {
         const V lm = ld(lam);
         f = pbd_factor<K, true>(n2, wsum, lm, l, length);
