@@ -9,6 +9,7 @@
 #include <benchmark/benchmark.h>
 
 #include <chrono>
+#include <string>
 #include <thread>
 
 namespace {
@@ -61,14 +62,10 @@ void BM_ReferenceFusedAllT(benchmark::State& st) {
   run_reference(st, false, static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
 }
 
-// The other functional variants of the paper scene, through the variant interface.
-void run_variant(benchmark::State& st, const char* name) {
-  Scene scene;
-  scene.n = static_cast<int>(st.range(0));
-  scene.iterations = static_cast<int>(st.range(1));
-  scene.sphere = SphereCollider{};
+// Frames of the kernel `name` (kernel::make_kernel) on `scene` from its grid.
+void time_frames(benchmark::State& st, const Scene& scene, const std::string& name, int threads) {
   State s = make_grid(scene);
-  const auto kernel = make_kernel(name, scene, s, 1);
+  const auto kernel = make_kernel(name, scene, s, threads);
   const auto t0 = std::chrono::steady_clock::now();
   for (auto _ : st) {
     kernel->frame(s);
@@ -77,6 +74,15 @@ void run_variant(benchmark::State& st, const char* name) {
   set_counters(st, scene.n, scene.iterations,
                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   st.SetLabel("paper C++: 5-6 M proj/s");
+}
+
+// The other functional variants of the paper scene, through the variant interface.
+void run_variant(benchmark::State& st, const char* name) {
+  Scene scene;
+  scene.n = static_cast<int>(st.range(0));
+  scene.iterations = static_cast<int>(st.range(1));
+  scene.sphere = SphereCollider{};
+  time_frames(st, scene, name, 1);
 }
 
 void BM_ColoredGs1T(benchmark::State& st) {
@@ -103,16 +109,7 @@ void run_textbook(benchmark::State& st, Solver solver, int threads = 1) {
   scene.rsqrt = Rsqrt::Exact;
   scene.gravity = {0.0f, 0.0f, -9.81f};
   scene.sphere = SphereCollider{};
-  State s = make_grid(scene);
-  const auto kernel = make_kernel(to_string(solver), scene, s, threads);
-  const auto t0 = std::chrono::steady_clock::now();
-  for (auto _ : st) {
-    kernel->frame(s);
-    benchmark::DoNotOptimize(s.x.data());
-  }
-  set_counters(st, scene.n, scene.iterations,
-               std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-  st.SetLabel("paper C++: 5-6 M proj/s");
+  time_frames(st, scene, to_string(solver), threads);
 }
 
 int all_threads() {

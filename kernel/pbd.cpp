@@ -499,18 +499,25 @@ inline float correction_xpbd(Rsqrt kind, bool guard, float n2, float rest, float
 
 } // namespace
 
-void PbdKernel::jacobi_sweep(float omega, bool xpbd) {
-  JacobiSweep::Params sp;
-  sp.rule = JacobiSweep::Rule::Pbd;
+InPlaceSweep::Params PbdKernel::sweep_params(float scale, bool xpbd) {
+  InPlaceSweep::Params sp;
+  sp.rule = InPlaceSweep::Rule::Pbd;
   sp.rsqrt = scene_.rsqrt;
   sp.guard = scene_.zero_length_guard;
-  sp.scale = omega;
+  sp.scale = scale;
   sp.w = inv_mass_.data();
   sp.unit_masses = unit_masses_;
-  float* lambda_out = nullptr;
   if (xpbd) {
     sp.alpha = alpha_.data();
     sp.lambda = lambda_.data();
+  }
+  return sp;
+}
+
+void PbdKernel::jacobi_sweep(float omega, bool xpbd) {
+  JacobiSweep::Params sp = sweep_params(omega, xpbd);
+  float* lambda_out = nullptr;
+  if (xpbd) {
     lambda_out = lambda_next_.empty() ? lambda_.data() : lambda_next_.data();
   }
   const std::ptrdiff_t n = scene_.n;
@@ -608,21 +615,11 @@ void PbdKernel::project_jacobi(float omega, bool xpbd) {
 
 void PbdKernel::project_in_place(float stiffness, bool xpbd) {
   if (sweep_) {
-    InPlaceSweep::Params sp;
-    sp.rule = InPlaceSweep::Rule::Pbd;
-    sp.rsqrt = scene_.rsqrt;
-    sp.guard = scene_.zero_length_guard;
-    sp.scale = stiffness;
-    sp.w = inv_mass_.data();
-    sp.unit_masses = unit_masses_;
+    InPlaceSweep::Params sp = sweep_params(stiffness, xpbd);
     sp.ones = ones_rows_.data();
     if (padded()) {
       sp.stride = stride_;
       sp.w = inv_mass_rows_.data();
-    }
-    if (xpbd) {
-      sp.alpha = alpha_.data();
-      sp.lambda = lambda_.data();
     }
     sweep_->run(px_.data(), py_.data(), pz_.data(), sp);
     return;

@@ -81,6 +81,9 @@ private:
   // PbdPath::Fast's Jacobi: one JacobiSweep iteration from p into the d*_
   // buffers, which then become p.
   void jacobi_sweep(float omega, bool xpbd);
+  // The fast path's PBD parameters (JacobiSweep and InPlaceSweep share them):
+  // f scaled by `scale`, the multipliers with xpbd.
+  InPlaceSweep::Params sweep_params(float scale, bool xpbd);
   void collide();
   // The inverse masses of vertex rows [r0, r1) for the per-vertex loops, or
   // nullptr where every one of them is 1 (those loops then read none).

@@ -397,9 +397,7 @@ void print_sweep_table(const std::vector<clothsoc::tb::SweepPoint>& points,
               "wall_s", "ref_max_m");
   for (const auto& p : points) {
     const double ms = p.kernel_ms();
-    const double pub = p.variant == "paper" && p.clock_ns == 10.0 && p.reference_model
-                           ? clothsoc::tb::published_hls_ms(p.mesh, p.iterations)
-                           : 0.0;
+    const double pub = p.published_ms();
     char diff[32] = "-";
     char pubs[32] = "-";
     if (pub > 0.0) {

@@ -378,6 +378,10 @@ double published_hls_ms(std::uint32_t mesh, std::uint32_t iterations) {
   return 0.0;
 }
 
+double SweepPoint::published_ms() const {
+  return clock_ns == 10.0 && variant == "paper" && reference_model ? published_hls_ms(mesh, iterations) : 0.0;
+}
+
 std::vector<std::pair<std::uint32_t, std::uint32_t>> sweep_points(const SweepOptions& opt) {
   std::vector<std::pair<std::uint32_t, std::uint32_t>> grid;
   for (std::uint32_t n : opt.meshes) {
@@ -462,8 +466,7 @@ void write_sweep_report(const std::string& path, const std::vector<SweepPoint>& 
   nlohmann::ordered_json jp = nlohmann::ordered_json::array();
   char line[512];
   for (const SweepPoint& p : points) {
-    const double pub =
-        p.clock_ns == 10.0 && p.variant == "paper" && p.reference_model ? published_hls_ms(p.mesh, p.iterations) : 0.0;
+    const double pub = p.published_ms();
     char pubs[32] = "";
     if (pub > 0.0) {
       std::snprintf(pubs, sizeof pubs, "%.9g", pub);

@@ -43,6 +43,9 @@ struct SweepPoint {
   std::int64_t non_finite_frame = -1, non_finite_vertex = -1;
   double kernel_ms() const { return static_cast<double>(kernel_cycles) * clock_ns * 1e-6; }
   double frame_ms() const { return static_cast<double>(frame_cycles) * clock_ns * 1e-6; }
+  // The paper's published HLS latency of this point (the paper's design on the
+  // paper's model at its 100 MHz), or 0 where the paper has none.
+  double published_ms() const;
 };
 
 // The reference kernel on this CPU, for the same mesh and iterations.

@@ -326,25 +326,33 @@ TEST(KernelFast, ZeroComplianceIsPbd) {
   }
 }
 
+// `solver` on `threads` threads against the scalar loop, 4 frames of an n x n
+// textbook scene (pins, the sphere, 2 steps of 5 iterations, relaxation 0.8),
+// then with XPBD, then the reference model; returns that last scene.
+Scene expect_same_on_threads(int n, Solver solver, int threads) {
+  Scene s = textbook(n);
+  s.pinned = {{0, 0}, {0, -1}};
+  s.sphere = SphereCollider{};
+  s.substeps = 2;
+  s.iterations = 5;
+  s.relaxation = 0.8f;
+  expect_same(s, solver, 4, {}, threads);
+  s.compliance = Compliance{1e-4f, 1e-5f, 1e-3f};
+  expect_same(s, solver, 4, {}, threads);
+  s.compliance = Compliance{};
+  s.model = Model::Reference;
+  s.rsqrt = Rsqrt::Quake1;
+  s.relaxation = 0.17f;
+  expect_same(s, solver, 4, {}, threads);
+  return s;
+}
+
 // Threads over bands of rows: the same bits as the scalar loop (and so as one
 // thread) for any thread count, including more threads than rows.
 TEST(KernelFast, JacobiThreads) {
   for (int n : {1, 2, 3, 5, 17, 33, 64}) {
     for (int threads : {2, 3, 4, 7}) {
-      Scene s = textbook(n);
-      s.pinned = {{0, 0}, {0, -1}};
-      s.sphere = SphereCollider{};
-      s.substeps = 2;
-      s.iterations = 5;
-      s.relaxation = 0.8f;
-      expect_same(s, Solver::Jacobi, 4, {}, threads);
-      s.compliance = Compliance{1e-4f, 1e-5f, 1e-3f};
-      expect_same(s, Solver::Jacobi, 4, {}, threads);
-      s.compliance = Compliance{};
-      s.model = Model::Reference;
-      s.rsqrt = Rsqrt::Quake1;
-      s.relaxation = 0.17f;
-      expect_same(s, Solver::Jacobi, 4, {}, threads);
+      (void)expect_same_on_threads(n, Solver::Jacobi, threads);
     }
   }
 }
@@ -355,21 +363,8 @@ TEST(KernelFast, JacobiThreads) {
 TEST(KernelFast, InPlaceThreads) {
   for (int n : {1, 2, 3, 5, 6, 10, 17, 33, 64}) {
     for (int threads : {2, 3, 4, 7}) {
-      Scene s = textbook(n);
-      s.pinned = {{0, 0}, {0, -1}};
-      s.sphere = SphereCollider{};
-      s.substeps = 2;
-      s.iterations = 5;
-      s.relaxation = 0.8f;
-      expect_same(s, Solver::ColoredGaussSeidel, 4, {}, threads);
-      s.compliance = Compliance{1e-4f, 1e-5f, 1e-3f};
-      expect_same(s, Solver::ColoredGaussSeidel, 4, {}, threads);
-      s.compliance = Compliance{};
-      s.model = Model::Reference;
-      s.rsqrt = Rsqrt::Quake1;
-      s.relaxation = 0.17f;
-      expect_same(s, Solver::ColoredGaussSeidel, 4, {}, threads);
-      expect_same(s, Solver::GaussSeidel, 2, {}, threads);
+      const Scene reference = expect_same_on_threads(n, Solver::ColoredGaussSeidel, threads);
+      expect_same(reference, Solver::GaussSeidel, 2, {}, threads);
     }
   }
   const Scene s = textbook(33);
