@@ -90,42 +90,6 @@ private:
 
 } // namespace
 
-std::uint32_t textbook_model_word(const kernel::Scene& scene) {
-  using namespace model::reg;
-  std::uint32_t w = kModelTextbook;
-  switch (scene.solver) {
-  case kernel::Solver::Jacobi:
-    w |= kOrderJacobi << kModelOrderShift;
-    break;
-  case kernel::Solver::GaussSeidel:
-    w |= kOrderGaussSeidel << kModelOrderShift;
-    break;
-  case kernel::Solver::ColoredGaussSeidel:
-    w |= kOrderColoredGs << kModelOrderShift;
-    break;
-  }
-  switch (scene.rsqrt) {
-  case kernel::Rsqrt::Quake1:
-    w |= kRsqrtQuake1 << kModelRsqrtShift;
-    break;
-  case kernel::Rsqrt::Exact:
-    w |= kRsqrtExact << kModelRsqrtShift;
-    break;
-  case kernel::Rsqrt::Quake0:
-    w |= kRsqrtQuake0 << kModelRsqrtShift;
-    break;
-  case kernel::Rsqrt::Quake2:
-    w |= kRsqrtQuake2 << kModelRsqrtShift;
-    break;
-  }
-  w |= scene.sphere ? kModelSphere : 0u;
-  w |= scene.plane ? kModelPlane : 0u;
-  w |= scene.pinned.empty() ? 0u : kModelPins;
-  w |= scene.zero_length_guard ? 0u : kModelNoGuard;
-  w |= scene.damping_per_frame ? kModelDampingPerFrame : 0u;
-  return w;
-}
-
 std::string design_refusal(const std::string& variant, const kernel::Scene& scene) {
   if (scene.model == kernel::Model::Reference && scene.sphere &&
       (scene.sphere->radius != 1.0f || scene.sphere->center != std::array<float, 3>{0.0f, 0.0f, 0.0f})) {
@@ -179,7 +143,7 @@ host::HostJob host_job(const kernel::Scene& scene, const kernel::State& initial,
   job.sleep_speed = scene.sleep_speed;
   job.sleep_steps = static_cast<std::uint32_t>(scene.sleep_steps);
   if (scene.model == kernel::Model::Textbook) {
-    job.model = textbook_model_word(scene);
+    job.model = model::model_word(scene);
     job.substeps = static_cast<std::uint32_t>(scene.substeps);
     for (int k = 0; k < 3; ++k) {
       job.gravity[k] = scene.gravity[static_cast<std::size_t>(k)];

@@ -63,9 +63,6 @@ std::unique_ptr<hls::TimedVariant>
 make_design(const std::string& variant, const kernel::Scene& scene,
             const hls::OperatorTable& ops = hls::OperatorTable::vitis_ultrascale_plus());
 
-// The MODEL word (model/accel/register_map.hpp) of a textbook scene.
-std::uint32_t textbook_model_word(const kernel::Scene& scene);
-
 // The host's job for `frames` frames of `scene` from `initial`: the image,
 // the paper's arguments, the skips' and, for a textbook scene, its registers
 // and pin bitmap (run_soc adds what it reads back).

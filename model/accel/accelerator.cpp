@@ -5,12 +5,14 @@
 #include "kernel/state.hpp"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <climits>
 #include <cmath>
 #include <cstring>
 #include <map>
 #include <stdexcept>
+#include <utility>
 
 namespace clothsoc::model {
 
@@ -209,31 +211,64 @@ bool same_function(const KernelArgs& a, const KernelArgs& b) {
   return same;
 }
 
-clothsoc::kernel::Rsqrt rsqrt_of(std::uint32_t model) {
-  switch ((model & reg::kModelRsqrtMask) >> reg::kModelRsqrtShift) {
-  case reg::kRsqrtExact:
-    return clothsoc::kernel::Rsqrt::Exact;
-  case reg::kRsqrtQuake0:
-    return clothsoc::kernel::Rsqrt::Quake0;
-  case reg::kRsqrtQuake2:
-    return clothsoc::kernel::Rsqrt::Quake2;
-  default:
-    return clothsoc::kernel::Rsqrt::Quake1;
+// The MODEL word's RSQRT and ORDER codes (register_map.hpp), both ways.
+constexpr std::array<std::pair<std::uint32_t, clothsoc::kernel::Rsqrt>, 4> kRsqrtCodes{{
+    {reg::kRsqrtQuake1, clothsoc::kernel::Rsqrt::Quake1},
+    {reg::kRsqrtExact, clothsoc::kernel::Rsqrt::Exact},
+    {reg::kRsqrtQuake0, clothsoc::kernel::Rsqrt::Quake0},
+    {reg::kRsqrtQuake2, clothsoc::kernel::Rsqrt::Quake2},
+}};
+constexpr std::array<std::pair<std::uint32_t, clothsoc::kernel::Solver>, 3> kOrderCodes{{
+    {reg::kOrderJacobi, clothsoc::kernel::Solver::Jacobi},
+    {reg::kOrderGaussSeidel, clothsoc::kernel::Solver::GaussSeidel},
+    {reg::kOrderColoredGs, clothsoc::kernel::Solver::ColoredGaussSeidel},
+}};
+
+// The value of `code` (the first entry's when none has it: ORDER 3 is refused by check()).
+template <class T, std::size_t N>
+T decoded(const std::array<std::pair<std::uint32_t, T>, N>& codes, std::uint32_t code) {
+  for (const auto& [c, v] : codes) {
+    if (c == code) {
+      return v;
+    }
   }
+  return codes.front().second;
+}
+
+template <class T, std::size_t N>
+std::uint32_t encoded(const std::array<std::pair<std::uint32_t, T>, N>& codes, T value) {
+  for (const auto& [c, v] : codes) {
+    if (v == value) {
+      return c;
+    }
+  }
+  return codes.front().first;
+}
+
+clothsoc::kernel::Rsqrt rsqrt_of(std::uint32_t model) {
+  return decoded(kRsqrtCodes, (model & reg::kModelRsqrtMask) >> reg::kModelRsqrtShift);
 }
 
 clothsoc::kernel::Solver order_of(std::uint32_t model) {
-  switch ((model & reg::kModelOrderMask) >> reg::kModelOrderShift) {
-  case reg::kOrderGaussSeidel:
-    return clothsoc::kernel::Solver::GaussSeidel;
-  case reg::kOrderColoredGs:
-    return clothsoc::kernel::Solver::ColoredGaussSeidel;
-  default:
-    return clothsoc::kernel::Solver::Jacobi;
-  }
+  return decoded(kOrderCodes, (model & reg::kModelOrderMask) >> reg::kModelOrderShift);
 }
 
 } // namespace
+
+std::uint32_t model_word(const clothsoc::kernel::Scene& scene) {
+  if (scene.model != clothsoc::kernel::Model::Textbook) {
+    return 0;
+  }
+  std::uint32_t w = reg::kModelTextbook;
+  w |= encoded(kOrderCodes, scene.solver) << reg::kModelOrderShift;
+  w |= encoded(kRsqrtCodes, scene.rsqrt) << reg::kModelRsqrtShift;
+  w |= scene.sphere ? reg::kModelSphere : 0u;
+  w |= scene.plane ? reg::kModelPlane : 0u;
+  w |= scene.pinned.empty() ? 0u : reg::kModelPins;
+  w |= scene.zero_length_guard ? 0u : reg::kModelNoGuard;
+  w |= scene.damping_per_frame ? reg::kModelDampingPerFrame : 0u;
+  return w;
+}
 
 hls::Datapath datapath_of(const KernelArgs& a) {
   hls::Datapath d = hls::Datapath::paper();

@@ -22,6 +22,7 @@
 #include "model/accel/cycle_stepper.hpp"
 #include "model/bus/axi_master.hpp"
 
+#include "kernel/scene.hpp"
 #include "kernel/variants.hpp"
 
 #include <systemc>
@@ -64,6 +65,9 @@ struct AcceleratorConfig {
   bool sleep = false;
 };
 
+// The MODEL word of a scene: 0 for the paper's model, else the textbook bits
+// (register_map.hpp) that scene_of() reads back.
+std::uint32_t model_word(const clothsoc::kernel::Scene& scene);
 // The datapath a frame's arguments ask for (MODEL and the words it enables).
 hls::Datapath datapath_of(const KernelArgs& a);
 // Why a design built for `built` cannot run a frame asking for `asked`, as a
